@@ -1,0 +1,32 @@
+# libtalkinghead: the algorithms, plain C + GLib (no GStreamer here).
+lib_sources = files(
+  'th-phoneme.c',
+  'th-cost.c',
+  'th-units.c',
+  'th-candidates.c',
+  'th-viterbi.c',
+  'th-search.c',
+  'th-metrics.c',
+  'th-units-random.c',
+  # timing sequences: core, one file per format, the reader table
+  'th-timing.c',
+  'th-timing-textgrid.c',
+  'th-timing-htk.c',
+  'th-timing-polly.c',
+  'th-timing-festival.c',
+  'th-timing-grid.c',
+  'th-timing-json.c',
+  'th-timing-readers.c',
+)
+
+lib_deps = [glib_dep, json_dep, m_dep]
+
+th_lib = static_library('talkinghead', lib_sources,
+  dependencies : lib_deps,
+  include_directories : config_inc,
+  # position-independent so the GStreamer plugin (a shared module) can link it
+  pic : true)
+
+th_dep = declare_dependency(link_with : th_lib,
+  include_directories : include_directories('.'),
+  dependencies : lib_deps)

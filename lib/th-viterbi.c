@@ -1,0 +1,350 @@
+/* th-viterbi.c: the column step and the batch search. */
+#include "th-viterbi.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+G_DEFINE_QUARK (th-search-error-quark, th_search_error)
+
+ThPath *
+th_path_new (guint n_frames)
+{
+  ThPath *path = g_new0 (ThPath, 1);
+  path->n_frames = n_frames;
+  path->units = g_new0 (guint32, MAX (n_frames, 1));
+  path->tc = g_new0 (float, MAX (n_frames, 1));
+  path->vc = g_new0 (float, MAX (n_frames, 1));
+  path->sc = g_new0 (float, MAX (n_frames, 1));
+  return path;
+}
+
+void
+th_path_free (ThPath *path)
+{
+  if (!path)
+    return;
+  g_free (path->units);
+  g_free (path->tc);
+  g_free (path->vc);
+  g_free (path->sc);
+  g_free (path);
+}
+
+void
+th_target_window (const guint8 *targets, guint64 n_frames, guint64 i, guint n, guint8 *window)
+{
+  for (gint64 t = -(gint64) n; t <= (gint64) n; t++) {
+    gint64 f = (gint64) i + t;
+    window[t + n] = f >= 0 && (guint64) f < n_frames ? targets[f] : TH_PH_SIL;
+  }
+}
+
+void
+th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *params,
+               const guint8 *targets)
+{
+  guint8 window[TH_CONTEXT_LEN];
+
+  path->c1 = path->c2 = path->c3 = 0.0;
+  for (guint i = 0; i < path->n_frames; i++) {
+    th_target_window (targets, path->n_frames, i, params->n, window);
+    path->tc[i] = th_target_cost (params, window, th_unit_table_unit (table, path->units[i]));
+    if (i > 0) {
+      path->vc[i] = th_visual_cost (params, table, th_unit_table_features (table, path->units[i]),
+                                    th_unit_table_features (table, path->units[i - 1]));
+      path->sc[i] = th_skip_cost (params, th_unit_table_unit (table, path->units[i]),
+                                  th_unit_table_unit (table, path->units[i - 1]));
+    } else {
+      path->vc[i] = path->sc[i] = 0.f;
+    }
+    path->c1 += path->tc[i];
+    path->c2 += path->vc[i];
+    path->c3 += path->sc[i];
+  }
+  path->pc = params->wtc * path->c1 + params->wcc * params->wccf * path->c2
+             + params->wcc * params->wccg * path->c3;
+}
+
+/* ---- the step ------------------------------------------------------------ */
+
+typedef struct {
+  double acc;
+  guint32 index;
+} Ranked;
+
+struct _ThStepScratch {
+  Ranked *ranked;     /* [max] predecessors by acc */
+  gint32 *position;   /* [units] index of a unit in the previous column, or -1 */
+  guint max;
+  /* the table's feature layout, copied here so the hot loop inlines it */
+  guint n_groups;
+  guint group_offset[TH_MAX_FEATURE_GROUPS + 1];
+};
+
+ThStepScratch *
+th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
+{
+  ThStepScratch *s = g_new0 (ThStepScratch, 1);
+  guint n_units = th_unit_table_size (table);
+  s->max = MAX (max_candidates, 1);
+  s->ranked = g_new (Ranked, s->max);
+  s->position = g_new (gint32, MAX (n_units, 1));
+  for (guint u = 0; u < n_units; u++)
+    s->position[u] = -1;
+  s->n_groups = th_unit_table_n_groups (table);
+  for (guint g = 0; g < s->n_groups; g++)
+    s->group_offset[g] = th_unit_table_group_offset (table, g);
+  s->group_offset[s->n_groups] = th_unit_table_dim (table);
+  return s;
+}
+
+void
+th_step_scratch_free (ThStepScratch *scratch)
+{
+  if (!scratch)
+    return;
+  g_free (scratch->ranked);
+  g_free (scratch->position);
+  g_free (scratch);
+}
+
+static inline gboolean
+ranked_less (const Ranked *x, const Ranked *y)
+{
+  return x->acc < y->acc || (x->acc == y->acc && x->index < y->index);
+}
+
+/* Sorts by (acc, index): quicksort with insertion sort for short runs, inlined
+ * comparisons (qsort's callback was a fifth of the search time). */
+static void
+sort_ranked (Ranked *r, guint n)
+{
+  while (n > 16) {
+    Ranked pivot = r[n / 2], t;
+    guint i = 0, j = n - 1;
+    for (;;) {
+      while (ranked_less (&r[i], &pivot))
+        i++;
+      while (ranked_less (&pivot, &r[j]))
+        j--;
+      if (i >= j)
+        break;
+      t = r[i];
+      r[i] = r[j];
+      r[j] = t;
+      i++;
+      j--;
+    }
+    /* recurse into the smaller side, loop on the larger */
+    if (j + 1 < n - j - 1) {
+      sort_ranked (r, j + 1);
+      r += j + 1;
+      n -= j + 1;
+    } else {
+      sort_ranked (r + j + 1, n - j - 1);
+      n = j + 1;
+    }
+  }
+  for (guint i = 1; i < n; i++) {
+    Ranked x = r[i];
+    guint j = i;
+    while (j > 0 && ranked_less (&x, &r[j - 1])) {
+      r[j] = r[j - 1];
+      j--;
+    }
+    r[j] = x;
+  }
+}
+
+void
+th_column_rank (ThColumn *col, ThStepScratch *s)
+{
+  guint m = 0;
+
+  g_assert (col->n <= s->max);
+  for (guint i = 0; i < col->n; i++)
+    if (isfinite (col->acc[i]))
+      s->ranked[m++] = (Ranked) { col->acc[i], i };
+  sort_ranked (s->ranked, m);
+  for (guint r = 0; r < m; r++)
+    col->order[r] = s->ranked[r].index;
+  col->n_ranked = m;
+}
+
+/* Eq. (3) with the layout in the scratch: the same sums as th_visual_cost. */
+static inline float
+visual_cost (const ThStepScratch *s, const float *k, const float *a, const float *b)
+{
+  float f = 0.f;
+  for (guint g = 0; g < s->n_groups; g++) {
+    float d2 = 0.f;
+    for (guint d = s->group_offset[g]; d < s->group_offset[g + 1]; d++) {
+      float e = a[d] - b[d];
+      d2 += e * e;
+    }
+    f += k[g] * sqrtf (d2);
+  }
+  return f;
+}
+
+/* Cost of reaching unit U (features FU) from index I of PREV. */
+static inline double
+transition (const ThUnitTable *table, const ThCostParams *params, const ThStepScratch *s,
+            const float *skip_w, const ThColumn *prev, guint32 i, const ThUnit *unit,
+            const float *fu)
+{
+  guint32 pu = prev->cand[i].unit;
+  const ThUnit *pred = th_unit_table_unit (table, pu);
+  float g;
+
+  /* eq. (4) from the weights table (see th_skip_cost) */
+  if (pred->sequence != unit->sequence) {
+    g = skip_w[params->p];
+  } else {
+    gint64 step = (gint64) unit->frame - (gint64) pred->frame;
+    g = step == 1 ? 0.f : skip_w[step == 0 ? 1 : step == -1 ? 2 : MIN ((guint64) ABS (step), params->p)];
+  }
+  return prev->acc[i]
+         + params->wcc * params->wccf * visual_cost (s, params->k, fu, th_unit_table_features (table, pu))
+         + params->wcc * params->wccg * g;
+}
+
+void
+th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
+                 const ThColumn *prev, ThColumn *cur, ThStepScratch *s)
+{
+  const guint n_units = th_unit_table_size (table);
+  const int near = (int) params->p - 1;
+  /* a predecessor from another sentence, or p or more frames away, pays w_p */
+  const double far_skip = (double) params->wcc * params->wccg * expf (params->beta2 * params->p);
+  float skip_w[TH_MAX_SKIP + 1];
+
+  g_assert (params->p <= TH_MAX_SKIP);
+  for (guint i = 0; i <= params->p; i++)
+    skip_w[i] = expf (params->beta2 * i);
+
+  if (prev == NULL || prev->n_ranked == 0) {
+    for (guint j = 0; j < cur->n; j++) {
+      cur->acc[j] = (double) params->wtc * cur->cand[j].tc;
+      cur->back[j] = -1;
+    }
+    th_column_rank (cur, s);
+    return;
+  }
+
+  for (guint i = 0; i < prev->n; i++)
+    s->position[prev->cand[i].unit] = i;
+
+  for (guint j = 0; j < cur->n; j++) {
+    guint32 u = cur->cand[j].unit;
+    const float *fu = th_unit_table_features (table, u);
+    const ThUnit *unit = th_unit_table_unit (table, u);
+    double best = INFINITY;
+    gint32 best_i = -1;
+
+    /* Near predecessors (same sentence, fewer than p frames apart) exactly: units
+     * are stored in recording order, so they are u-near .. u+near. */
+    for (int d = -near; d <= near; d++) {
+      gint64 pu = (gint64) u + d;
+      gint32 i;
+      double c;
+      if (pu < 0 || pu >= n_units || (i = s->position[pu]) < 0 || !isfinite (prev->acc[i]))
+        continue;
+      c = transition (table, params, s, skip_w, prev, i, unit, fu);
+      if (c < best) {
+        best = c;
+        best_i = i;
+      }
+    }
+    /* Far ones in order of their acc, until even w_p alone cannot beat the best. */
+    for (guint r = 0; r < prev->n_ranked; r++) {
+      guint32 i = prev->order[r];
+      double c;
+      if (prev->acc[i] + far_skip >= best)
+        break;
+      /* done above; every other unit is at least p frames away (frame numbers
+       * grow at least as fast as the index) or in another sentence */
+      if (ABS ((gint64) prev->cand[i].unit - (gint64) u) <= near)
+        continue;
+      c = transition (table, params, s, skip_w, prev, i, unit, fu);
+      if (c < best) {
+        best = c;
+        best_i = i;
+      }
+    }
+    cur->acc[j] = (double) params->wtc * cur->cand[j].tc + best;
+    cur->back[j] = best_i;
+  }
+
+  for (guint i = 0; i < prev->n; i++)
+    s->position[prev->cand[i].unit] = -1;
+  th_column_rank (cur, s);
+}
+
+/* ---- batch --------------------------------------------------------------- */
+
+ThPath *
+th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
+                   const guint8 *targets, guint n_frames, guint k, GError **error)
+{
+  ThCandidateSelector *selector;
+  g_autofree ThColumn *cols = NULL;
+  g_autofree ThCandidate *cand = NULL;
+  g_autofree double *acc = NULL;
+  g_autofree gint32 *back = NULL;
+  g_autofree guint32 *order = NULL;
+  ThStepScratch *scratch;
+  guint8 window[TH_CONTEXT_LEN];
+  ThPath *path;
+  gint32 j = -1;
+  guint max;
+
+  g_return_val_if_fail (table != NULL && params != NULL, NULL);
+  g_return_val_if_fail (targets != NULL || n_frames == 0, NULL);
+
+  if (!th_cost_params_validate (params, table, error))
+    return NULL;
+  selector = th_candidate_selector_new (table, params, k);
+  max = th_candidate_selector_capacity (selector);
+  if (max == 0) {
+    th_candidate_selector_free (selector);
+    g_set_error_literal (error, TH_SEARCH_ERROR, TH_SEARCH_ERROR_NO_UNITS,
+                         "The unit table has no units to choose from");
+    return NULL;
+  }
+  path = th_path_new (n_frames);
+  if (n_frames == 0) {
+    th_candidate_selector_free (selector);
+    return path;
+  }
+
+  /* one block per array for the whole trellis: n_frames x max */
+  cols = g_new0 (ThColumn, n_frames);
+  cand = g_new (ThCandidate, (gsize) n_frames * max);
+  acc = g_new (double, (gsize) n_frames * max);
+  back = g_new (gint32, (gsize) n_frames * max);
+  order = g_new (guint32, (gsize) n_frames * max);
+  scratch = th_step_scratch_new (table, max);
+  for (guint i = 0; i < n_frames; i++) {
+    ThColumn *col = &cols[i];
+    const ThColumn *prev = i > 0 ? &cols[i - 1] : NULL;
+    col->cand = cand + (gsize) i * max;
+    col->acc = acc + (gsize) i * max;
+    col->back = back + (gsize) i * max;
+    col->order = order + (gsize) i * max;
+    th_target_window (targets, n_frames, i, params->n, window);
+    col->n = th_candidate_selector_select (selector, window, prev, col->cand);
+    th_viterbi_step (table, params, prev, col, scratch);
+  }
+  th_step_scratch_free (scratch);
+  th_candidate_selector_free (selector);
+
+  /* traceback from the best end */
+  j = cols[n_frames - 1].order[0];
+  for (guint i = n_frames; i-- > 0;) {
+    path->units[i] = cols[i].cand[j].unit;
+    j = cols[i].back[j];
+  }
+  th_path_score (path, table, params, targets);
+  return path;
+}

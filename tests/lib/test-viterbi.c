@@ -1,0 +1,319 @@
+/* Tests of the batch and incremental searches: brute force on random small
+ * graphs, incremental against batch, latency, reset and fallbacks. */
+#include <math.h>
+
+#include "th-check.h"
+#include "th-search.h"
+#include "th-units-random.h"
+
+/* A random table of a few short sequences over a few phonemes, so that the
+ * candidate lists stay small enough to enumerate. */
+static ThUnitTable *
+tiny_table (GRand *rand)
+{
+  static const guint groups[] = { 2, 1 };
+  static const ThPhoneme pool[] = { TH_PH_SIL, TH_PH_P, TH_PH_M, TH_PH_AA, TH_PH_IY, TH_PH_F };
+  ThUnitTable *t = th_unit_table_new (2, groups);
+  guint n_seq = g_rand_int_range (rand, 1, 4);
+
+  for (guint s = 0; s < n_seq; s++) {
+    guint len = g_rand_int_range (rand, 2, 6);
+    for (guint f = 0; f < len; f++) {
+      float x[3] = { g_rand_double (rand), g_rand_double (rand), g_rand_double (rand) };
+      ThPhoneme ph = pool[g_rand_int_range (rand, 0, G_N_ELEMENTS (pool))];
+      ck_assert (th_unit_table_add (t, s, f, ph, x, NULL));
+    }
+  }
+  ck_assert (th_unit_table_finish (t, NULL));
+  return t;
+}
+
+static void
+random_params (GRand *rand, const ThUnitTable *t, ThCostParams *p)
+{
+  th_cost_params_init (p);
+  p->n = g_rand_int_range (rand, 0, 3);
+  p->beta1 = -g_rand_double_range (rand, 0.0, 1.0);
+  p->beta2 = g_rand_double_range (rand, 0.0, 1.0);
+  p->p = g_rand_int_range (rand, 2, 6);
+  p->wtc = g_rand_double_range (rand, 0.0, 2.0);
+  p->wcc = g_rand_double_range (rand, 0.0, 2.0);
+  p->wccf = g_rand_double_range (rand, 0.0, 2.0);
+  /* a zero skip weight removes the search's best shortcut: test it too */
+  p->wccg = g_rand_int_range (rand, 0, 4) == 0 ? 0.f : g_rand_double_range (rand, 0.0, 2.0);
+  th_cost_params_resolve (p, t);
+}
+
+/* The minimal path cost over every combination of the frames' candidates. */
+static double
+brute_force (const ThUnitTable *t, const ThCostParams *p, const guint8 *targets, guint n,
+             guint k)
+{
+  ThCandidate cand[8][64];
+  ThCandidateSelector *sel = th_candidate_selector_new (t, p, k);
+  guint count[8], index[8] = { 0 };
+  guint8 window[TH_CONTEXT_LEN];
+  g_autoptr (ThPath) path = th_path_new (n);
+  double best = INFINITY;
+
+  for (guint i = 0; i < n; i++) {
+    th_target_window (targets, n, i, p->n, window);
+    count[i] = th_candidate_selector_select (sel, window, NULL, cand[i]);
+    ck_assert_uint_gt (count[i], 0);
+  }
+  th_candidate_selector_free (sel);
+  for (;;) {
+    guint i;
+    for (i = 0; i < n; i++)
+      path->units[i] = cand[i][index[i]].unit;
+    th_path_score (path, t, p, targets);
+    best = MIN (best, path->pc);
+    for (i = 0; i < n; i++) {
+      if (++index[i] < count[i])
+        break;
+      index[i] = 0;
+    }
+    if (i == n)
+      return best;
+  }
+}
+
+START_TEST (test_batch_equals_brute_force)
+{
+  GRand *rand = g_rand_new_with_seed (1234);
+
+  for (int round = 0; round < 400; round++) {
+    g_autoptr (ThUnitTable) t = tiny_table (rand);
+    ThCostParams p;
+    guint n = g_rand_int_range (rand, 1, 6);
+    guint8 targets[8];
+    /* K as large as the table is no pruning at all */
+    guint k = round % 2 ? 0 : 64;
+    g_autoptr (ThPath) path = NULL;
+    double expected;
+
+    random_params (rand, t, &p);
+    for (guint i = 0; i < n; i++)
+      targets[i] = th_unit_table_unit (t, g_rand_int_range (rand, 0, th_unit_table_size (t)))->phoneme;
+    expected = brute_force (t, &p, targets, n, k);
+    path = th_viterbi_search (t, &p, targets, n, k, NULL);
+    ck_assert_ptr_nonnull (path);
+    ck_assert_msg (fabs (path->pc - expected) <= 1e-4 * MAX (1.0, expected),
+                   "round %d: viterbi %.6f, brute force %.6f", round, path->pc, expected);
+  }
+  g_rand_free (rand);
+}
+END_TEST
+
+START_TEST (test_incremental_full_lag_equals_batch)
+{
+  GRand *rand = g_rand_new_with_seed (99);
+
+  for (int round = 0; round < 200; round++) {
+    g_autoptr (ThUnitTable) t = tiny_table (rand);
+    ThCostParams p;
+    guint n = g_rand_int_range (rand, 1, 8);
+    guint8 targets[8];
+    guint k = round % 2 ? 0 : 2;
+    g_autoptr (ThPath) batch = NULL, inc = NULL;
+
+    random_params (rand, t, &p);
+    for (guint i = 0; i < n; i++)
+      targets[i] = th_unit_table_unit (t, g_rand_int_range (rand, 0, th_unit_table_size (t)))->phoneme;
+    batch = th_viterbi_search (t, &p, targets, n, k, NULL);
+    inc = th_search_run (t, &p, targets, n, k, n, NULL);
+    ck_assert_double_eq_tol (inc->pc, batch->pc, 1e-6 * MAX (1.0, batch->pc));
+    for (guint i = 0; i < n; i++)
+      ck_assert_uint_eq (inc->units[i], batch->units[i]);
+  }
+  g_rand_free (rand);
+}
+END_TEST
+
+START_TEST (test_incremental_large)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (3000, 5);
+  g_autofree guint8 *targets = th_random_targets (400, 6);
+  ThCostParams p;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  {
+    g_autoptr (ThPath) batch = th_viterbi_search (t, &p, targets, 400, 50, NULL);
+    g_autoptr (ThPath) full = th_search_run (t, &p, targets, 400, 50, 400, NULL);
+    double previous_gap = INFINITY;
+    ck_assert_double_eq_tol (full->pc, batch->pc, 1e-6 * batch->pc);
+    for (guint lag = 0; lag <= 16; lag += 8) {
+      g_autoptr (ThPath) inc = th_search_run (t, &p, targets, 400, 50, lag, NULL);
+      double gap = (inc->pc - batch->pc) / batch->pc;
+      /* never better than the optimum, and a longer lookahead does not hurt much */
+      ck_assert_msg (gap >= -1e-9, "lag %u beats the optimum: %g", lag, gap);
+      ck_assert_msg (gap <= previous_gap + 0.01, "lag %u gap %g after %g", lag, gap, previous_gap);
+      previous_gap = gap;
+      /* the emitted path is a path of the candidates: the right viseme everywhere */
+      for (guint i = 0; i < 400; i++)
+        ck_assert_int_eq (th_unit_table_unit (t, inc->units[i])->viseme,
+                          th_phoneme_viseme (targets[i]));
+    }
+    ck_assert_msg (previous_gap < 0.02, "lag 16 is %g above the optimum", previous_gap);
+  }
+}
+END_TEST
+
+START_TEST (test_latency_bound)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (2000, 11);
+  g_autofree guint8 *targets = th_random_targets (300, 12);
+  ThCostParams p;
+  ThDecision d;
+
+  th_cost_params_init (&p);
+  for (guint lag = 0; lag <= 12; lag += 4) {
+    g_autoptr (ThSearch) s = th_search_new (t, &p, 30, lag, NULL);
+    guint64 got = 0;
+    ck_assert_uint_eq (th_search_latency_frames (s), lag + TH_COST_DEFAULT_N);
+    for (guint i = 0; i < 300; i++) {
+      th_search_push (s, targets[i]);
+      while (th_search_pop (s, &d))
+        ck_assert_uint_eq (d.frame, got++);
+      /* frame i - (L + n) is decided once frame i is pushed */
+      ck_assert_uint_ge (got + th_search_latency_frames (s), i + 1);
+      ck_assert_uint_eq (th_search_pending (s), i + 1 - got);
+    }
+    th_search_finish (s);
+    while (th_search_pop (s, &d))
+      ck_assert_uint_eq (d.frame, got++);
+    ck_assert_uint_eq (got, 300);
+  }
+}
+END_TEST
+
+START_TEST (test_early_emission)
+{
+  /* one unit per viseme: every path agrees at once, so even a long lookahead
+   * emits each frame as soon as its target context is known */
+  static const guint groups[] = { 1 };
+  g_autoptr (ThUnitTable) t = th_unit_table_new (1, groups);
+  ThCostParams p;
+  ThDecision d;
+  g_autoptr (ThSearch) s = NULL;
+  guint got = 0;
+
+  for (int v = 0; v < TH_N_VISEMES; v++) {
+    float x = v;
+    ck_assert (th_unit_table_add (t, v, 0, th_viseme_representative (v), &x, NULL));
+  }
+  ck_assert (th_unit_table_finish (t, NULL));
+  th_cost_params_init (&p);
+  s = th_search_new (t, &p, 0, 50, NULL);
+  for (guint i = 0; i < 40; i++) {
+    th_search_push (s, i % 3 ? TH_PH_AA : TH_PH_M);
+    while (th_search_pop (s, &d))
+      got++;
+    ck_assert_uint_eq (got, i + 1 > p.n ? i + 1 - p.n : 0);
+  }
+}
+END_TEST
+
+START_TEST (test_reset_and_utterances)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (1000, 3);
+  g_autofree guint8 *targets = th_random_targets (60, 4);
+  ThCostParams p;
+  ThDecision d;
+  g_autoptr (ThSearch) s = NULL;
+  guint got = 0;
+
+  th_cost_params_init (&p);
+  s = th_search_new (t, &p, 20, 4, NULL);
+  for (guint i = 0; i < 30; i++)
+    th_search_push (s, targets[i]);
+  th_search_reset (s);
+  ck_assert (!th_search_pop (s, &d));
+  ck_assert_uint_eq (th_search_pending (s), 0);
+  /* two utterances in a row: each starts at frame 0 without a predecessor */
+  for (int utt = 0; utt < 2; utt++) {
+    for (guint i = 0; i < 60; i++)
+      th_search_push (s, targets[i]);
+    th_search_finish (s);
+    got = 0;
+    while (th_search_pop (s, &d)) {
+      ck_assert_uint_eq (d.frame, got);
+      if (got == 0)
+        ck_assert (d.vc == 0.f && d.sc == 0.f);
+      got++;
+    }
+    ck_assert_uint_eq (got, 60);
+  }
+  /* finishing twice, or an empty utterance, decides nothing more */
+  th_search_finish (s);
+  ck_assert (!th_search_pop (s, &d));
+}
+END_TEST
+
+START_TEST (test_viseme_fallback)
+{
+  /* no bilabial in the table: /m/ takes the nearest viseme that has units */
+  static const guint groups[] = { 1 };
+  g_autoptr (ThUnitTable) t = th_unit_table_new (1, groups);
+  const guint8 targets[] = { TH_PH_M, TH_PH_M, TH_PH_AA };
+  float x = 0.f;
+  ThCostParams p;
+  g_autoptr (ThPath) path = NULL;
+
+  ck_assert (th_unit_table_add (t, 0, 0, TH_PH_SIL, &x, NULL));
+  ck_assert (th_unit_table_add (t, 0, 1, TH_PH_AA, &x, NULL));
+  ck_assert (th_unit_table_add (t, 0, 2, TH_PH_IY, &x, NULL));
+  ck_assert (th_unit_table_finish (t, NULL));
+  ck_assert_int_eq (th_candidates_viseme (t, TH_VIS_PBM), TH_VIS_SIL);
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  path = th_viterbi_search (t, &p, targets, 3, 0, NULL);
+  ck_assert_ptr_nonnull (path);
+  ck_assert_uint_eq (path->units[0], 0);
+  ck_assert_uint_eq (path->units[2], 1);
+}
+END_TEST
+
+START_TEST (test_errors)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (100, 1);
+  const guint8 targets[] = { TH_PH_AA };
+  GError *error = NULL;
+  ThCostParams p;
+  g_autoptr (ThPath) empty = NULL;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  p.wtc = -1.f;
+  ck_assert_ptr_null (th_viterbi_search (t, &p, targets, 1, 0, &error));
+  ck_assert_error_matches (error, TH_SEARCH_ERROR, TH_SEARCH_ERROR_PARAMS);
+  g_clear_error (&error);
+  ck_assert_ptr_null (th_search_new (t, &p, 0, 4, &error));
+  g_clear_error (&error);
+  p.wtc = 1.f;
+  empty = th_viterbi_search (t, &p, targets, 0, 0, &error);
+  ck_assert_ptr_nonnull (empty);
+  ck_assert_uint_eq (empty->n_frames, 0);
+}
+END_TEST
+
+static Suite *
+viterbi_suite (void)
+{
+  Suite *s = suite_create ("viterbi");
+  TCase *tc = tcase_create ("general");
+  tcase_set_timeout (tc, 120);
+  tcase_add_test (tc, test_batch_equals_brute_force);
+  tcase_add_test (tc, test_incremental_full_lag_equals_batch);
+  tcase_add_test (tc, test_incremental_large);
+  tcase_add_test (tc, test_latency_bound);
+  tcase_add_test (tc, test_early_emission);
+  tcase_add_test (tc, test_reset_and_utterances);
+  tcase_add_test (tc, test_viseme_fallback);
+  tcase_add_test (tc, test_errors);
+  suite_add_tcase (s, tc);
+  return s;
+}
+
+TH_CHECK_MAIN (viterbi_suite)
