@@ -8,6 +8,7 @@ lib_sources = files(
   'th-search.c',
   'th-metrics.c',
   'th-units-random.c',
+  'th-units-open.c',
   # timing sequences: core, one file per format, the reader table
   'th-timing.c',
   'th-timing-textgrid.c',
@@ -24,6 +25,8 @@ lib_deps = [glib_dep, json_dep, m_dep]
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
   include_directories : config_inc,
+  # the search's inner loops gain 10-15% from -O3 (th-bench)
+  override_options : ['optimization=3'],
   # position-independent so the GStreamer plugin (a shared module) can link it
   pic : true)
 

@@ -114,7 +114,8 @@ read_mark (Marks *marks, JsonParser *parser, const char *line, guint lineno, GEr
                          "\"type\" is missing or not a string");
     return FALSE;
   }
-  if (!value && (!strcmp (type, "viseme") || !strcmp (type, "word") || !strcmp (type, "sentence"))) {
+  if (!value && (strcmp (type, "viseme") == 0 || strcmp (type, "word") == 0
+                 || strcmp (type, "sentence") == 0)) {
     g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_PARSE,
                  "%s mark without a string \"value\"", type);
     return FALSE;

@@ -40,6 +40,7 @@ GQuark th_units_error_quark (void);
 typedef enum {
   TH_UNITS_ERROR_INVALID,  /* out of order, bad phoneme, bad dimensions */
   TH_UNITS_ERROR_EMPTY,    /* no units to search */
+  TH_UNITS_ERROR_OPEN,     /* a database that cannot be opened */
 } ThUnitsError;
 
 /* GROUP_SIZES[g] dimensions in group g; their sum is the feature dimension D. */

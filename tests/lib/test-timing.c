@@ -506,7 +506,8 @@ START_TEST (test_textgrid_mfa)
   assert_seg (t->words, 1, 550, 910, "forced", TH_PH_AX);
   ck_assert_str_eq (g_array_index (t->words, ThSegment, 2).symbol, "aligner");
   for (guint i = 0; i < t->segments->len; i++)
-    ck_assert_msg (has_flag (t->segments, i, TH_SEGMENT_WORD_START) == (i == 0 || i == 8 || i == 13),
+    ck_assert_msg (has_flag (t->segments, i, TH_SEGMENT_WORD_START)
+                       == (i == 0 || i == 8 || i == 13),
                    "word start at %u", i);
 }
 END_TEST
@@ -596,7 +597,8 @@ START_TEST (test_textgrid_bom_and_writer)
                                         "\"TextGrid\"\n\nxmin = 0\nxmax = 1.358685\n"
                                         "tiers? <exists>\nsize = 2\nitem []:\n"));
   ck_assert_ptr_nonnull (strstr (written, "name = \"phones\"\n        xmin = 0\n"
-                                          "        xmax = 1.358685\n        intervals: size = 18\n"));
+                                          "        xmax = 1.358685\n"
+                                          "        intervals: size = 18\n"));
   ck_assert_ptr_nonnull (strstr (written, "intervals [4]:\n            xmin = 0.23\n"
                                           "            xmax = 0.33\n            text = \"tʲ\"\n"));
   ck_assert_ptr_nonnull (strstr (written, "name = \"words\""));
@@ -947,7 +949,8 @@ START_TEST (test_malformed_json)
     { J ("\"segments\":[{\"start\":0,\"end\":1,\"symbol\":\"\xff\"}]}"), TH_TIMING_ERROR_ENCODING },
     { J ("\"segments\":[{\"start\":0,\"end\":1e300,\"symbol\":\"a\"}]}"), TH_TIMING_ERROR_VALUE },
     { J ("\"segments\":[{\"start\":0,\"end\":1e999,\"symbol\":\"a\"}]}"), TH_TIMING_ERROR_VALUE },
-    { J ("\"segments\":[{\"start_ns\":0,\"end_ns\":1.5,\"symbol\":\"a\"}]}"), TH_TIMING_ERROR_PARSE },
+    { J ("\"segments\":[{\"start_ns\":0,\"end_ns\":1.5,\"symbol\":\"a\"}]}"),
+      TH_TIMING_ERROR_PARSE },
     { J ("\"segments\":[{\"start\":0,\"end\":1,\"end_ns\":2000000000,\"symbol\":\"a\"}]}"),
       TH_TIMING_ERROR_VALUE },
     { J ("\"segments\":[{\"start\":0,\"end\":1}]}"), TH_TIMING_ERROR_PARSE },
@@ -1075,9 +1078,10 @@ START_TEST (test_autodetect_extension)
 {
   /* HTK and GRID share a syntax: implausible lengths for both leave it to the name */
   const char *lines = "0 10 a\n10 20 b\n";
-  g_autoptr (ThTiming) as_grid = th_timing_read_data (lines, strlen (lines), NULL, "x.align", NULL);
-  g_autoptr (ThTiming) as_htk = th_timing_read_data (lines, strlen (lines), NULL, "dir.x/x.lab", NULL);
-  g_autoptr (ThTiming) neither = th_timing_read_data (lines, strlen (lines), "auto", NULL, NULL);
+  gsize len = strlen (lines);
+  g_autoptr (ThTiming) as_grid = th_timing_read_data (lines, len, NULL, "x.align", NULL);
+  g_autoptr (ThTiming) as_htk = th_timing_read_data (lines, len, NULL, "dir.x/x.lab", NULL);
+  g_autoptr (ThTiming) neither = th_timing_read_data (lines, len, "auto", NULL, NULL);
   const char *htk = "0 1500000 sil\n1500000 2300000 HH\n";
   g_autoptr (ThTiming) plausible = th_timing_read_data (htk, strlen (htk), NULL, "x.align", NULL);
 
