@@ -76,20 +76,6 @@ th_target_weights (const ThCostParams *params, float *v)
 }
 
 float
-th_target_cost_weighted (const ThCostParams *params, const float *v, const guint8 *targets,
-                         const ThUnit *unit)
-{
-  const float *m = th_phoneme_distance_matrix ();
-  const guint8 *ctx = unit->context + TH_MAX_CONTEXT;
-  int n = params->n;
-  float sum = 0.f;
-
-  for (int t = -n; t <= n; t++)
-    sum += v[t + n] * m[targets[t + n] * TH_N_PHONEMES + ctx[t]];
-  return sum;
-}
-
-float
 th_target_cost (const ThCostParams *params, const guint8 *targets, const ThUnit *unit)
 {
   float v[TH_CONTEXT_LEN];

@@ -55,8 +55,19 @@ float th_target_cost (const ThCostParams *params, const guint8 *targets, const T
 /* The normalised context weights v_t / sum v of eq. (1), 2n+1 values, and eq. (1)
  * with them precomputed (the hot loop of candidate selection). */
 void th_target_weights (const ThCostParams *params, float *v);
-float th_target_cost_weighted (const ThCostParams *params, const float *v,
-                               const guint8 *targets, const ThUnit *unit);
+static inline float
+th_target_cost_weighted (const ThCostParams *params, const float *v, const guint8 *targets,
+                         const ThUnit *unit)
+{
+  const float *m = th_phoneme_distance_matrix ();
+  const guint8 *ctx = unit->context + TH_MAX_CONTEXT;
+  int n = params->n;
+  float sum = 0.f;
+
+  for (int t = -n; t <= n; t++)
+    sum += v[t + n] * m[targets[t + n] * TH_N_PHONEMES + ctx[t]];
+  return sum;
+}
 
 /* Eq. (3), between two feature vectors of TABLE. */
 float th_visual_cost (const ThCostParams *params, const ThUnitTable *table,

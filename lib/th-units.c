@@ -1,21 +1,12 @@
 /* th-units.c: the unit table. */
 #include "th-units.h"
+#include "th-units-private.h"
 
 #include <math.h>
 #include <string.h>
 
 G_DEFINE_QUARK (th-units-error-quark, th_units_error)
 
-struct _ThUnitTable {
-  gint ref_count;
-  guint n_groups;
-  guint group_offset[TH_MAX_FEATURE_GROUPS + 1];
-  guint dim;
-  GArray *units;      /* ThUnit */
-  GArray *features;   /* float, dim per unit */
-  gboolean finished;
-  GArray *by_viseme[TH_N_VISEMES]; /* guint32 unit indices */
-};
 
 ThUnitTable *
 th_unit_table_new (guint n_groups, const guint *group_sizes)

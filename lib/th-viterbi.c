@@ -1,5 +1,6 @@
 /* th-viterbi.c: the column step and the batch search. */
 #include "th-viterbi.h"
+#include "th-units-private.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -171,14 +172,28 @@ th_column_rank (ThColumn *col, ThStepScratch *s)
   col->n_ranked = m;
 }
 
-/* Eq. (3) with the layout in the scratch: the same sums as th_visual_cost. */
+typedef float v4sf __attribute__ ((vector_size (16)));
+
+/* Eq. (3) with the layout in the scratch: the same sums as th_visual_cost, four
+ * dimensions at a time (SSE2, part of every x86-64; other targets get the same
+ * code through GCC's generic vectors). */
 static inline float
 visual_cost (const ThStepScratch *s, const float *k, const float *a, const float *b)
 {
   float f = 0.f;
   for (guint g = 0; g < s->n_groups; g++) {
-    float d2 = 0.f;
-    for (guint d = s->group_offset[g]; d < s->group_offset[g + 1]; d++) {
+    guint d = s->group_offset[g], end = s->group_offset[g + 1];
+    v4sf acc4 = { 0.f, 0.f, 0.f, 0.f };
+    float d2;
+    for (; d + 4 <= end; d += 4) {
+      v4sf x, y, e;
+      __builtin_memcpy (&x, a + d, sizeof x);
+      __builtin_memcpy (&y, b + d, sizeof y);
+      e = x - y;
+      acc4 += e * e;
+    }
+    d2 = acc4[0] + acc4[1] + acc4[2] + acc4[3];
+    for (; d < end; d++) {
       float e = a[d] - b[d];
       d2 += e * e;
     }
@@ -187,14 +202,17 @@ visual_cost (const ThStepScratch *s, const float *k, const float *a, const float
   return f;
 }
 
-/* Cost of reaching unit U (features FU) from index I of PREV. */
+/* Cost of reaching unit U (features FU) from index I of PREV, or INFINITY as soon
+ * as it is clear that it cannot beat BEST (the skip cost is cheaper to get than
+ * the visual cost, so it goes first). */
 static inline double
 transition (const ThUnitTable *table, const ThCostParams *params, const ThStepScratch *s,
             const float *skip_w, const ThColumn *prev, guint32 i, const ThUnit *unit,
-            const float *fu)
+            const float *fu, double best)
 {
   guint32 pu = prev->cand[i].unit;
-  const ThUnit *pred = th_unit_table_unit (table, pu);
+  const ThUnit *pred = th_unit_table_unit_fast (table, pu);
+  double c;
   float g;
 
   /* eq. (4) from the weights table (see th_skip_cost) */
@@ -204,9 +222,11 @@ transition (const ThUnitTable *table, const ThCostParams *params, const ThStepSc
     gint64 step = (gint64) unit->frame - (gint64) pred->frame;
     g = step == 1 ? 0.f : skip_w[step == 0 ? 1 : step == -1 ? 2 : MIN ((guint64) ABS (step), params->p)];
   }
-  return prev->acc[i]
-         + params->wcc * params->wccf * visual_cost (s, params->k, fu, th_unit_table_features (table, pu))
-         + params->wcc * params->wccg * g;
+  c = prev->acc[i] + (double) params->wcc * params->wccg * g;
+  if (c >= best)
+    return INFINITY;
+  return c + (double) params->wcc * params->wccf
+                 * visual_cost (s, params->k, fu, th_unit_table_features_fast (table, pu));
 }
 
 void
@@ -237,20 +257,23 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
 
   for (guint j = 0; j < cur->n; j++) {
     guint32 u = cur->cand[j].unit;
-    const float *fu = th_unit_table_features (table, u);
-    const ThUnit *unit = th_unit_table_unit (table, u);
+    const float *fu = th_unit_table_features_fast (table, u);
+    const ThUnit *unit = th_unit_table_unit_fast (table, u);
     double best = INFINITY;
     gint32 best_i = -1;
 
     /* Near predecessors (same sentence, fewer than p frames apart) exactly: units
-     * are stored in recording order, so they are u-near .. u+near. */
-    for (int d = -near; d <= near; d++) {
+     * are stored in recording order, so they are u-near .. u+near. The recorded
+     * predecessor u-1 (skip cost 0) goes first: it usually wins, and then bounds
+     * the rest. */
+    for (int k = 0; k <= 2 * near; k++) {
+      int d = k == 0 ? -1 : k - 1 - near + (k - 1 - near >= -1);
       gint64 pu = (gint64) u + d;
       gint32 i;
       double c;
       if (pu < 0 || pu >= n_units || (i = s->position[pu]) < 0 || !isfinite (prev->acc[i]))
         continue;
-      c = transition (table, params, s, skip_w, prev, i, unit, fu);
+      c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
       if (c < best) {
         best = c;
         best_i = i;
@@ -266,7 +289,7 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
        * grow at least as fast as the index) or in another sentence */
       if (ABS ((gint64) prev->cand[i].unit - (gint64) u) <= near)
         continue;
-      c = transition (table, params, s, skip_w, prev, i, unit, fu);
+      c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
       if (c < best) {
         best = c;
         best_i = i;

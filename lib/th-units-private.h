@@ -1,0 +1,29 @@
+/* th-units-private.h: the unit table's layout, for the search's inner loops in
+ * lib/ only (the public API keeps the table opaque). */
+#pragma once
+
+#include "th-units.h"
+
+struct _ThUnitTable {
+  gint ref_count;
+  guint n_groups;
+  guint group_offset[TH_MAX_FEATURE_GROUPS + 1];
+  guint dim;
+  GArray *units;      /* ThUnit */
+  GArray *features;   /* float, dim per unit */
+  gboolean finished;
+  GArray *by_viseme[TH_N_VISEMES]; /* guint32 unit indices */
+};
+
+/* Unchecked accessors: U must be a valid index. */
+static inline const ThUnit *
+th_unit_table_unit_fast (const ThUnitTable *table, guint u)
+{
+  return &((const ThUnit *) table->units->data)[u];
+}
+
+static inline const float *
+th_unit_table_features_fast (const ThUnitTable *table, guint u)
+{
+  return &((const float *) table->features->data)[(gsize) u * table->dim];
+}
