@@ -40,7 +40,43 @@ conf.set_quoted('TH_SOURCE_DIR', meson.project_source_root())
 configure_file(output : 'config.h', configuration : conf)
 config_inc = include_directories('.')
 
+gst_req = '>= 1.22'
+gst_dep = dependency('gstreamer-1.0', version : gst_req, required : get_option('gstreamer'))
+gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req, required : get_option('gstreamer'))
+gstaudio_dep = dependency('gstreamer-audio-1.0', version : gst_req, required : get_option('gstreamer'))
+gstvideo_dep = dependency('gstreamer-video-1.0', version : gst_req, required : get_option('gstreamer'))
+gstcheck_dep = dependency('gstreamer-check-1.0', version : gst_req, required : false)
+espeak_dep = dependency('espeak-ng', required : get_option('espeak'))
+have_gst = gst_dep.found() and gstbase_dep.found() and gstaudio_dep.found() and gstvideo_dep.found()
+
+# OpenCV (C++ only, behind lib/th-mouth-track.h): face finding and head-motion
+# compensation of the analysis. Debian's split packages (libopencv-core-dev ...)
+# ship no opencv4.pc: then the libraries and /usr/include/opencv4 are looked up.
+opencv_dep = dependency('opencv4', required : false)
+if get_option('opencv').disabled()
+  opencv_dep = dependency('', required : false)
+elif not opencv_dep.found()
+  cxx = meson.get_compiler('cpp')
+  opencv_libs = []
+  foreach name : ['opencv_core', 'opencv_imgproc', 'opencv_video', 'opencv_objdetect']
+    opencv_libs += cxx.find_library(name, required : get_option('opencv'))
+  endforeach
+  opencv_inc_dir = '/usr/include/opencv4'
+  opencv_ok = cxx.has_header('opencv2/video/tracking.hpp',
+    args : ['-I' + opencv_inc_dir], required : get_option('opencv'))
+  foreach l : opencv_libs
+    opencv_ok = opencv_ok and l.found()
+  endforeach
+  if opencv_ok
+    opencv_dep = declare_dependency(dependencies : opencv_libs,
+      compile_args : ['-isystem' + opencv_inc_dir])
+  endif
+endif
+
 subdir('lib')
+if have_gst
+  subdir('plugins')
+endif
 subdir('tools')
 if get_option('tests').allowed()
   subdir('tests')

@@ -22,6 +22,28 @@ lib_sources = files(
 
 lib_deps = [glib_dep, json_dep, m_dep]
 
+# articulator trajectories (the synthetic speaker); espeak-ng text to speech
+lib_sources += files('th-coarticulation.c')
+if espeak_dep.found()
+  lib_sources += files('th-tts.c')
+  lib_deps += espeak_dep
+endif
+
+# phoneme alignment: spectral features and warping; the aligner itself needs espeak-ng
+lib_sources += files('th-mfcc.c', 'th-dtw.c')
+if espeak_dep.found()
+  lib_sources += files('th-align.c')
+endif
+
+# the speaker database file: reader, writer, image coding, random databases
+zlib_dep = dependency('zlib')
+lib_sources += files('th-db.c', 'th-db-access.c', 'th-db-writer.c', 'th-db-store.c', 'th-db-file.c',
+  'th-db-image.c', 'th-db-random.c')
+lib_deps += zlib_dep
+
+# mouth features of the analysis: PCA texture parameters, measured geometry
+lib_sources += files('th-mouth-features.c')
+
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
   include_directories : config_inc,
@@ -33,3 +55,30 @@ th_lib = static_library('talkinghead', lib_sources,
 th_dep = declare_dependency(link_with : th_lib,
   include_directories : include_directories('.'),
   dependencies : lib_deps)
+
+# The synthetic speaker's renderer: offscreen OpenGL (OSMesa). Apart from
+# libtalkinghead so that only what renders links Mesa.
+osmesa_dep = dependency('osmesa', required : get_option('osmesa'))
+png_dep = dependency('libpng', required : get_option('osmesa'))
+have_render = osmesa_dep.found() and png_dep.found()
+if have_render
+  th_render_lib = static_library('talkinghead-render',
+    files('th-head-model.c', 'th-head-render.c', 'th-head-motion.c', 'th-image.c')
+      + (espeak_dep.found() ? files('th-synth-take.c') : []),
+    dependencies : [th_dep, osmesa_dep, png_dep],
+    include_directories : config_inc)
+  th_render_dep = declare_dependency(link_with : th_render_lib,
+    dependencies : [th_dep, osmesa_dep, png_dep])
+endif
+
+# Face finding, head-motion compensation and mouth extraction (OpenCV, C++ behind
+# th-mouth-track.h). Apart from libtalkinghead so that only the analysis links OpenCV.
+have_mouth_track = opencv_dep.found()
+if have_mouth_track
+  th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
+    dependencies : [glib_dep, opencv_dep],
+    override_options : ['optimization=3'])
+  th_mouth_track_dep = declare_dependency(link_with : th_mouth_track_lib,
+    include_directories : include_directories('.'),
+    dependencies : [th_dep, opencv_dep])
+endif

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "th-db.h"
 #include "th-units-random.h"
 
 static ThUnitTable *
@@ -34,11 +35,14 @@ th_unit_table_open (const char *spec, GError **error)
   }
   if (g_str_has_prefix (spec, "random:"))
     return open_random (spec, error);
-  if (!g_file_test (spec, G_FILE_TEST_EXISTS)) {
-    g_set_error (error, TH_UNITS_ERROR, TH_UNITS_ERROR_OPEN, "Database \"%s\" does not exist", spec);
-    return NULL;
+  {
+    g_autoptr (GError) local = NULL;
+    g_autoptr (ThDb) db = th_db_open (spec, &local);
+    if (db == NULL) {
+      /* th_db_open's message names the path and the fault */
+      g_set_error_literal (error, TH_UNITS_ERROR, TH_UNITS_ERROR_OPEN, local->message);
+      return NULL;
+    }
+    return th_db_unit_table (db);
   }
-  g_set_error (error, TH_UNITS_ERROR, TH_UNITS_ERROR_OPEN,
-               "\"%s\" is not a speaker database this version can read", spec);
-  return NULL;
 }

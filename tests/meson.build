@@ -16,6 +16,7 @@ lib_tests = {
   'cost' : ['lib/test-cost.c'],
   'viterbi' : ['lib/test-viterbi.c'],
   'metrics' : ['lib/test-metrics.c'],
+  'db' : ['lib/test-db.c'],
 }
 
 foreach name, srcs : lib_tests
@@ -24,8 +25,105 @@ foreach name, srcs : lib_tests
   test(name, exe, env : test_env, suite : 'lib', timeout : 300)
 endforeach
 
+# The synthetic speaker: coarticulation always; speech, rendering and the
+# recording tool where espeak-ng, OSMesa and GStreamer are there.
+synth_tests = {'coarticulation' : [['lib/test-coarticulation.c'], [th_dep]]}
+if espeak_dep.found()
+  synth_tests += {'tts' : [['lib/test-tts.c'], [th_dep]]}
+endif
+if have_render and espeak_dep.found()
+  synth_tests += {'synth' : [['lib/test-synth.c'], [th_render_dep]]}
+endif
+foreach name, spec : synth_tests
+  exe = executable('test-' + name, spec[0], dependencies : spec[1] + [check_dep])
+  test(name, exe, env : test_env, suite : 'lib', timeout : 300)
+endforeach
+if is_variable('th_record_synthetic')
+  record_env = environment()
+  record_env.set('CK_DEFAULT_TIMEOUT', '300')
+  record_env.set('G_DEBUG', 'fatal-criticals')
+  record_env.set('TH_RECORD_SYNTHETIC', th_record_synthetic.full_path())
+  exe = executable('test-record-synthetic', 'tools/test-record-synthetic.c',
+    include_directories : include_directories('lib'),
+    dependencies : [th_dep, gst_dep, check_dep])
+  test('record-synthetic', exe, env : record_env, suite : 'tools', timeout : 600,
+    depends : th_record_synthetic)
+endif
+
+# th-db end to end (make-random, info, verify, export, contact-sheet, bench, bad input)
+test('th-db', find_program('tools/test-th-db.sh'), args : [th_db_exe], suite : 'tools',
+  timeout : 120)
+
+# The analysis: PCA, mouth geometry and head-motion compensation (OpenCV), then
+# th-build-db end to end on GRID clips (TH_GRID_DIR; skipped without them)
+if have_mouth_track
+  exe = executable('test-mouth', 'lib/test-mouth.c',
+    dependencies : [th_mouth_track_dep, check_dep])
+  test('mouth', exe, env : test_env, suite : 'lib', timeout : 300)
+endif
+if is_variable('th_build_db')
+  build_db_env = environment()
+  build_db_env.set('CK_DEFAULT_TIMEOUT', '600')
+  build_db_env.set('G_DEBUG', 'fatal-criticals')
+  build_db_env.set('TH_SOURCE_DIR', meson.project_source_root())
+  build_db_env.set('TH_BUILD_DB', th_build_db.full_path())
+  exe = executable('test-build-db', 'tools/test-build-db.c',
+    include_directories : include_directories('lib'),
+    dependencies : [th_dep, check_dep])
+  test('build-db', exe, env : build_db_env, suite : 'tools', timeout : 900,
+    depends : th_build_db)
+endif
+
 # Meant to fail: proves that the runner counts checks (a runner linked wrongly
 # against two Check copies runs zero checks and "passes").
 must_fail = executable('test-must-fail', 'lib/test-must-fail.c',
   dependencies : [th_dep, check_dep])
 test('must-fail', must_fail, env : test_env, suite : 'lib', should_fail : true)
+
+# Element tests: gstcheck only (it bundles Check), with a registry of their own.
+if have_gst and gstcheck_dep.found()
+  element_env = environment()
+  # the system's plugins (fakesink, audioconvert ...) and ours from the build
+  element_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', gst_dep.get_variable('pluginsdir'))
+  element_env.set('GST_PLUGIN_PATH_1_0', plugin_dir)
+  element_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
+  # Scan in-process: a sanitizer build's plugin cannot load into the scanner
+  # helper. That loads every system plugin into the test, and many of them (v4l2's
+  # udev monitor, OpenNI drivers ...) never free what they keep, so LeakSanitizer
+  # stays off for element tests; ASan and UBSan errors still fail them, and the lib
+  # tests keep leak detection for all of lib/.
+  element_env.set('GST_REGISTRY_FORK', 'no')
+  element_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:strict_string_checks=1')
+  element_env.set('CK_DEFAULT_TIMEOUT', '300')
+  element_env.set('TH_FIXTURES', meson.current_source_dir() / 'fixtures')
+  element_env.set('G_DEBUG', 'fatal-criticals')
+
+  element_tests = {
+    'unitselect' : ['elements/unitselect.c'],
+    'phonemesrc' : ['elements/phonemesrc.c'],
+    'avsync' : ['elements/avsync.c'],
+    'speakersrc' : ['elements/speakersrc.c'],
+    'mouthcompositor' : ['elements/mouthcompositor.c'],
+  }
+  foreach name, srcs : element_tests
+    exe = executable('test-element-' + name, srcs,
+      dependencies : [th_dep, gst_dep, gstcheck_dep, gstbase_dep, gstvideo_dep],
+      c_args : ['-DGST_USE_UNSTABLE_API'])
+    test(name, exe, env : element_env, suite : 'elements', timeout : 600,
+      depends : gst_plugin)
+  endforeach
+endif
+
+# Phoneme alignment: MFCC, DTW and TTS self-alignment (lib, needs espeak-ng); GRID
+# clips through th-media-audio (GStreamer decoding, plain Check: no gstcheck here)
+if espeak_dep.found()
+  test_align = executable('test-align', 'lib/test-align.c',
+    dependencies : [th_dep, check_dep])
+  test('align', test_align, env : test_env, suite : 'lib', timeout : 300)
+endif
+if is_variable('th_media_audio_dep')
+  test_align_grid = executable('test-align-grid', 'tools/test-align-grid.c',
+    include_directories : include_directories('lib'),
+    dependencies : [th_dep, th_media_audio_dep, check_dep])
+  test('align-grid', test_align_grid, env : test_env, suite : 'tools', timeout : 600)
+endif

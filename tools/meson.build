@@ -6,3 +6,74 @@ if get_option('bench').allowed()
   benchmark('unit-selection', th_bench, args : ['--sizes', '1000,10000', '--utterances', '10'],
     timeout : 600)
 endif
+
+# th-record-synthetic: the synthetic speaker (OSMesa renderer, espeak-ng, GStreamer encoders)
+if have_render and espeak_dep.found() and have_gst
+  gstapp_dep = dependency('gstreamer-app-1.0', version : gst_req)
+  corpus_res = import('gnome').compile_resources('th-corpus-resources',
+    'th-corpus.gresource.xml',
+    source_dir : meson.project_source_root() / 'data',
+    c_name : 'th_corpus')
+  th_record_synthetic = executable('th-record-synthetic',
+    'th-record-synthetic.c', 'th-corpus.c', 'th-mkv-writer.c', corpus_res,
+    dependencies : [th_render_dep, gst_dep, gstapp_dep, gio_dep],
+    install : true)
+endif
+
+# th-media-audio: the audio track of any recording (GStreamer), for th-align and the
+# analysis; th-align: phoneme alignment of a transcript to a recording
+if have_gst and espeak_dep.found()
+  th_media_audio_deps = [gst_dep, gstaudio_dep,
+    dependency('gstreamer-app-1.0', version : gst_req), glib_dep]
+  th_media_audio_lib = static_library('th-media-audio', 'th-media-audio.c',
+    dependencies : th_media_audio_deps)
+  th_media_audio_dep = declare_dependency(link_with : th_media_audio_lib,
+    include_directories : include_directories('.'),
+    dependencies : th_media_audio_deps)
+  th_align_exe = executable('th-align', 'th-align.c',
+    dependencies : [th_dep, th_media_audio_dep],
+    install : true)
+endif
+
+# th-say: the main command, text in, talking-head video out
+if have_gst
+  th_say = executable('th-say', 'th-say.c', 'th-say-speaker.c',
+    dependencies : [gst_dep, gio_dep],
+    install : true)
+endif
+
+# th-bench-select: unitselect's figures on a speaker database (held-out sentences)
+if have_gst and get_option('bench').allowed()
+  th_bench_select = executable('th-bench-select', 'th-bench-select.c',
+    dependencies : [th_dep, gst_dep],
+    install : true)
+endif
+
+# th-db: looking inside a speaker database (info, verify, export, contact sheet, bench)
+th_db_exe = executable('th-db', 'th-db.c', 'th-db-png.c',
+  dependencies : [th_dep, dependency('libpng')],
+  install : true)
+
+# th-build-db: the analysis, recordings -> speaker database (GStreamer decoding,
+# OpenCV face finding and head-motion compensation, th-align for word timings)
+if have_gst and espeak_dep.found() and have_mouth_track
+  th_media_video_lib = static_library('th-media-video', 'th-media-video.c',
+    dependencies : [gst_dep, gstvideo_dep, dependency('gstreamer-app-1.0', version : gst_req)])
+  th_media_video_dep = declare_dependency(link_with : th_media_video_lib,
+    include_directories : include_directories('.'),
+    dependencies : [gst_dep, gstvideo_dep])
+  th_build_db = executable('th-build-db', 'th-build-db.c',
+    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep],
+    install : true)
+endif
+
+# th-bench-compositor: mouthcompositor alone at 1280x720 on one core against
+# GStreamer's compositor overlaying a patch of the same size
+if have_gst and get_option('bench').allowed()
+  th_bench_compositor = executable('th-bench-compositor', 'th-bench-compositor.c',
+    dependencies : [th_dep, gst_dep],
+    install : true)
+  benchmark('compositor', th_bench_compositor, args : ['--frames', '300'],
+    env : {'GST_PLUGIN_PATH_1_0' : plugin_dir},
+    depends : gst_plugin, timeout : 600)
+endif

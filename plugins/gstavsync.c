@@ -1,0 +1,592 @@
+/* gstavsync.c: audio and video in sync, continuous, ending together.
+ *
+ * SECTION:element-avsync
+ * @title: avsync
+ *
+ * avsync sits at the end of a talking-head pipeline, with the speech on `asink`
+ * and the animated video on `vsink`, and delivers both on `asrc` and `vsrc`:
+ *
+ * - Continuous streams: a GAP on the audio becomes silence and a GAP on the video
+ *   repeats the last frame, so encoders and muxers downstream see no holes
+ *   between utterances of a live talking head.
+ * - Ending together: the EOS of the first stream to end is held back until the
+ *   other ends; then the shorter one is padded (silence, or the last frame repeated) up to the end of
+ *   the longer one rounded up to a whole video frame, and both end. Audio and
+ *   video durations then differ by less than one frame.
+ * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
+ *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
+ *   cut does not click.
+ * - #GstThAvSync:av-offset reports the offset it measured: the running time of
+ *   the first video frame minus that of the first audio sample of the stream
+ *   (or since the last flush); 0 when both are on one grid.
+ *
+ * The lookahead of unitselect delays the video branch in time, not in
+ * timestamps: the sinks compensate it through the LATENCY query, which avsync
+ * answers for each branch from its own upstream.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 phonemesrc text="Hello" name=s  speakersrc database=speaker.thdb ! m.video  mouthcompositor name=m database=speaker.thdb ! videoconvert ! av.vsink  s.phonemes ! unitselect database=speaker.thdb ! m.units  s.audio ! av.asink  avsync name=av  av.vsrc ! queue ! videoconvert ! autovideosink  av.asrc ! queue ! audioconvert ! autoaudiosink
+ * ]| A talking head in a window.
+ * |[
+ * gst-launch-1.0 audiotestsrc num-buffers=20 ! avsync name=av ! fakesink  videotestsrc num-buffers=25 ! av.vsink  av.vsrc ! fakesink
+ * ]| Test sources: the shorter audio is padded with silence to the video's end.
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstavsync.h"
+
+#include <gst/audio/audio.h>
+#include <gst/video/video.h>
+
+GST_DEBUG_CATEGORY_STATIC (gst_th_av_sync_debug);
+#define GST_CAT_DEFAULT gst_th_av_sync_debug
+
+#define DEFAULT_FADE (5 * GST_MSECOND)
+#define SILENCE_CHUNK (20 * GST_MSECOND)
+
+enum {
+  PROP_0,
+  PROP_FADE,
+  PROP_AV_OFFSET,
+};
+
+struct _GstThAvSync {
+  GstElement parent;
+
+  GstPad *asink, *vsink, *asrc, *vsrc;
+
+  GMutex lock;
+  /* everything below is protected by lock */
+  GstClockTime fade;           /* property: fade-in after a cut, ns */
+  gint64 av_offset;            /* property: measured, ns */
+  GstAudioInfo audio_info;     /* from the audio caps */
+  gint fps_n, fps_d;           /* from the video caps (0/1 until known) */
+  GstSegment asegment, vsegment;
+  GstClockTime audio_end;      /* stream time after the last audio pushed */
+  GstClockTime video_end;      /* stream time after the last frame pushed */
+  GstClockTime first_audio_rt, first_video_rt; /* running times, for av_offset */
+  GstBuffer *last_frame;       /* for GAP and padding */
+  gboolean audio_eos, video_eos, finished;
+  gboolean fade_pending;       /* the next audio buffer fades in */
+};
+
+static GstStaticPadTemplate asink_template = GST_STATIC_PAD_TEMPLATE ("asink",
+    GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS ("audio/x-raw, format = (string) { S16LE, F32LE }, layout = interleaved"));
+static GstStaticPadTemplate asrc_template = GST_STATIC_PAD_TEMPLATE ("asrc",
+    GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS ("audio/x-raw, format = (string) { S16LE, F32LE }, layout = interleaved"));
+static GstStaticPadTemplate vsink_template = GST_STATIC_PAD_TEMPLATE ("vsink",
+    GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+static GstStaticPadTemplate vsrc_template = GST_STATIC_PAD_TEMPLATE ("vsrc",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+
+#define gst_th_av_sync_parent_class parent_class
+G_DEFINE_TYPE (GstThAvSync, gst_th_av_sync, GST_TYPE_ELEMENT);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (avsync, "avsync", GST_RANK_NONE, GST_TYPE_TH_AV_SYNC,
+    GST_DEBUG_CATEGORY_INIT (gst_th_av_sync_debug, "avsync", 0, "talking-head A/V sync"));
+
+/* ---- helpers (lock held) -------------------------------------------------- */
+
+static GstClockTime
+frame_duration (GstThAvSync *self)
+{
+  if (self->fps_n <= 0)
+    return 0;
+  return gst_util_uint64_scale (GST_SECOND, self->fps_d, self->fps_n);
+}
+
+/* T rounded up to the video frame grid. */
+static GstClockTime
+frame_ceil (GstThAvSync *self, GstClockTime t)
+{
+  guint64 frame;
+  if (self->fps_n <= 0)
+    return t;
+  frame = gst_util_uint64_scale_ceil (t, self->fps_n, (guint64) self->fps_d * GST_SECOND);
+  return gst_util_uint64_scale (frame, (guint64) self->fps_d * GST_SECOND, self->fps_n);
+}
+
+static void
+measure_offset (GstThAvSync *self)
+{
+  if (GST_CLOCK_TIME_IS_VALID (self->first_audio_rt)
+      && GST_CLOCK_TIME_IS_VALID (self->first_video_rt))
+    self->av_offset = GST_CLOCK_DIFF (self->first_audio_rt, self->first_video_rt);
+}
+
+/* Silence from the audio end up to END, in chunks. */
+static GstFlowReturn
+push_silence (GstThAvSync *self, GstClockTime end)
+{
+  GstFlowReturn ret = GST_FLOW_OK;
+  gint rate = GST_AUDIO_INFO_RATE (&self->audio_info);
+  gint bpf = GST_AUDIO_INFO_BPF (&self->audio_info);
+
+  if (rate <= 0 || !GST_CLOCK_TIME_IS_VALID (self->audio_end))
+    return GST_FLOW_OK;
+  while (ret == GST_FLOW_OK && self->audio_end < end) {
+    /* whole samples, computed from the sample position so nothing drifts */
+    guint64 first = gst_util_uint64_scale_round (self->audio_end, rate, GST_SECOND);
+    guint64 last = gst_util_uint64_scale_round (MIN (end, self->audio_end + SILENCE_CHUNK), rate,
+                                                GST_SECOND);
+    GstBuffer *buf;
+    GstMapInfo map;
+    if (last <= first)
+      break;
+    buf = gst_buffer_new_allocate (NULL, (last - first) * bpf, NULL);
+    gst_buffer_map (buf, &map, GST_MAP_WRITE);
+    gst_audio_format_info_fill_silence (self->audio_info.finfo, map.data, map.size);
+    gst_buffer_unmap (buf, &map);
+    GST_BUFFER_PTS (buf) = gst_util_uint64_scale (first, GST_SECOND, rate);
+    GST_BUFFER_DURATION (buf) = gst_util_uint64_scale (last, GST_SECOND, rate) - GST_BUFFER_PTS (buf);
+    GST_BUFFER_OFFSET (buf) = first;
+    GST_BUFFER_OFFSET_END (buf) = last;
+    self->audio_end = GST_BUFFER_PTS (buf) + GST_BUFFER_DURATION (buf);
+    g_mutex_unlock (&self->lock);
+    ret = gst_pad_push (self->asrc, buf);
+    g_mutex_lock (&self->lock);
+  }
+  return ret;
+}
+
+/* The last frame again, frame by frame, up to END. */
+static GstFlowReturn
+repeat_frame (GstThAvSync *self, GstClockTime end)
+{
+  GstFlowReturn ret = GST_FLOW_OK;
+  GstClockTime dur = frame_duration (self);
+
+  if (!self->last_frame || dur == 0 || !GST_CLOCK_TIME_IS_VALID (self->video_end))
+    return GST_FLOW_OK;
+  while (ret == GST_FLOW_OK && self->video_end < end) {
+    GstBuffer *buf = gst_buffer_copy (self->last_frame);
+    GST_BUFFER_PTS (buf) = self->video_end;
+    GST_BUFFER_DURATION (buf) = dur;
+    GST_BUFFER_FLAG_UNSET (buf, GST_BUFFER_FLAG_DISCONT);
+    self->video_end += dur;
+    g_mutex_unlock (&self->lock);
+    ret = gst_pad_push (self->vsrc, buf);
+    g_mutex_lock (&self->lock);
+  }
+  return ret;
+}
+
+/* ---- audio --------------------------------------------------------------- */
+
+static void
+fade_in (GstThAvSync *self, GstBuffer *buf)
+{
+  gint rate = GST_AUDIO_INFO_RATE (&self->audio_info);
+  gint channels = GST_AUDIO_INFO_CHANNELS (&self->audio_info);
+  gsize n = gst_util_uint64_scale (self->fade, rate, GST_SECOND), frames;
+  GstMapInfo map;
+
+  if (n == 0 || !gst_buffer_map (buf, &map, GST_MAP_READWRITE))
+    return;
+  frames = map.size / GST_AUDIO_INFO_BPF (&self->audio_info);
+  for (gsize i = 0; i < MIN (n, frames); i++) {
+    float g = (float) i / n;
+    for (gint c = 0; c < channels; c++) {
+      if (GST_AUDIO_INFO_FORMAT (&self->audio_info) == GST_AUDIO_FORMAT_S16LE) {
+        gint16 *s = (gint16 *) map.data + i * channels + c;
+        *s = (gint16) (*s * g);
+      } else {
+        float *s = (float *) map.data + i * channels + c;
+        *s *= g;
+      }
+    }
+  }
+  gst_buffer_unmap (buf, &map);
+}
+
+static GstFlowReturn
+gst_th_av_sync_audio_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  GstClockTime pts = GST_BUFFER_PTS (buf);
+
+  g_mutex_lock (&self->lock);
+  if (GST_CLOCK_TIME_IS_VALID (pts)) {
+    if (!GST_CLOCK_TIME_IS_VALID (self->first_audio_rt)) {
+      self->first_audio_rt = gst_segment_to_running_time (&self->asegment, GST_FORMAT_TIME, pts);
+      measure_offset (self);
+    }
+    self->audio_end = pts + (GST_BUFFER_DURATION_IS_VALID (buf)
+                                 ? GST_BUFFER_DURATION (buf)
+                                 : gst_util_uint64_scale (gst_buffer_get_size (buf) / MAX (GST_AUDIO_INFO_BPF (&self->audio_info), 1),
+                                                          GST_SECOND, MAX (GST_AUDIO_INFO_RATE (&self->audio_info), 1)));
+  }
+  if (self->fade_pending) {
+    self->fade_pending = FALSE;
+    buf = gst_buffer_make_writable (buf);
+    fade_in (self, buf);
+  }
+  g_mutex_unlock (&self->lock);
+  return gst_pad_push (self->asrc, buf);
+}
+
+/* ---- video --------------------------------------------------------------- */
+
+static GstFlowReturn
+gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  GstClockTime pts = GST_BUFFER_PTS (buf);
+
+  g_mutex_lock (&self->lock);
+  if (GST_CLOCK_TIME_IS_VALID (pts)) {
+    if (!GST_CLOCK_TIME_IS_VALID (self->first_video_rt)) {
+      self->first_video_rt = gst_segment_to_running_time (&self->vsegment, GST_FORMAT_TIME, pts);
+      measure_offset (self);
+    }
+    self->video_end = pts + (GST_BUFFER_DURATION_IS_VALID (buf) ? GST_BUFFER_DURATION (buf)
+                                                                : frame_duration (self));
+  }
+  gst_buffer_replace (&self->last_frame, buf);
+  g_mutex_unlock (&self->lock);
+  return gst_pad_push (self->vsrc, buf);
+}
+
+/* ---- events -------------------------------------------------------------- */
+
+/* Both ended: pad the shorter stream to the longer one's end on the frame grid,
+ * then end both. Lock held. */
+static void
+finish (GstThAvSync *self)
+{
+  GstClockTime end = 0;
+
+  if (GST_CLOCK_TIME_IS_VALID (self->audio_end))
+    end = MAX (end, self->audio_end);
+  if (GST_CLOCK_TIME_IS_VALID (self->video_end))
+    end = MAX (end, self->video_end);
+  end = frame_ceil (self, end);
+  GST_INFO_OBJECT (self, "both ended: audio %" GST_TIME_FORMAT ", video %" GST_TIME_FORMAT
+                   ", padding to %" GST_TIME_FORMAT, GST_TIME_ARGS (self->audio_end),
+                   GST_TIME_ARGS (self->video_end), GST_TIME_ARGS (end));
+  push_silence (self, end);
+  repeat_frame (self, end);
+  self->finished = TRUE;
+  g_mutex_unlock (&self->lock);
+  gst_pad_push_event (self->asrc, gst_event_new_eos ());
+  gst_pad_push_event (self->vsrc, gst_event_new_eos ());
+  g_mutex_lock (&self->lock);
+}
+
+/* EOS on one branch is held back (not waited for: both branches may come from
+ * one source thread, as phonemesrc's do); the second EOS pads and ends both. */
+static gboolean
+handle_eos (GstThAvSync *self, gboolean audio)
+{
+  g_mutex_lock (&self->lock);
+  if (audio)
+    self->audio_eos = TRUE;
+  else
+    self->video_eos = TRUE;
+  if (self->audio_eos && self->video_eos && !self->finished)
+    finish (self);
+  g_mutex_unlock (&self->lock);
+  return TRUE;
+}
+
+static gboolean
+handle_gap (GstThAvSync *self, GstEvent *event, gboolean audio)
+{
+  GstClockTime ts, duration, end;
+  gboolean handled = TRUE;
+
+  gst_event_parse_gap (event, &ts, &duration);
+  end = GST_CLOCK_TIME_IS_VALID (duration) ? ts + duration : ts;
+  g_mutex_lock (&self->lock);
+  if (audio) {
+    if (!GST_CLOCK_TIME_IS_VALID (self->audio_end))
+      self->audio_end = ts;
+    handled = GST_AUDIO_INFO_RATE (&self->audio_info) > 0;
+    if (handled)
+      push_silence (self, end);
+  } else {
+    handled = self->last_frame != NULL && frame_duration (self) > 0;
+    if (handled)
+      repeat_frame (self, frame_ceil (self, end));
+  }
+  g_mutex_unlock (&self->lock);
+  if (handled) {
+    gst_event_unref (event);
+    return TRUE;
+  }
+  /* nothing to fill with yet (no caps or no frame): pass it on */
+  return gst_pad_push_event (audio ? self->asrc : self->vsrc, event);
+}
+
+static void
+reset_branch (GstThAvSync *self, gboolean audio)
+{
+  if (audio) {
+    self->audio_eos = FALSE;
+    self->audio_end = GST_CLOCK_TIME_NONE;
+    self->first_audio_rt = GST_CLOCK_TIME_NONE;
+    self->fade_pending = TRUE;
+  } else {
+    self->video_eos = FALSE;
+    self->video_end = GST_CLOCK_TIME_NONE;
+    self->first_video_rt = GST_CLOCK_TIME_NONE;
+  }
+  self->finished = FALSE;
+}
+
+static gboolean
+gst_th_av_sync_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  gboolean audio = pad == self->asink;
+  GstPad *srcpad = audio ? self->asrc : self->vsrc;
+
+  switch (GST_EVENT_TYPE (event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps *caps;
+      gboolean ok = TRUE;
+      gst_event_parse_caps (event, &caps);
+      g_mutex_lock (&self->lock);
+      if (audio) {
+        ok = gst_audio_info_from_caps (&self->audio_info, caps);
+      } else {
+        GstVideoInfo info;
+        ok = gst_video_info_from_caps (&info, caps);
+        if (ok) {
+          self->fps_n = GST_VIDEO_INFO_FPS_N (&info);
+          self->fps_d = GST_VIDEO_INFO_FPS_D (&info);
+        }
+      }
+      g_mutex_unlock (&self->lock);
+      if (!ok) {
+        GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("Invalid %s caps", audio ? "audio" : "video"),
+                           ("%" GST_PTR_FORMAT, caps));
+        gst_event_unref (event);
+        return FALSE;
+      }
+      break;
+    }
+    case GST_EVENT_SEGMENT: {
+      const GstSegment *segment;
+      gst_event_parse_segment (event, &segment);
+      if (segment->format != GST_FORMAT_TIME) {
+        GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("avsync needs TIME segments"), (NULL));
+        gst_event_unref (event);
+        return FALSE;
+      }
+      g_mutex_lock (&self->lock);
+      *(audio ? &self->asegment : &self->vsegment) = *segment;
+      g_mutex_unlock (&self->lock);
+      break;
+    }
+    case GST_EVENT_GAP:
+      return handle_gap (self, event, audio);
+    case GST_EVENT_EOS:
+      gst_event_unref (event);
+      return handle_eos (self, audio);
+    case GST_EVENT_FLUSH_STOP:
+      g_mutex_lock (&self->lock);
+      reset_branch (self, audio);
+      g_mutex_unlock (&self->lock);
+      break;
+    default:
+      break;
+  }
+  return gst_pad_push_event (srcpad, event);
+}
+
+/* Each branch's queries go to its own upstream: the sinks then compensate the
+ * video branch's lookahead through the latency they get. */
+static gboolean
+gst_th_av_sync_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  return gst_pad_peer_query (pad == self->asrc ? self->asink : self->vsink, query);
+}
+
+static gboolean
+gst_th_av_sync_sink_query (GstPad *pad, GstObject *parent, GstQuery *query)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  if (GST_QUERY_IS_SERIALIZED (query) || GST_QUERY_TYPE (query) == GST_QUERY_CAPS
+      || GST_QUERY_TYPE (query) == GST_QUERY_ACCEPT_CAPS || GST_QUERY_TYPE (query) == GST_QUERY_ALLOCATION)
+    return gst_pad_peer_query (pad == self->asink ? self->asrc : self->vsrc, query);
+  return gst_pad_query_default (pad, parent, query);
+}
+
+static GstIterator *
+gst_th_av_sync_iterate_internal_links (GstPad *pad, GstObject *parent)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (parent);
+  GstPad *other = pad == self->asink ? self->asrc : pad == self->asrc ? self->asink
+                  : pad == self->vsink ? self->vsrc : self->vsink;
+  GValue value = G_VALUE_INIT;
+  GstIterator *it;
+
+  g_value_init (&value, GST_TYPE_PAD);
+  g_value_set_object (&value, other);
+  it = gst_iterator_new_single (GST_TYPE_PAD, &value);
+  g_value_unset (&value);
+  return it;
+}
+
+/* ---- state and properties ------------------------------------------------ */
+
+static void
+reset (GstThAvSync *self)
+{
+  g_mutex_lock (&self->lock);
+  reset_branch (self, TRUE);
+  reset_branch (self, FALSE);
+  self->fade_pending = FALSE;
+  self->av_offset = 0;
+  gst_audio_info_init (&self->audio_info);
+  self->fps_n = 0;
+  self->fps_d = 1;
+  gst_segment_init (&self->asegment, GST_FORMAT_TIME);
+  gst_segment_init (&self->vsegment, GST_FORMAT_TIME);
+  gst_buffer_replace (&self->last_frame, NULL);
+  g_mutex_unlock (&self->lock);
+}
+
+static GstStateChangeReturn
+gst_th_av_sync_change_state (GstElement *element, GstStateChange transition)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (element);
+  GstStateChangeReturn ret;
+
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED)
+    reset (self);
+  ret = GST_ELEMENT_CLASS (parent_class)->change_state (element, transition);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY)
+    reset (self);
+  return ret;
+}
+
+static void
+gst_th_av_sync_set_property (GObject *object, guint prop_id, const GValue *value,
+                             GParamSpec *pspec)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (object);
+
+  switch (prop_id) {
+    case PROP_FADE:
+      g_mutex_lock (&self->lock);
+      self->fade = g_value_get_uint64 (value);
+      g_mutex_unlock (&self->lock);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+}
+
+static void
+gst_th_av_sync_get_property (GObject *object, guint prop_id, GValue *value, GParamSpec *pspec)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (object);
+
+  g_mutex_lock (&self->lock);
+  switch (prop_id) {
+    case PROP_FADE:
+      g_value_set_uint64 (value, self->fade);
+      break;
+    case PROP_AV_OFFSET:
+      g_value_set_int64 (value, self->av_offset);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  g_mutex_unlock (&self->lock);
+}
+
+static void
+gst_th_av_sync_finalize (GObject *object)
+{
+  GstThAvSync *self = GST_TH_AV_SYNC (object);
+
+  gst_buffer_replace (&self->last_frame, NULL);
+  g_mutex_clear (&self->lock);
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+gst_th_av_sync_class_init (GstThAvSyncClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+
+  gobject_class->set_property = gst_th_av_sync_set_property;
+  gobject_class->get_property = gst_th_av_sync_get_property;
+  gobject_class->finalize = gst_th_av_sync_finalize;
+
+  /**
+   * GstThAvSync:fade:
+   *
+   * Length of the fade-in of the audio after a cut (a flush), in nanoseconds.
+   */
+  g_object_class_install_property (gobject_class, PROP_FADE,
+      g_param_spec_uint64 ("fade", "Fade",
+          "Fade-in of the audio after a cut (barge-in), in nanoseconds", 0, GST_SECOND,
+          DEFAULT_FADE, G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING));
+  /**
+   * GstThAvSync:av-offset:
+   *
+   * Running time of the first video frame minus that of the first audio sample,
+   * measured on the streams as they arrive (since the start or the last flush).
+   */
+  g_object_class_install_property (gobject_class, PROP_AV_OFFSET,
+      g_param_spec_int64 ("av-offset", "A/V offset",
+          "Measured: running time of the first video frame minus that of the first audio "
+          "sample, ns (since the start or the last flush)", G_MININT64, G_MAXINT64, 0,
+          G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
+
+  gst_element_class_add_static_pad_template (element_class, &asink_template);
+  gst_element_class_add_static_pad_template (element_class, &vsink_template);
+  gst_element_class_add_static_pad_template (element_class, &asrc_template);
+  gst_element_class_add_static_pad_template (element_class, &vsrc_template);
+  gst_element_class_set_static_metadata (element_class, "Talking-head A/V sync",
+      "Filter/Audio/Video/Talking head",
+      "Delivers audio and video continuous (silence and repeated frames over gaps), "
+      "ending together on the video frame grid, with a fade after a cut",
+      "talkinghead developers");
+  element_class->change_state = GST_DEBUG_FUNCPTR (gst_th_av_sync_change_state);
+}
+
+static GstPad *
+make_pad (GstThAvSync *self, GstStaticPadTemplate *templ, const char *name)
+{
+  GstPad *pad = gst_pad_new_from_static_template (templ, name);
+  GST_PAD_SET_PROXY_CAPS (pad);
+  GST_PAD_SET_PROXY_ALLOCATION (pad);
+  gst_pad_set_iterate_internal_links_function (pad,
+      GST_DEBUG_FUNCPTR (gst_th_av_sync_iterate_internal_links));
+  gst_element_add_pad (GST_ELEMENT (self), pad);
+  return pad;
+}
+
+static void
+gst_th_av_sync_init (GstThAvSync *self)
+{
+  g_mutex_init (&self->lock);
+  self->fade = DEFAULT_FADE;
+
+  self->asink = make_pad (self, &asink_template, "asink");
+  gst_pad_set_chain_function (self->asink, GST_DEBUG_FUNCPTR (gst_th_av_sync_audio_chain));
+  self->vsink = make_pad (self, &vsink_template, "vsink");
+  gst_pad_set_chain_function (self->vsink, GST_DEBUG_FUNCPTR (gst_th_av_sync_video_chain));
+  self->asrc = make_pad (self, &asrc_template, "asrc");
+  self->vsrc = make_pad (self, &vsrc_template, "vsrc");
+  for (int i = 0; i < 2; i++) {
+    GstPad *sink = i ? self->vsink : self->asink, *src = i ? self->vsrc : self->asrc;
+    gst_pad_set_event_function (sink, GST_DEBUG_FUNCPTR (gst_th_av_sync_sink_event));
+    gst_pad_set_query_function (sink, GST_DEBUG_FUNCPTR (gst_th_av_sync_sink_query));
+    gst_pad_set_query_function (src, GST_DEBUG_FUNCPTR (gst_th_av_sync_src_query));
+  }
+  reset (self);
+}

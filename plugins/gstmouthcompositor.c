@@ -1,0 +1,1672 @@
+/* gstmouthcompositor.c: the mouth compositor of the talking head.
+ *
+ * SECTION:element-mouthcompositor
+ * @title: mouthcompositor
+ *
+ * mouthcompositor puts the mouth images that unitselect chose into a background
+ * video of the speaker. It has two always sink pads:
+ *
+ * - `video`: the background, any raw video in I420, YV12, NV12, NV21, Y42B, Y444,
+ *   YUY2, UYVY, RGBA, BGRA, ARGB, ABGR, RGBx, BGRx, xRGB, xBGR, RGB or BGR. Frames
+ *   from speakersrc carry a #GstThPlacementMeta that says where the mouth lies in
+ *   each of them; frames without one (videotestsrc, a camera) get the placement of
+ *   the #GstThMouthCompositor:mouth-x, #GstThMouthCompositor:mouth-y,
+ *   #GstThMouthCompositor:mouth-width, #GstThMouthCompositor:mouth-height and
+ *   #GstThMouthCompositor:mouth-angle properties.
+ * - `units`: application/x-th-mouth-units with a framerate (unitselect's output):
+ *   one unit record per frame (lib/th-stream.h).
+ *
+ * The source pad `src` has the caps of the video pad: the frames are changed in
+ * place, in their own format (no conversion; the mouth image is converted into
+ * the frame's colour space with the matrix and range of its caps), and keep their
+ * metas.
+ *
+ * For each background frame the element takes the unit whose time span contains
+ * the middle of the frame (so units and video may run at different rates),
+ * decodes the unit's normalized mouth image from the #GstThMouthCompositor:database
+ * (an LRU cache of #GstThMouthCompositor:cache-size decoded images), warps it with
+ * the placement (bilinear) and blends it in under an elliptical mask inscribed in
+ * the mouth image, with a soft edge #GstThMouthCompositor:feather pixels wide.
+ * With #GstThMouthCompositor:color-match (the default) the patch is first
+ * matched to the background, per colour channel of the frame's format: its
+ * contrast is scaled by the ratio of the standard deviations of background and
+ * patch over the border ring of the mask (its outer feather + 3 pixels; the gain
+ * bounded to 2/3 .. 3/2), then the difference that remains on the mask's edge is
+ * interpolated into the patch as a smooth membrane (pull-push, as in seamless
+ * cloning) and added: this matches the means, the shading and even a background
+ * that changes along the edge, so no seam shows. Subsampled chroma is blended
+ * with the mean mask and premultiplied patch colour of the pixels it covers.
+ *
+ * The decoded-image cache has its own lock; the database is immutable and
+ * shared; everything else belongs to the aggregator's streaming thread.
+ *
+ * The rest unit (TH_UNIT_REST, silence and GAP events of the units stream) shows
+ * the background unchanged: the background is taken to show the closed, neutral
+ * mouth. Such frames pass through untouched.
+ *
+ * ## Timing
+ * Like cccombiner, the element waits for the unit of each frame. When none has
+ * come by the frame's deadline (live pipelines; the element adds one frame of
+ * latency to what upstream reports, unitselect's lookahead included) the unit
+ * shown last is held for up to two more frames, then the rest mouth is shown.
+ * Units that come too late are dropped. A hole in the units stream (the next unit
+ * starts after the frame) shows the rest mouth.
+ *
+ * ## End of stream
+ * The output ends when the video ends, or once the units have ended and every
+ * unit has been shown (the video may be an endless loop of speakersrc): the
+ * frames of the background after the last unit are dropped and EOS goes out.
+ * With #GstThMouthCompositor:keep-background the background goes on with the rest
+ * mouth after the units' EOS, until the video ends.
+ *
+ * ## Alpha
+ * With #GstThMouthCompositor:alpha the video pad accepts only RGBA, BGRA, ARGB
+ * and ABGR, and the output's alpha channel is the blend mask: 0 (transparent) on
+ * the background, 255 on the mouth patch, soft in between, so that the mouth
+ * alone can be laid over another rendering of the face by a downstream
+ * compositor. The colour channels are those of the normal output.
+ *
+ * ## Errors
+ * A missing or unreadable database fails the change to PAUSED. Units caps
+ * without a framerate, video caps in another format (or without alpha when
+ * #GstThMouthCompositor:alpha is set) fail negotiation; a unit that is not in the
+ * database (unitselect and mouthcompositor were given different databases) is a
+ * stream error; a damaged mouth image is a warning and that frame shows the rest
+ * mouth.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 speakersrc database=random:500 ! mouthcompositor name=m database=random:500 ! videoconvert ! autovideosink phonemesrc text="Hello world, I am a talking head." name=s s.phonemes ! unitselect database=random:500 ! m.units s.audio ! fakesink
+ * ]| A generated test speaker saying a sentence (run with a real database
+ * file instead of random:500 for a real speaker). The output ends with the
+ * sentence.
+ * |[
+ * gst-launch-1.0 videotestsrc pattern=smpte num-buffers=100 ! video/x-raw,format=I420,width=640,height=480 ! mouthcompositor name=m database=random:500 mouth-x=320 mouth-y=360 mouth-width=192 debug-overlay=true ! videoconvert ! autovideosink phonemesrc text="Testing one two three" name=s s.phonemes ! unitselect database=random:500 ! m.units s.audio ! fakesink
+ * ]| Mouths on a test pattern, placed by the properties, with the debug overlay
+ * (unit, sequence and frame, phoneme, viseme, target and concatenation cost).
+ * |[
+ * gst-launch-1.0 speakersrc database=random:500 ! video/x-raw,format=RGBA ! mouthcompositor name=m database=random:500 alpha=true ! videoconvert ! pngenc ! multifilesink location=mouth-%05d.png phonemesrc text="Only the mouth" name=s s.phonemes ! unitselect database=random:500 ! m.units s.audio ! fakesink
+ * ]| The mouth alone on a transparent background, as PNG files.
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstmouthcompositor.h"
+
+#include <math.h>
+#include <string.h>
+#include <gst/video/video.h>
+
+#include "gstthdatabase.h"
+#include "gstthplacementmeta.h"
+#include "th-phoneme.h"
+#include "th-stream.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
+#define GST_CAT_DEFAULT gst_th_mouth_compositor_debug
+
+#define DEFAULT_DATABASE NULL
+#define DEFAULT_MOUTH_X -1.0
+#define DEFAULT_MOUTH_Y -1.0
+#define DEFAULT_MOUTH_WIDTH -1.0
+#define DEFAULT_MOUTH_HEIGHT -1.0
+#define DEFAULT_MOUTH_ANGLE 0.0
+#define DEFAULT_FEATHER 4.0
+#define DEFAULT_COLOR_MATCH TRUE
+#define DEFAULT_ALPHA FALSE
+#define DEFAULT_DEBUG_OVERLAY FALSE
+#define DEFAULT_KEEP_BACKGROUND FALSE
+#define DEFAULT_CACHE_SIZE 256
+
+/* frames a unit is held when the next one is late (live) */
+#define MAX_HOLD_FRAMES 2
+/* bounds of the contrast gain of the colour matching */
+#define MIN_GAIN (2.f / 3.f)
+#define MAX_GAIN 1.5f
+#define FALLBACK_FRAME_DURATION (40 * GST_MSECOND)
+
+enum {
+  PROP_0,
+  PROP_DATABASE,
+  PROP_MOUTH_X,
+  PROP_MOUTH_Y,
+  PROP_MOUTH_WIDTH,
+  PROP_MOUTH_HEIGHT,
+  PROP_MOUTH_ANGLE,
+  PROP_FEATHER,
+  PROP_COLOR_MATCH,
+  PROP_ALPHA,
+  PROP_DEBUG_OVERLAY,
+  PROP_KEEP_BACKGROUND,
+  PROP_CACHE_SIZE,
+};
+
+#define VIDEO_FORMATS \
+  "{ I420, YV12, NV12, NV21, Y42B, Y444, YUY2, UYVY, RGBA, BGRA, ARGB, ABGR, " \
+  "RGBx, BGRx, xRGB, xBGR, RGB, BGR }"
+#define ALPHA_FORMATS "{ RGBA, BGRA, ARGB, ABGR }"
+
+static GstStaticPadTemplate video_template = GST_STATIC_PAD_TEMPLATE ("video",
+    GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (VIDEO_FORMATS)));
+
+static GstStaticPadTemplate units_template = GST_STATIC_PAD_TEMPLATE ("units",
+    GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS (TH_MOUTH_UNITS_CAPS_NAME ", framerate = (fraction) [ 1/1, 1000/1 ]"));
+
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE ("src",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (VIDEO_FORMATS)));
+
+/* A decoded mouth image in the LRU cache. */
+typedef struct {
+  guint unit;
+  guint8 *rgb;
+  GList link;   /* in lru, data = the entry */
+} CachedMouth;
+
+/* The colour space of the output: val = m * (R, G, B) + off. */
+typedef struct {
+  float m[3][3];
+  float off[3];
+} ColorTransform;
+
+/* The warped mouth of one frame, in frame pixels x0 .. x0+w-1, y0 .. y0+h-1. */
+typedef struct {
+  gint x0, y0, w, h;
+  float *val;     /* 3 per pixel: the output's colour components, 0 .. 255 */
+  float *alpha;   /* per pixel: the mask, 0 .. 1 */
+  float *dist;    /* per pixel inside the mask: distance to its edge, frame pixels */
+  float *corr;    /* 3 per pixel: the colour matching's correction (membrane) */
+  float *weight;  /* per pixel: where the correction is known (pull-push) */
+  gsize alloc;    /* pixels allocated */
+} Patch;
+
+typedef enum {
+  UNIT_FOUND,     /* a unit (or the rest mouth) for the frame */
+  UNIT_NEED_DATA, /* wait for the units pad */
+  UNIT_ENDED,     /* the units are over: end the output */
+} UnitChoice;
+
+struct _GstThMouthCompositor {
+  GstAggregator parent;
+
+  GstAggregatorPad *video_pad, *units_pad;
+
+  /* properties, protected by the object lock */
+  char *database;
+  double mouth_x, mouth_y, mouth_width, mouth_height; /* frame pixels, < 0: automatic */
+  double mouth_angle;                                 /* degrees, clockwise on screen */
+  double feather;                                     /* frame pixels */
+  gboolean color_match, alpha, debug_overlay, keep_background;
+  guint cache_size;                                   /* decoded images kept */
+
+  /* from start () to stop (): the database (immutable, any thread) */
+  ThDb *db;
+  guint n_units;
+  guint mouth_w, mouth_h;     /* the database's mouth images, pixels */
+
+  /* the decoded mouth images, protected by cache_lock */
+  GMutex cache_lock;
+  GHashTable *cache;          /* unit -> CachedMouth */
+  GQueue lru;                 /* most recently used first */
+
+  /* streaming (the aggregator's source pad task) */
+  GstVideoInfo info;          /* of the video pad, valid when have_info */
+  gboolean have_info;
+  gboolean alpha_out;         /* alpha latched at READY -> PAUSED */
+  ColorTransform color;
+  gint units_fps_n, units_fps_d;
+  ThMouthUnitRecord unit;     /* the unit of the frame being made */
+  gboolean have_shown;        /* the last frame showed a unit (not the rest mouth) */
+  ThMouthUnitRecord shown;    /* that unit */
+  guint held;                 /* frames it was held since its end (units late) */
+  guint8 *mouth_rgb;          /* the mouth image being drawn, 3 W H */
+  Patch patch;
+};
+
+#define gst_th_mouth_compositor_parent_class parent_class
+G_DEFINE_TYPE (GstThMouthCompositor, gst_th_mouth_compositor, GST_TYPE_AGGREGATOR);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (mouthcompositor, "mouthcompositor", GST_RANK_NONE,
+    GST_TYPE_TH_MOUTH_COMPOSITOR,
+    GST_DEBUG_CATEGORY_INIT (gst_th_mouth_compositor_debug, "mouthcompositor", 0,
+        "talking-head mouth compositor");
+    gst_th_placement_meta_get_info ());
+
+/* ---- mouth image cache ---------------------------------------------------- */
+
+static void
+cached_mouth_free (gpointer data)
+{
+  CachedMouth *entry = data;
+
+  g_free (entry->rgb);
+  g_free (entry);
+}
+
+static void
+cache_clear (GstThMouthCompositor *self)
+{
+  g_mutex_lock (&self->cache_lock);
+  g_queue_init (&self->lru);
+  g_hash_table_remove_all (self->cache);
+  g_mutex_unlock (&self->cache_lock);
+}
+
+/* Copies unit U's mouth image into OUT, decoding it when it is not cached. */
+static gboolean
+get_mouth (GstThMouthCompositor *self, guint u, guint8 *out, GError **error)
+{
+  gsize size = (gsize) self->mouth_w * self->mouth_h * 3;
+  CachedMouth *entry;
+  guint max;
+
+  g_mutex_lock (&self->cache_lock);
+  entry = g_hash_table_lookup (self->cache, GUINT_TO_POINTER (u));
+  if (entry) {
+    g_queue_unlink (&self->lru, &entry->link);
+    g_queue_push_head_link (&self->lru, &entry->link);
+    memcpy (out, entry->rgb, size);
+    g_mutex_unlock (&self->cache_lock);
+    return TRUE;
+  }
+  g_mutex_unlock (&self->cache_lock);
+
+  /* decode outside the lock: th_db_mouth_image is thread-safe */
+  if (!th_db_mouth_image (self->db, u, out, error))
+    return FALSE;
+
+  GST_OBJECT_LOCK (self);
+  max = self->cache_size;
+  GST_OBJECT_UNLOCK (self);
+
+  g_mutex_lock (&self->cache_lock);
+  if (max > 0 && !g_hash_table_contains (self->cache, GUINT_TO_POINTER (u))) {
+    while (self->lru.length >= max) {
+      GList *last = g_queue_pop_tail_link (&self->lru);
+      CachedMouth *old = last->data;
+      g_hash_table_remove (self->cache, GUINT_TO_POINTER (old->unit));
+    }
+    entry = g_new0 (CachedMouth, 1);
+    entry->unit = u;
+    entry->rgb = g_memdup2 (out, size);
+    entry->link.data = entry;
+    g_queue_push_head_link (&self->lru, &entry->link);
+    g_hash_table_insert (self->cache, GUINT_TO_POINTER (u), entry);
+  }
+  g_mutex_unlock (&self->cache_lock);
+  return TRUE;
+}
+
+/* ---- placement ------------------------------------------------------------ */
+
+/* The placement of the properties: the mouth image centred on (mouth-x,
+ * mouth-y), scaled to mouth-width x mouth-height and turned by mouth-angle.
+ * Automatic values: the centre at (W/2, 2H/3), a width of W/4, the height from
+ * the mouth image's aspect. */
+static void
+placement_from_properties (GstThMouthCompositor *self, float affine[6])
+{
+  double W = GST_VIDEO_INFO_WIDTH (&self->info), H = GST_VIDEO_INFO_HEIGHT (&self->info);
+  double mw = self->mouth_w, mh = self->mouth_h;
+  double cx, cy, w, h, a, sx, sy, c, s;
+
+  GST_OBJECT_LOCK (self);
+  cx = self->mouth_x >= 0 ? self->mouth_x : W / 2;
+  cy = self->mouth_y >= 0 ? self->mouth_y : H * 2 / 3;
+  w = self->mouth_width > 0 ? self->mouth_width : W / 4;
+  h = self->mouth_height > 0 ? self->mouth_height : w * mh / mw;
+  a = self->mouth_angle * G_PI / 180.0;
+  GST_OBJECT_UNLOCK (self);
+
+  sx = w / mw;
+  sy = h / mh;
+  c = cos (a);
+  s = sin (a);
+  /* x' = R S (x - m/2) + centre */
+  affine[0] = (float) (c * sx);
+  affine[1] = (float) (-s * sy);
+  affine[3] = (float) (s * sx);
+  affine[4] = (float) (c * sy);
+  affine[2] = (float) (cx - affine[0] * mw / 2 - affine[1] * mh / 2);
+  affine[5] = (float) (cy - affine[3] * mw / 2 - affine[4] * mh / 2);
+}
+
+/* The placement of BUF: its meta (scaled from the meta's mouth image size to
+ * the database's), or the properties'. */
+static void
+frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6])
+{
+  GstThPlacementMeta *meta = gst_buffer_get_th_placement_meta (buf);
+
+  if (meta && meta->mouth_width > 0 && meta->mouth_height > 0) {
+    float kx = (float) meta->mouth_width / self->mouth_w;
+    float ky = (float) meta->mouth_height / self->mouth_h;
+    affine[0] = meta->affine[0] * kx;
+    affine[1] = meta->affine[1] * ky;
+    affine[2] = meta->affine[2];
+    affine[3] = meta->affine[3] * kx;
+    affine[4] = meta->affine[4] * ky;
+    affine[5] = meta->affine[5];
+    return;
+  }
+  placement_from_properties (self, affine);
+}
+
+/* ---- colour --------------------------------------------------------------- */
+
+static void
+color_transform_init (ColorTransform *ct, const GstVideoInfo *info)
+{
+  gdouble kr, kb, kg;
+  gint offset[4], scale[4];
+
+  memset (ct, 0, sizeof (*ct));
+  if (!GST_VIDEO_INFO_IS_YUV (info)) {
+    ct->m[0][0] = ct->m[1][1] = ct->m[2][2] = 1.f;
+    return;
+  }
+  if (!gst_video_color_matrix_get_Kr_Kb (info->colorimetry.matrix, &kr, &kb)) {
+    kr = 0.299;
+    kb = 0.114;
+  }
+  kg = 1.0 - kr - kb;
+  gst_video_color_range_offsets (info->colorimetry.range, info->finfo, offset, scale);
+  ct->m[0][0] = (float) (scale[0] * kr / 255.0);
+  ct->m[0][1] = (float) (scale[0] * kg / 255.0);
+  ct->m[0][2] = (float) (scale[0] * kb / 255.0);
+  ct->m[1][0] = (float) (scale[1] * -kr / (2.0 * (1.0 - kb)) / 255.0);
+  ct->m[1][1] = (float) (scale[1] * -kg / (2.0 * (1.0 - kb)) / 255.0);
+  ct->m[1][2] = (float) (scale[1] * 0.5 / 255.0);
+  ct->m[2][0] = (float) (scale[2] * 0.5 / 255.0);
+  ct->m[2][1] = (float) (scale[2] * -kg / (2.0 * (1.0 - kr)) / 255.0);
+  ct->m[2][2] = (float) (scale[2] * -kb / (2.0 * (1.0 - kr)) / 255.0);
+  for (guint c = 0; c < 3; c++)
+    ct->off[c] = offset[c];
+}
+
+/* ---- compositing ---------------------------------------------------------- */
+
+static inline guint8 *
+comp_pixel (GstVideoFrame *frame, guint c, gint x, gint y)
+{
+  const GstVideoFormatInfo *finfo = frame->info.finfo;
+  gint ws = GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c), hs = GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c);
+
+  return (guint8 *) GST_VIDEO_FRAME_COMP_DATA (frame, c)
+         + (gsize) (y >> hs) * GST_VIDEO_FRAME_COMP_STRIDE (frame, c)
+         + (gsize) (x >> ws) * GST_VIDEO_FRAME_COMP_PSTRIDE (frame, c);
+}
+
+static inline guint8
+to_u8 (float v)
+{
+  return (guint8) CLAMP ((gint) (v + 0.5f), 0, 255);
+}
+
+static inline float
+smoothstep (float t)
+{
+  return t * t * (3.f - 2.f * t);
+}
+
+/* Warps the mouth image MOUTH (mw x mh RGB) with AFFINE into the patch: its
+ * colour in the output's colour space and the feathered elliptical mask.
+ * ALIGN: the patch's edges are multiples of it (chroma subsampling). Returns
+ * FALSE when nothing of the mouth lies in the frame. */
+static gboolean
+build_patch (GstThMouthCompositor *self, const float affine[6], const guint8 *mouth, guint mw,
+             guint mh, float feather, gint align)
+{
+  Patch *p = &self->patch;
+  const ColorTransform *ct = &self->color;
+  gint W = GST_VIDEO_INFO_WIDTH (&self->info), H = GST_VIDEO_INFO_HEIGHT (&self->info);
+  double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
+  float i0, i1, i3, i4, s, rx, ry, r2_inner;
+  float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
+  gint x0, x1, y0, y1;
+  gsize n;
+
+  if (fabs (det) < 1e-6)
+    return FALSE;
+  for (guint k = 0; k < 4; k++) {
+    float u = (k & 1) ? mw : 0, v = (k & 2) ? mh : 0;
+    float X = affine[0] * u + affine[1] * v + affine[2];
+    float Y = affine[3] * u + affine[4] * v + affine[5];
+    min_x = MIN (min_x, X); max_x = MAX (max_x, X);
+    min_y = MIN (min_y, Y); max_y = MAX (max_y, Y);
+  }
+  if (max_x <= 0 || max_y <= 0 || min_x >= W || min_y >= H)
+    return FALSE;
+  x0 = MAX (0, (gint) floorf (min_x));
+  y0 = MAX (0, (gint) floorf (min_y));
+  x1 = MIN (W, (gint) ceilf (max_x));
+  y1 = MIN (H, (gint) ceilf (max_y));
+  x0 -= x0 % align;
+  y0 -= y0 % align;
+  x1 = MIN (W, (x1 + align - 1) / align * align);
+  y1 = MIN (H, (y1 + align - 1) / align * align);
+  if (x1 <= x0 || y1 <= y0)
+    return FALSE;
+
+  p->x0 = x0;
+  p->y0 = y0;
+  p->w = x1 - x0;
+  p->h = y1 - y0;
+  n = (gsize) p->w * p->h;
+  if (n > p->alloc) {
+    p->val = g_renew (float, p->val, n * 3);
+    p->alpha = g_renew (float, p->alpha, n);
+    p->dist = g_renew (float, p->dist, n);
+    p->corr = g_renew (float, p->corr, n * 3);
+    p->weight = g_renew (float, p->weight, n);
+    p->alloc = n;
+  }
+
+  i0 = (float) (affine[4] / det);
+  i1 = (float) (-affine[1] / det);
+  i3 = (float) (-affine[3] / det);
+  i4 = (float) (affine[0] / det);
+  s = (float) sqrt (fabs (det)); /* frame pixels per mouth pixel */
+  rx = mw / 2.f;
+  ry = mh / 2.f;
+  /* inside this the pixel is farther from the edge than the feather and the
+   * colour matching's ring (|grad r| <= 1 / min (rx, ry)): no square roots */
+  {
+    float inner = 1.f - (MAX (feather, 2.f) + 2.f) / (MIN (rx, ry) * s);
+    r2_inner = inner > 0.f ? inner * inner : 0.f;
+  }
+
+  for (gint j = 0; j < p->h; j++) {
+    float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
+    float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
+    gsize row = (gsize) j * p->w;
+    for (gint i = 0; i < p->w; i++, u += i0, v += i3) {
+      gsize k = row + i;
+      float dx = (u - rx) / rx, dy = (v - ry) / ry, r2 = dx * dx + dy * dy;
+      float d, a, fx, fy, ax, ay, rgb[3];
+      gint ix, iy, ix1, iy1;
+      const guint8 *p00, *p01, *p10, *p11;
+
+      if (r2 >= 1.f) {
+        p->alpha[k] = 0.f;
+        p->dist[k] = -1.f;
+        continue;
+      }
+      /* distance to the ellipse, first order, in frame pixels */
+      if (r2 < r2_inner) {
+        d = G_MAXFLOAT;
+      } else if (r2 > 1e-8f) {
+        float r = sqrtf (r2);
+        float g = sqrtf ((dx / rx) * (dx / rx) + (dy / ry) * (dy / ry)) / r;
+        d = (1.f - r) / g * s;
+      } else {
+        d = G_MAXFLOAT;
+      }
+      if (feather > 0.f)
+        a = smoothstep (MIN (d / feather, 1.f));
+      else
+        a = MIN (d + 0.5f, 1.f);
+      p->alpha[k] = a;
+      p->dist[k] = d;
+
+      /* bilinear, pixel centres at +0.5 */
+      fx = CLAMP (u - 0.5f, 0.f, (float) (mw - 1));
+      fy = CLAMP (v - 0.5f, 0.f, (float) (mh - 1));
+      ix = (gint) fx;
+      iy = (gint) fy;
+      ix1 = MIN (ix + 1, (gint) mw - 1);
+      iy1 = MIN (iy + 1, (gint) mh - 1);
+      ax = fx - ix;
+      ay = fy - iy;
+      p00 = mouth + ((gsize) iy * mw + ix) * 3;
+      p01 = mouth + ((gsize) iy * mw + ix1) * 3;
+      p10 = mouth + ((gsize) iy1 * mw + ix) * 3;
+      p11 = mouth + ((gsize) iy1 * mw + ix1) * 3;
+      for (guint c = 0; c < 3; c++) {
+        float top = p00[c] + ax * (p01[c] - p00[c]);
+        float bottom = p10[c] + ax * (p11[c] - p10[c]);
+        rgb[c] = top + ay * (bottom - top);
+      }
+      for (guint c = 0; c < 3; c++)
+        p->val[k * 3 + c] = ct->m[c][0] * rgb[0] + ct->m[c][1] * rgb[1] + ct->m[c][2] * rgb[2]
+                            + ct->off[c];
+    }
+  }
+  return TRUE;
+}
+
+/* Pull-push (Gortler et al., "The Lumigraph"): fills the 3-channel field D
+ * (W x H) where WT < 1 from where it is known (WT = 1), smoothly, through a
+ * pyramid of 2x2 weighted means; a membrane that interpolates the colour
+ * difference on the mask's edge into the patch. */
+static void
+pull_push (float *d, float *wt, gint w, gint h)
+{
+  gint cw = (w + 1) / 2, ch = (h + 1) / 2;
+  float *cd, *cwt;
+
+  if (w <= 1 && h <= 1)
+    return;
+  cd = g_new0 (float, (gsize) cw * ch * 3);
+  cwt = g_new0 (float, (gsize) cw * ch);
+  for (gint j = 0; j < h; j++)
+    for (gint i = 0; i < w; i++) {
+      gsize k = (gsize) j * w + i, ck = (gsize) (j / 2) * cw + i / 2;
+      if (wt[k] <= 0.f)
+        continue;
+      cwt[ck] += wt[k];
+      for (guint c = 0; c < 3; c++)
+        cd[ck * 3 + c] += wt[k] * d[k * 3 + c];
+    }
+  for (gsize ck = 0; ck < (gsize) cw * ch; ck++)
+    if (cwt[ck] > 0.f) {
+      for (guint c = 0; c < 3; c++)
+        cd[ck * 3 + c] /= cwt[ck];
+      cwt[ck] = MIN (cwt[ck], 1.f);
+    }
+  pull_push (cd, cwt, cw, ch);
+  /* push: bilinear from the coarse level where the fine one is not known */
+  for (gint j = 0; j < h; j++) {
+    float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
+    gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
+    float ay = fy - y0;
+    for (gint i = 0; i < w; i++) {
+      gsize k = (gsize) j * w + i;
+      float fx = CLAMP ((i + 0.5f) / 2.f - 0.5f, 0.f, (float) (cw - 1));
+      gint x0 = (gint) fx, x1 = MIN (x0 + 1, cw - 1);
+      float ax = fx - x0, keep = MIN (wt[k], 1.f);
+      if (keep >= 1.f)
+        continue;
+      for (guint c = 0; c < 3; c++) {
+        float top = cd[((gsize) y0 * cw + x0) * 3 + c] * (1 - ax)
+                    + cd[((gsize) y0 * cw + x1) * 3 + c] * ax;
+        float bottom = cd[((gsize) y1 * cw + x0) * 3 + c] * (1 - ax)
+                       + cd[((gsize) y1 * cw + x1) * 3 + c] * ax;
+        float coarse = top * (1 - ay) + bottom * ay;
+        d[k * 3 + c] = keep > 0.f ? keep * d[k * 3 + c] + (1 - keep) * coarse : coarse;
+      }
+      wt[k] = 1.f;
+    }
+  }
+  g_free (cd);
+  g_free (cwt);
+}
+
+/* Matches the patch to the background, per channel: first the contrast, by the
+ * ratio of the standard deviations of patch and background over the border ring
+ * (the outer FEATHER + 3 pixels of the mask; bounded to MIN_GAIN .. MAX_GAIN),
+ * then the remaining difference on the mask's edge, interpolated into the patch
+ * as a smooth membrane (its mean is the difference of the means; on a face it
+ * is the shading the mouth image lacks). */
+static void
+color_match (GstThMouthCompositor *self, GstVideoFrame *frame, float feather)
+{
+  Patch *p = &self->patch;
+  gsize n = (gsize) p->w * p->h;
+  float ring = MAX (feather, 2.f) + 1.f, gain[3], mean_v[3];
+  guint known = 0;
+
+  for (guint c = 0; c < 3; c++) {
+    double sv = 0, svv = 0, sb = 0, sbb = 0, cnt = 0, var_v, var_b;
+    for (gint j = 0; j < p->h; j++)
+      for (gint i = 0; i < p->w; i++) {
+        gsize k = (gsize) j * p->w + i;
+        float v, b;
+        if (p->alpha[k] <= 0.f || p->dist[k] > ring)
+          continue;
+        v = p->val[k * 3 + c];
+        b = *comp_pixel (frame, c, p->x0 + i, p->y0 + j);
+        sv += v; svv += (double) v * v;
+        sb += b; sbb += (double) b * b;
+        cnt++;
+      }
+    if (cnt < 8)
+      return;
+    mean_v[c] = (float) (sv / cnt);
+    var_v = svv / cnt - (sv / cnt) * (sv / cnt);
+    var_b = sbb / cnt - (sb / cnt) * (sb / cnt);
+    gain[c] = var_v > 0.25 ? (float) sqrt (MAX (var_b, 0.0) / var_v) : 1.f;
+    gain[c] = CLAMP (gain[c], MIN_GAIN, MAX_GAIN);
+  }
+
+  /* the difference on the edge (the outer 1.5 pixels of the mask) */
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++) {
+      gsize k = (gsize) j * p->w + i;
+      for (guint c = 0; c < 3; c++)
+        p->val[k * 3 + c] = (p->val[k * 3 + c] - mean_v[c]) * gain[c] + mean_v[c];
+      if (p->alpha[k] > 0.f && p->dist[k] <= 1.5f) {
+        for (guint c = 0; c < 3; c++)
+          p->corr[k * 3 + c] = *comp_pixel (frame, c, p->x0 + i, p->y0 + j) - p->val[k * 3 + c];
+        p->weight[k] = 1.f;
+        known++;
+      } else {
+        p->weight[k] = 0.f;
+      }
+    }
+  if (known == 0)
+    return;
+  pull_push (p->corr, p->weight, p->w, p->h);
+  for (gsize k = 0; k < n; k++)
+    if (p->alpha[k] > 0.f)
+      for (guint c = 0; c < 3; c++)
+        p->val[k * 3 + c] += p->corr[k * 3 + c];
+}
+
+/* Blends the patch into the frame, each colour component on its own grid. */
+static void
+blend_patch (GstThMouthCompositor *self, GstVideoFrame *frame)
+{
+  const GstVideoFormatInfo *finfo = frame->info.finfo;
+  Patch *p = &self->patch;
+
+  for (guint c = 0; c < 3; c++) {
+    gint ws = GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c), hs = GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c);
+    gint bw = 1 << ws, bh = 1 << hs;
+    gint cw = GST_VIDEO_FRAME_COMP_WIDTH (frame, c), chh = GST_VIDEO_FRAME_COMP_HEIGHT (frame, c);
+    gint cx0 = p->x0 >> ws, cy0 = p->y0 >> hs;
+    gint cx1 = MIN (cw, (p->x0 + p->w + bw - 1) >> ws);
+    gint cy1 = MIN (chh, (p->y0 + p->h + bh - 1) >> hs);
+    gint pstride = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, c);
+    float inv_n = 1.f / (bw * bh);
+
+    if (ws == 0 && hs == 0) {
+      /* full resolution: one patch pixel per component pixel */
+      for (gint j = 0; j < p->h; j++) {
+        guint8 *dst = comp_pixel (frame, c, p->x0, p->y0 + j);
+        const float *a = p->alpha + (gsize) j * p->w, *v = p->val + (gsize) j * p->w * 3 + c;
+        for (gint i = 0; i < p->w; i++, dst += pstride, a++, v += 3)
+          if (*a > 0.f)
+            *dst = to_u8 (*dst + *a * (*v - *dst));
+      }
+      continue;
+    }
+    for (gint cy = cy0; cy < cy1; cy++) {
+      guint8 *row = (guint8 *) GST_VIDEO_FRAME_COMP_DATA (frame, c)
+                    + (gsize) cy * GST_VIDEO_FRAME_COMP_STRIDE (frame, c);
+      for (gint cx = cx0; cx < cx1; cx++) {
+        float sa = 0.f, sap = 0.f, a;
+        guint8 *dst;
+        for (gint y = (cy << hs) - p->y0; y < ((cy + 1) << hs) - p->y0; y++) {
+          if (y < 0 || y >= p->h)
+            continue;
+          for (gint x = (cx << ws) - p->x0; x < ((cx + 1) << ws) - p->x0; x++) {
+            gsize k;
+            if (x < 0 || x >= p->w)
+              continue;
+            k = (gsize) y * p->w + x;
+            if (p->alpha[k] > 0.f) {
+              sa += p->alpha[k];
+              sap += p->alpha[k] * p->val[k * 3 + c];
+            }
+          }
+        }
+        if (sa <= 0.f)
+          continue;
+        a = sa * inv_n;
+        dst = row + (gsize) cx * pstride;
+        *dst = to_u8 (*dst * (1.f - a) + sap * inv_n);
+      }
+    }
+  }
+}
+
+/* Alpha output: the mask in the alpha channel, transparent elsewhere. */
+static void
+write_alpha (GstThMouthCompositor *self, GstVideoFrame *frame, gboolean have_patch)
+{
+  Patch *p = &self->patch;
+  gint W = GST_VIDEO_FRAME_WIDTH (frame), H = GST_VIDEO_FRAME_HEIGHT (frame);
+  gint pstride = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, 3);
+
+  for (gint y = 0; y < H; y++) {
+    guint8 *a = comp_pixel (frame, 3, 0, y);
+    for (gint x = 0; x < W; x++, a += pstride)
+      *a = 0;
+  }
+  if (!have_patch)
+    return;
+  for (gint j = 0; j < p->h; j++) {
+    guint8 *a = comp_pixel (frame, 3, p->x0, p->y0 + j);
+    for (gint i = 0; i < p->w; i++, a += pstride)
+      *a = to_u8 (p->alpha[(gsize) j * p->w + i] * 255.f);
+  }
+}
+
+/* ---- debug overlay: a 5x7 bitmap font ------------------------------------- */
+
+static const struct {
+  char c;
+  guint8 rows[7];
+} font[] = {
+  { '0', { 0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E } },
+  { '1', { 0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E } },
+  { '2', { 0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F } },
+  { '3', { 0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E } },
+  { '4', { 0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02 } },
+  { '5', { 0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E } },
+  { '6', { 0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E } },
+  { '7', { 0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08 } },
+  { '8', { 0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E } },
+  { '9', { 0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C } },
+  { 'A', { 0x0E, 0x11, 0x11, 0x11, 0x1F, 0x11, 0x11 } },
+  { 'B', { 0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E } },
+  { 'C', { 0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E } },
+  { 'D', { 0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C } },
+  { 'E', { 0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F } },
+  { 'F', { 0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10 } },
+  { 'G', { 0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F } },
+  { 'H', { 0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11 } },
+  { 'I', { 0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E } },
+  { 'J', { 0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C } },
+  { 'K', { 0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11 } },
+  { 'L', { 0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F } },
+  { 'M', { 0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11 } },
+  { 'N', { 0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11 } },
+  { 'O', { 0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E } },
+  { 'P', { 0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10 } },
+  { 'Q', { 0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D } },
+  { 'R', { 0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11 } },
+  { 'S', { 0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E } },
+  { 'T', { 0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04 } },
+  { 'U', { 0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E } },
+  { 'V', { 0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04 } },
+  { 'W', { 0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A } },
+  { 'X', { 0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11 } },
+  { 'Y', { 0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04 } },
+  { 'Z', { 0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F } },
+  { '.', { 0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C } },
+  { '-', { 0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00 } },
+  { ':', { 0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00 } },
+  { '=', { 0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00 } },
+  { '/', { 0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00 } },
+  { '_', { 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F } },
+  { '?', { 0x0E, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04 } },
+  { ' ', { 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00 } },
+};
+
+static const guint8 *
+glyph (char c)
+{
+  c = g_ascii_toupper (c);
+  for (guint i = 0; i < G_N_ELEMENTS (font); i++)
+    if (font[i].c == c)
+      return font[i].rows;
+  return glyph ('?');
+}
+
+/* White (ON) or black pixel of the overlay. */
+static void
+put_pixel (GstVideoFrame *frame, gint x, gint y, gboolean on)
+{
+  gboolean yuv = GST_VIDEO_INFO_IS_YUV (&frame->info);
+
+  if (x < 0 || y < 0 || x >= GST_VIDEO_FRAME_WIDTH (frame) || y >= GST_VIDEO_FRAME_HEIGHT (frame))
+    return;
+  if (yuv) {
+    *comp_pixel (frame, 0, x, y) = on ? 235 : 16;
+    *comp_pixel (frame, 1, x, y) = 128;
+    *comp_pixel (frame, 2, x, y) = 128;
+  } else {
+    for (guint c = 0; c < 3; c++)
+      *comp_pixel (frame, c, x, y) = on ? 255 : 0;
+  }
+  if (GST_VIDEO_INFO_HAS_ALPHA (&frame->info))
+    *comp_pixel (frame, 3, x, y) = 255;
+}
+
+/* One line of text at (x, y) on a black box, glyphs SCALE pixels per dot. */
+static void
+draw_text (GstVideoFrame *frame, gint x, gint y, gint scale, const char *text)
+{
+  gint len = (gint) strlen (text);
+
+  for (gint j = -scale; j < 8 * scale; j++)
+    for (gint i = -scale; i < len * 6 * scale; i++) {
+      gint ch = i / (6 * scale), col = (i % (6 * scale)) / scale, row = j / scale;
+      gboolean on = FALSE;
+      if (i >= 0 && j >= 0 && col < 5 && row < 7)
+        on = (glyph (text[ch])[row] >> (4 - col)) & 1;
+      put_pixel (frame, x + i, y + j, on);
+    }
+}
+
+static void
+draw_overlay (GstThMouthCompositor *self, GstVideoFrame *frame, const ThMouthUnitRecord *r,
+              gboolean have_patch)
+{
+  gint scale = MAX (1, GST_VIDEO_FRAME_HEIGHT (frame) / 240);
+  gint line = 10 * scale, x = 2 * scale, y = 2 * scale;
+  char text[64];
+
+  if (!r || r->unit == TH_UNIT_REST) {
+    draw_text (frame, x, y, scale, "REST");
+  } else {
+    g_snprintf (text, sizeof (text), "U %u S %u F %u", r->unit, r->sequence, r->frame);
+    draw_text (frame, x, y, scale, text);
+    g_snprintf (text, sizeof (text), "PH %s VIS %s",
+                r->phoneme < TH_N_PHONEMES ? th_phoneme_name (r->phoneme) : "?",
+                r->phoneme < TH_N_PHONEMES
+                ? th_viseme_name (th_phoneme_viseme (r->phoneme)) : "?");
+    draw_text (frame, x, y + line, scale, text);
+    g_snprintf (text, sizeof (text), "TC %.3f CC %.3f", r->target_cost, r->concat_cost);
+    draw_text (frame, x, y + 2 * line, scale, text);
+  }
+  if (have_patch) {
+    /* the patch's bounding box */
+    Patch *p = &self->patch;
+    for (gint i = 0; i < p->w; i++) {
+      put_pixel (frame, p->x0 + i, p->y0, TRUE);
+      put_pixel (frame, p->x0 + i, p->y0 + p->h - 1, TRUE);
+    }
+    for (gint j = 0; j < p->h; j++) {
+      put_pixel (frame, p->x0, p->y0 + j, TRUE);
+      put_pixel (frame, p->x0 + p->w - 1, p->y0 + j, TRUE);
+    }
+  }
+}
+
+/* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
+ * (BUF itself, made writable when something is drawn), or NULL on an error
+ * already posted. */
+static GstBuffer *
+composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *r)
+{
+  gboolean mouth = r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST);
+  gboolean overlay, match, have_patch = FALSE;
+  float feather, affine[6];
+  GstVideoFrame frame;
+  GError *error = NULL;
+
+  GST_OBJECT_LOCK (self);
+  overlay = self->debug_overlay;
+  match = self->color_match;
+  feather = (float) self->feather;
+  GST_OBJECT_UNLOCK (self);
+
+  if (mouth && r->unit >= self->n_units) {
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT,
+                       ("Unit %u is not in the speaker database (%u units)", r->unit, self->n_units),
+                       ("unitselect and mouthcompositor need the same database"));
+    gst_buffer_unref (buf);
+    return NULL;
+  }
+  if (mouth && !get_mouth (self, r->unit, self->mouth_rgb, &error)) {
+    GST_ELEMENT_WARNING (self, STREAM, DECODE, ("Damaged mouth image of unit %u", r->unit),
+                         ("%s; the frame shows the rest mouth", error->message));
+    g_clear_error (&error);
+    mouth = FALSE;
+  }
+  if (!mouth && !overlay && !self->alpha_out)
+    return buf; /* the background unchanged */
+
+  buf = gst_buffer_make_writable (buf);
+  if (!gst_video_frame_map (&frame, &self->info, buf, GST_MAP_READWRITE)) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED, (NULL), ("could not map the video frame"));
+    gst_buffer_unref (buf);
+    return NULL;
+  }
+  if (mouth) {
+    const GstVideoFormatInfo *finfo = self->info.finfo;
+    gint align = 1;
+    for (guint c = 0; c < 3; c++)
+      align = MAX (align, 1 << MAX (GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c),
+                                    GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c)));
+    frame_placement (self, buf, affine);
+    have_patch = build_patch (self, affine, self->mouth_rgb, self->mouth_w, self->mouth_h,
+                              feather, align);
+    if (have_patch) {
+      if (match)
+        color_match (self, &frame, feather);
+      blend_patch (self, &frame);
+    }
+  }
+  if (self->alpha_out)
+    write_alpha (self, &frame, have_patch);
+  if (overlay)
+    draw_overlay (self, &frame, r, have_patch);
+  gst_video_frame_unmap (&frame);
+  return buf;
+}
+
+/* ---- aggregation ---------------------------------------------------------- */
+
+static GstClockTime
+units_frame_duration (GstThMouthCompositor *self)
+{
+  if (self->units_fps_n > 0 && self->units_fps_d > 0)
+    return gst_util_uint64_scale (GST_SECOND, self->units_fps_d, self->units_fps_n);
+  return FALLBACK_FRAME_DURATION;
+}
+
+/* The unit of the frame whose middle is at running time SAMPLE: *RECORD is the
+ * unit, or NULL for the rest mouth. The unit shown stays queued on the pad
+ * while it lasts (so that the aggregator calls again for the next frame, which
+ * may show it too); units that are over are dropped. */
+static UnitChoice
+choose_unit (GstThMouthCompositor *self, GstClockTime sample, gboolean timeout,
+             const ThMouthUnitRecord **record, GstFlowReturn *error)
+{
+  GstAggregatorPad *pad = self->units_pad;
+  GstBuffer *ubuf;
+  gboolean future = FALSE;
+
+  *record = NULL;
+  *error = GST_FLOW_OK;
+  while ((ubuf = gst_aggregator_pad_peek_buffer (pad))) {
+    GstClockTime start, duration;
+
+    if (self->units_fps_n == 0) {
+      /* refused caps (the error is posted) */
+      gst_buffer_unref (ubuf);
+      *error = GST_FLOW_NOT_NEGOTIATED;
+      return UNIT_FOUND;
+    }
+    if (!GST_BUFFER_PTS_IS_VALID (ubuf)) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Mouth unit without a timestamp"), (NULL));
+      gst_buffer_unref (ubuf);
+      *error = GST_FLOW_ERROR;
+      return UNIT_FOUND;
+    }
+    start = gst_segment_to_running_time (&pad->segment, GST_FORMAT_TIME, GST_BUFFER_PTS (ubuf));
+    if (!GST_CLOCK_TIME_IS_VALID (start)) {
+      GST_LOG_OBJECT (self, "unit outside the segment, dropped");
+      gst_aggregator_pad_drop_buffer (pad);
+      gst_buffer_unref (ubuf);
+      continue;
+    }
+    if (start > sample) {
+      future = TRUE;
+      gst_buffer_unref (ubuf);
+      break;
+    }
+    duration = GST_BUFFER_DURATION_IS_VALID (ubuf) ? GST_BUFFER_DURATION (ubuf)
+                                                   : units_frame_duration (self);
+    if (start + duration <= sample) {
+      /* over (or late) */
+      GST_LOG_OBJECT (self, "unit at %" GST_TIME_FORMAT " is over", GST_TIME_ARGS (start));
+      gst_aggregator_pad_drop_buffer (pad);
+      gst_buffer_unref (ubuf);
+      continue;
+    }
+    if (GST_BUFFER_FLAG_IS_SET (ubuf, GST_BUFFER_FLAG_GAP) && gst_buffer_get_size (ubuf) == 0) {
+      gst_buffer_unref (ubuf);
+      return UNIT_FOUND; /* a gap: the rest mouth */
+    }
+    if (gst_buffer_get_size (ubuf) != sizeof (ThMouthUnitRecord)) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed mouth-unit buffer"),
+                         ("need a %" G_GSIZE_FORMAT "-byte record, got %" G_GSIZE_FORMAT " bytes",
+                          sizeof (ThMouthUnitRecord), gst_buffer_get_size (ubuf)));
+      gst_buffer_unref (ubuf);
+      *error = GST_FLOW_ERROR;
+      return UNIT_FOUND;
+    }
+    gst_buffer_extract (ubuf, 0, &self->unit, sizeof (self->unit));
+    gst_buffer_unref (ubuf);
+    self->held = 0;
+    *record = &self->unit;
+    return UNIT_FOUND;
+  }
+
+  if (future)
+    return UNIT_FOUND; /* a hole in the units: the rest mouth */
+  if (gst_aggregator_pad_is_eos (pad)) {
+    gboolean keep;
+    GST_OBJECT_LOCK (self);
+    keep = self->keep_background;
+    GST_OBJECT_UNLOCK (self);
+    return keep ? UNIT_FOUND : UNIT_ENDED;
+  }
+  if (timeout) {
+    /* late units: hold the one shown last a little, then the rest mouth */
+    if (self->have_shown && self->held < MAX_HOLD_FRAMES) {
+      self->held++;
+      self->unit = self->shown;
+      *record = &self->unit;
+      GST_DEBUG_OBJECT (self, "units late: holding unit %u", self->unit.unit);
+    } else {
+      GST_DEBUG_OBJECT (self, "units late: rest mouth");
+    }
+    return UNIT_FOUND;
+  }
+  return UNIT_NEED_DATA;
+}
+
+static GstFlowReturn
+gst_th_mouth_compositor_aggregate (GstAggregator *agg, gboolean timeout)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+  GstAggregatorPad *vpad = self->video_pad;
+  GstAggregatorPad *srcpad = GST_AGGREGATOR_PAD (GST_AGGREGATOR_SRC_PAD (agg));
+  const ThMouthUnitRecord *record;
+  GstClockTime pts, duration, start, end;
+  GstFlowReturn error;
+  GstBuffer *buf;
+
+  buf = gst_aggregator_pad_peek_buffer (vpad);
+  if (!buf)
+    return gst_aggregator_pad_is_eos (vpad) ? GST_FLOW_EOS : GST_FLOW_OK;
+  if (!self->have_info) {
+    gst_buffer_unref (buf);
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, (NULL), ("video buffer before caps"));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  pts = GST_BUFFER_PTS (buf);
+  if (!GST_CLOCK_TIME_IS_VALID (pts)) {
+    gst_buffer_unref (buf);
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Video frame without a timestamp"), (NULL));
+    return GST_FLOW_ERROR;
+  }
+  start = gst_segment_to_running_time (&vpad->segment, GST_FORMAT_TIME, pts);
+  if (!GST_CLOCK_TIME_IS_VALID (start)) {
+    GST_LOG_OBJECT (self, "video frame outside the segment, dropped");
+    gst_aggregator_pad_drop_buffer (vpad);
+    gst_buffer_unref (buf);
+    return GST_FLOW_OK;
+  }
+  if (GST_BUFFER_DURATION_IS_VALID (buf))
+    duration = GST_BUFFER_DURATION (buf);
+  else if (self->info.fps_n > 0 && self->info.fps_d > 0)
+    duration = gst_util_uint64_scale (GST_SECOND, self->info.fps_d, self->info.fps_n);
+  else
+    duration = FALLBACK_FRAME_DURATION;
+  end = start + duration;
+
+  switch (choose_unit (self, start + (end - start) / 2, timeout, &record, &error)) {
+    case UNIT_NEED_DATA:
+      gst_buffer_unref (buf);
+      return GST_FLOW_OK;
+    case UNIT_ENDED:
+      GST_DEBUG_OBJECT (self, "units ended: end of stream");
+      gst_buffer_unref (buf);
+      gst_aggregator_pad_drop_buffer (vpad);
+      return GST_FLOW_EOS;
+    case UNIT_FOUND:
+      break;
+  }
+  gst_buffer_unref (buf);
+  if (error != GST_FLOW_OK)
+    return error;
+  /* what the next late frame may hold */
+  self->have_shown = record != NULL;
+  if (record)
+    self->shown = *record;
+  else
+    self->held = 0;
+
+  buf = gst_aggregator_pad_pop_buffer (vpad);
+  if (!buf)
+    return GST_FLOW_OK; /* flushed meanwhile */
+  gst_aggregator_selected_samples (agg, GST_BUFFER_PTS (buf), GST_BUFFER_DTS (buf),
+                                   GST_BUFFER_DURATION (buf), NULL);
+  buf = composite (self, buf, record);
+  if (!buf)
+    return GST_FLOW_ERROR;
+  GST_OBJECT_LOCK (srcpad);
+  srcpad->segment.position = pts + duration;
+  GST_OBJECT_UNLOCK (srcpad);
+  return gst_aggregator_finish_buffer (agg, buf);
+}
+
+static GstClockTime
+gst_th_mouth_compositor_get_next_time (GstAggregator *agg)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+
+  /* without a video frame there is nothing to time out for */
+  if (!gst_aggregator_pad_has_buffer (self->video_pad))
+    return GST_CLOCK_TIME_NONE;
+  return gst_aggregator_simple_get_next_time (agg);
+}
+
+/* ---- events and queries --------------------------------------------------- */
+
+static gboolean
+set_video_caps (GstThMouthCompositor *self, GstCaps *caps)
+{
+  GstVideoInfo info;
+  gboolean fps_changed;
+
+  if (!gst_video_info_from_caps (&info, caps)) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("Invalid video caps"), ("%" GST_PTR_FORMAT, caps));
+    return FALSE;
+  }
+  if (self->alpha_out && !GST_VIDEO_INFO_HAS_ALPHA (&info)) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("alpha=true needs video with an alpha channel"),
+                       ("got %" GST_PTR_FORMAT, caps));
+    return FALSE;
+  }
+  fps_changed = !self->have_info || info.fps_n != self->info.fps_n
+                || info.fps_d != self->info.fps_d;
+  self->info = info;
+  self->have_info = TRUE;
+  color_transform_init (&self->color, &info);
+  if (fps_changed) {
+    /* the units of a frame may come up to a frame after it (cccombiner does the same) */
+    GstClockTime frame = info.fps_n > 0 && info.fps_d > 0
+                         ? gst_util_uint64_scale (GST_SECOND, info.fps_d, info.fps_n)
+                         : FALLBACK_FRAME_DURATION;
+    gst_aggregator_set_latency (GST_AGGREGATOR (self), frame, frame);
+  }
+  GST_INFO_OBJECT (self, "video %" GST_PTR_FORMAT, caps);
+  gst_aggregator_set_src_caps (GST_AGGREGATOR (self), caps);
+  return TRUE;
+}
+
+static gboolean
+set_units_caps (GstThMouthCompositor *self, GstCaps *caps)
+{
+  GstStructure *s = gst_caps_get_structure (caps, 0);
+  gint n, d;
+
+  if (!gst_structure_get_fraction (s, "framerate", &n, &d) || n <= 0 || d <= 0) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("Mouth-unit caps without a framerate"),
+                       ("%s needs framerate=N/D (one unit per video frame), got %" GST_PTR_FORMAT,
+                        TH_MOUTH_UNITS_CAPS_NAME, caps));
+    return FALSE;
+  }
+  self->units_fps_n = n;
+  self->units_fps_d = d;
+  GST_INFO_OBJECT (self, "units %" GST_PTR_FORMAT, caps);
+  return TRUE;
+}
+
+static void
+reset_units (GstThMouthCompositor *self)
+{
+  self->have_shown = FALSE;
+  self->held = 0;
+}
+
+static gboolean
+gst_th_mouth_compositor_sink_event (GstAggregator *agg, GstAggregatorPad *pad, GstEvent *event)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+
+  switch (GST_EVENT_TYPE (event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps *caps;
+      gboolean ok;
+      gst_event_parse_caps (event, &caps);
+      ok = pad == self->video_pad ? set_video_caps (self, caps) : set_units_caps (self, caps);
+      if (!ok) {
+        gst_event_unref (event);
+        return FALSE;
+      }
+      break;
+    }
+    case GST_EVENT_SEGMENT:
+      if (pad == self->video_pad) {
+        const GstSegment *segment;
+        gst_event_parse_segment (event, &segment);
+        if (segment->format != GST_FORMAT_TIME) {
+          GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("The video needs a TIME segment"), (NULL));
+          gst_event_unref (event);
+          return FALSE;
+        }
+        gst_aggregator_update_segment (agg, segment);
+      } else {
+        /* a new units segment: times of the last unit do not carry over */
+        reset_units (self);
+      }
+      break;
+    default:
+      break;
+  }
+  return GST_AGGREGATOR_CLASS (parent_class)->sink_event (agg, pad, event);
+}
+
+/* The video caps this element takes (and gives): the template's, alpha formats
+ * only with alpha output. */
+static GstCaps *
+allowed_video_caps (GstThMouthCompositor *self)
+{
+  gboolean alpha;
+
+  GST_OBJECT_LOCK (self);
+  alpha = self->alpha;
+  GST_OBJECT_UNLOCK (self);
+  if (alpha)
+    return gst_caps_from_string (GST_VIDEO_CAPS_MAKE (ALPHA_FORMATS));
+  return gst_static_pad_template_get_caps (&video_template);
+}
+
+/* Answers a CAPS query on one video side with the other side's peer. */
+static gboolean
+query_video_caps (GstThMouthCompositor *self, GstPad *other, GstQuery *query)
+{
+  GstCaps *filter, *allowed = allowed_video_caps (self), *peer_filter, *peer, *result;
+
+  gst_query_parse_caps (query, &filter);
+  peer_filter = filter ? gst_caps_intersect_full (filter, allowed, GST_CAPS_INTERSECT_FIRST)
+                       : gst_caps_ref (allowed);
+  peer = gst_pad_peer_query_caps (other, peer_filter);
+  result = gst_caps_intersect_full (peer, allowed, GST_CAPS_INTERSECT_FIRST);
+  gst_query_set_caps_result (query, result);
+  gst_caps_unref (result);
+  gst_caps_unref (peer);
+  gst_caps_unref (peer_filter);
+  gst_caps_unref (allowed);
+  return TRUE;
+}
+
+static gboolean
+accept_video_caps (GstThMouthCompositor *self, GstPad *other, GstQuery *query)
+{
+  GstCaps *caps, *allowed = allowed_video_caps (self), *peer;
+  gboolean ok;
+
+  gst_query_parse_accept_caps (query, &caps);
+  ok = gst_caps_is_subset (caps, allowed);
+  if (ok) {
+    peer = gst_pad_peer_query_caps (other, caps);
+    ok = !gst_caps_is_empty (peer);
+    gst_caps_unref (peer);
+  }
+  gst_query_set_accept_caps_result (query, ok);
+  gst_caps_unref (allowed);
+  return TRUE;
+}
+
+static gboolean
+gst_th_mouth_compositor_sink_query (GstAggregator *agg, GstAggregatorPad *pad, GstQuery *query)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+  GstPad *srcpad = GST_AGGREGATOR_SRC_PAD (agg);
+
+  if (pad == self->video_pad) {
+    switch (GST_QUERY_TYPE (query)) {
+      case GST_QUERY_CAPS:
+        return query_video_caps (self, srcpad, query);
+      case GST_QUERY_ACCEPT_CAPS:
+        return accept_video_caps (self, srcpad, query);
+      case GST_QUERY_ALLOCATION:
+      case GST_QUERY_POSITION:
+      case GST_QUERY_DURATION:
+      case GST_QUERY_URI:
+        /* frames pass through in place: downstream's pool serves upstream */
+        return gst_pad_peer_query (srcpad, query);
+      default:
+        break;
+    }
+  } else if (GST_QUERY_TYPE (query) == GST_QUERY_ACCEPT_CAPS) {
+    /* accept any mouth-unit caps here, so that a missing framerate gets a clear
+     * error from the CAPS event rather than a bare not-negotiated */
+    GstCaps *caps;
+    gst_query_parse_accept_caps (query, &caps);
+    gst_query_set_accept_caps_result (query, gst_caps_get_size (caps) == 1
+        && gst_structure_has_name (gst_caps_get_structure (caps, 0), TH_MOUTH_UNITS_CAPS_NAME));
+    return TRUE;
+  }
+  return GST_AGGREGATOR_CLASS (parent_class)->sink_query (agg, pad, query);
+}
+
+static gboolean
+gst_th_mouth_compositor_src_query (GstAggregator *agg, GstQuery *query)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+  GstPad *video = GST_PAD (self->video_pad);
+
+  switch (GST_QUERY_TYPE (query)) {
+    case GST_QUERY_CAPS:
+      return query_video_caps (self, video, query);
+    case GST_QUERY_ACCEPT_CAPS:
+      return accept_video_caps (self, video, query);
+    case GST_QUERY_POSITION:
+    case GST_QUERY_DURATION:
+    case GST_QUERY_URI:
+      return gst_pad_peer_query (video, query);
+    default:
+      /* LATENCY: the aggregator's (upstream's maximum plus our frame) */
+      return GST_AGGREGATOR_CLASS (parent_class)->src_query (agg, query);
+  }
+}
+
+static GstFlowReturn
+gst_th_mouth_compositor_flush (GstAggregator *agg)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+  GstAggregatorPad *srcpad = GST_AGGREGATOR_PAD (GST_AGGREGATOR_SRC_PAD (agg));
+
+  reset_units (self);
+  GST_OBJECT_LOCK (srcpad);
+  srcpad->segment.position = GST_CLOCK_TIME_NONE;
+  GST_OBJECT_UNLOCK (srcpad);
+  return GST_FLOW_OK;
+}
+
+/* ---- state ---------------------------------------------------------------- */
+
+static gboolean
+gst_th_mouth_compositor_start (GstAggregator *agg)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+  g_autofree char *database = NULL;
+  GError *error = NULL;
+
+  GST_OBJECT_LOCK (self);
+  database = g_strdup (self->database);
+  self->alpha_out = self->alpha;
+  GST_OBJECT_UNLOCK (self);
+
+  self->db = gst_th_database_open (database, &error);
+  if (!self->db) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+                       ("Could not open the speaker database \"%s\"", database ? database : "(none)"),
+                       ("%s", error->message));
+    g_error_free (error);
+    return FALSE;
+  }
+  self->n_units = th_db_n_units (self->db);
+  th_db_mouth_size (self->db, &self->mouth_w, &self->mouth_h);
+  if (self->mouth_w == 0 || self->mouth_h == 0) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+                       ("The speaker database \"%s\" has no mouth images", database), (NULL));
+    g_clear_pointer (&self->db, th_db_unref);
+    return FALSE;
+  }
+  self->mouth_rgb = g_malloc ((gsize) self->mouth_w * self->mouth_h * 3);
+  self->have_info = FALSE;
+  self->units_fps_n = self->units_fps_d = 0;
+  reset_units (self);
+  GST_INFO_OBJECT (self, "%u units with %ux%u mouth images from %s", self->n_units, self->mouth_w,
+                   self->mouth_h, database);
+  return TRUE;
+}
+
+static gboolean
+gst_th_mouth_compositor_stop (GstAggregator *agg)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (agg);
+
+  cache_clear (self);
+  g_clear_pointer (&self->mouth_rgb, g_free);
+  g_clear_pointer (&self->patch.val, g_free);
+  g_clear_pointer (&self->patch.alpha, g_free);
+  g_clear_pointer (&self->patch.dist, g_free);
+  g_clear_pointer (&self->patch.corr, g_free);
+  g_clear_pointer (&self->patch.weight, g_free);
+  self->patch.alloc = 0;
+  g_clear_pointer (&self->db, th_db_unref);
+  self->have_info = FALSE;
+  reset_units (self);
+  return TRUE;
+}
+
+/* ---- properties ----------------------------------------------------------- */
+
+static void
+gst_th_mouth_compositor_set_property (GObject *object, guint prop_id, const GValue *value,
+                                      GParamSpec *pspec)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (object);
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_DATABASE:
+      g_free (self->database);
+      self->database = g_value_dup_string (value);
+      break;
+    case PROP_MOUTH_X: self->mouth_x = g_value_get_double (value); break;
+    case PROP_MOUTH_Y: self->mouth_y = g_value_get_double (value); break;
+    case PROP_MOUTH_WIDTH: self->mouth_width = g_value_get_double (value); break;
+    case PROP_MOUTH_HEIGHT: self->mouth_height = g_value_get_double (value); break;
+    case PROP_MOUTH_ANGLE: self->mouth_angle = g_value_get_double (value); break;
+    case PROP_FEATHER: self->feather = g_value_get_double (value); break;
+    case PROP_COLOR_MATCH: self->color_match = g_value_get_boolean (value); break;
+    case PROP_ALPHA: self->alpha = g_value_get_boolean (value); break;
+    case PROP_DEBUG_OVERLAY: self->debug_overlay = g_value_get_boolean (value); break;
+    case PROP_KEEP_BACKGROUND: self->keep_background = g_value_get_boolean (value); break;
+    case PROP_CACHE_SIZE: self->cache_size = g_value_get_uint (value); break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_th_mouth_compositor_get_property (GObject *object, guint prop_id, GValue *value,
+                                      GParamSpec *pspec)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (object);
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_DATABASE: g_value_set_string (value, self->database); break;
+    case PROP_MOUTH_X: g_value_set_double (value, self->mouth_x); break;
+    case PROP_MOUTH_Y: g_value_set_double (value, self->mouth_y); break;
+    case PROP_MOUTH_WIDTH: g_value_set_double (value, self->mouth_width); break;
+    case PROP_MOUTH_HEIGHT: g_value_set_double (value, self->mouth_height); break;
+    case PROP_MOUTH_ANGLE: g_value_set_double (value, self->mouth_angle); break;
+    case PROP_FEATHER: g_value_set_double (value, self->feather); break;
+    case PROP_COLOR_MATCH: g_value_set_boolean (value, self->color_match); break;
+    case PROP_ALPHA: g_value_set_boolean (value, self->alpha); break;
+    case PROP_DEBUG_OVERLAY: g_value_set_boolean (value, self->debug_overlay); break;
+    case PROP_KEEP_BACKGROUND: g_value_set_boolean (value, self->keep_background); break;
+    case PROP_CACHE_SIZE: g_value_set_uint (value, self->cache_size); break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_th_mouth_compositor_finalize (GObject *object)
+{
+  GstThMouthCompositor *self = GST_TH_MOUTH_COMPOSITOR (object);
+
+  cache_clear (self);
+  g_hash_table_unref (self->cache);
+  g_mutex_clear (&self->cache_lock);
+  g_free (self->mouth_rgb);
+  g_free (self->patch.val);
+  g_free (self->patch.alpha);
+  g_free (self->patch.dist);
+  g_free (self->patch.corr);
+  g_free (self->patch.weight);
+  g_clear_pointer (&self->db, th_db_unref);
+  g_free (self->database);
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+install_double (GObjectClass *klass, guint id, const char *name, const char *nick,
+                const char *blurb, double min, double max, double def)
+{
+  g_object_class_install_property (klass, id,
+      g_param_spec_double (name, nick, blurb, min, max, def,
+          G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING));
+}
+
+static void
+install_boolean (GObjectClass *klass, guint id, const char *name, const char *nick,
+                 const char *blurb, gboolean def, GParamFlags mutable)
+{
+  g_object_class_install_property (klass, id,
+      g_param_spec_boolean (name, nick, blurb, def,
+          G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | mutable));
+}
+
+static void
+gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstAggregatorClass *agg_class = GST_AGGREGATOR_CLASS (klass);
+
+  gobject_class->set_property = gst_th_mouth_compositor_set_property;
+  gobject_class->get_property = gst_th_mouth_compositor_get_property;
+  gobject_class->finalize = gst_th_mouth_compositor_finalize;
+
+  /**
+   * GstThMouthCompositor:database:
+   *
+   * The speaker database of the mouth images: the one unitselect selects from
+   * (a file, or random:UNITS[:SEED]).
+   */
+  g_object_class_install_property (gobject_class, PROP_DATABASE,
+      g_param_spec_string ("database", "Database",
+          "Speaker database file (the one unitselect uses), or random:UNITS[:SEED]",
+          DEFAULT_DATABASE, G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY));
+  /**
+   * GstThMouthCompositor:mouth-x:
+   *
+   * Horizontal centre of the mouth in frames without a placement meta, pixels
+   * (-1: the middle of the frame).
+   */
+  install_double (gobject_class, PROP_MOUTH_X, "mouth-x", "Mouth x",
+      "Centre of the mouth for frames without placement meta, pixels (-1: frame middle)",
+      -1, G_MAXINT, DEFAULT_MOUTH_X);
+  /**
+   * GstThMouthCompositor:mouth-y:
+   *
+   * Vertical centre of the mouth in frames without a placement meta, pixels
+   * (-1: two thirds down the frame).
+   */
+  install_double (gobject_class, PROP_MOUTH_Y, "mouth-y", "Mouth y",
+      "Centre of the mouth for frames without placement meta, pixels (-1: 2/3 down)",
+      -1, G_MAXINT, DEFAULT_MOUTH_Y);
+  /**
+   * GstThMouthCompositor:mouth-width:
+   *
+   * Width of the whole mouth image in frames without a placement meta, pixels
+   * (-1: a quarter of the frame width).
+   */
+  install_double (gobject_class, PROP_MOUTH_WIDTH, "mouth-width", "Mouth width",
+      "Width of the mouth image for frames without placement meta, pixels (-1: W/4)",
+      -1, G_MAXINT, DEFAULT_MOUTH_WIDTH);
+  /**
+   * GstThMouthCompositor:mouth-height:
+   *
+   * Height of the mouth image in frames without a placement meta, pixels (-1:
+   * from the width and the mouth image's aspect ratio).
+   */
+  install_double (gobject_class, PROP_MOUTH_HEIGHT, "mouth-height", "Mouth height",
+      "Height of the mouth image for frames without placement meta, pixels (-1: keep aspect)",
+      -1, G_MAXINT, DEFAULT_MOUTH_HEIGHT);
+  /**
+   * GstThMouthCompositor:mouth-angle:
+   *
+   * Rotation of the mouth in frames without a placement meta, degrees,
+   * clockwise on screen.
+   */
+  install_double (gobject_class, PROP_MOUTH_ANGLE, "mouth-angle", "Mouth angle",
+      "Rotation of the mouth for frames without placement meta, degrees clockwise",
+      -180, 180, DEFAULT_MOUTH_ANGLE);
+  /**
+   * GstThMouthCompositor:feather:
+   *
+   * Width of the soft edge of the elliptical mask, frame pixels (0: a hard,
+   * antialiased edge).
+   */
+  install_double (gobject_class, PROP_FEATHER, "feather", "Feather",
+      "Width of the soft edge of the elliptical blend mask, pixels (0: hard edge)",
+      0, 1000, DEFAULT_FEATHER);
+  /**
+   * GstThMouthCompositor:color-match:
+   *
+   * Match the patch to the background, per channel: the contrast by the
+   * standard deviations over the border ring, then the remaining difference on
+   * the mask's edge as a smooth membrane (means, shading), so that no seam
+   * shows.
+   */
+  install_boolean (gobject_class, PROP_COLOR_MATCH, "color-match", "Colour match",
+      "Match the mouth patch's colours to the background under its border ring",
+      DEFAULT_COLOR_MATCH, GST_PARAM_MUTABLE_PLAYING);
+  /**
+   * GstThMouthCompositor:alpha:
+   *
+   * Alpha output: the video must be RGBA, BGRA, ARGB or ABGR, and the output's
+   * alpha is the blend mask (transparent background, opaque mouth).
+   */
+  install_boolean (gobject_class, PROP_ALPHA, "alpha", "Alpha",
+      "Output the blend mask as alpha: transparent background, opaque mouth (RGBA, BGRA, "
+      "ARGB, ABGR video only)", DEFAULT_ALPHA, GST_PARAM_MUTABLE_READY);
+  /**
+   * GstThMouthCompositor:debug-overlay:
+   *
+   * Draw the unit, its sequence and frame, the phoneme, the viseme and the
+   * costs into the frame's top left corner, and the patch's bounding box.
+   */
+  install_boolean (gobject_class, PROP_DEBUG_OVERLAY, "debug-overlay", "Debug overlay",
+      "Draw unit, sequence, frame, phoneme, viseme, target and concatenation cost",
+      DEFAULT_DEBUG_OVERLAY, GST_PARAM_MUTABLE_PLAYING);
+  /**
+   * GstThMouthCompositor:keep-background:
+   *
+   * After the units' EOS, go on passing the background (rest mouth) until the
+   * video ends, instead of ending with the units.
+   */
+  install_boolean (gobject_class, PROP_KEEP_BACKGROUND, "keep-background", "Keep background",
+      "After the units end, pass the background on until the video ends (default: end "
+      "with the units)", DEFAULT_KEEP_BACKGROUND, GST_PARAM_MUTABLE_PLAYING);
+  /**
+   * GstThMouthCompositor:cache-size:
+   *
+   * Decoded mouth images kept (least recently used ones go first).
+   */
+  g_object_class_install_property (gobject_class, PROP_CACHE_SIZE,
+      g_param_spec_uint ("cache-size", "Cache size",
+          "Decoded mouth images kept, least recently used dropped first (0: none)",
+          0, 1000000, DEFAULT_CACHE_SIZE,
+          G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING));
+
+  gst_element_class_add_static_pad_template_with_gtype (element_class, &video_template,
+                                                        GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_add_static_pad_template_with_gtype (element_class, &units_template,
+                                                        GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_add_static_pad_template_with_gtype (element_class, &src_template,
+                                                        GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_set_static_metadata (element_class, "Talking-head mouth compositor",
+      "Filter/Editor/Video/Compositor/Talking head",
+      "Warps the selected mouth images of a speaker database into a background video and "
+      "blends them in without a seam",
+      "talkinghead developers");
+
+  agg_class->aggregate = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_aggregate);
+  agg_class->get_next_time = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_get_next_time);
+  agg_class->sink_event = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_sink_event);
+  agg_class->sink_query = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_sink_query);
+  agg_class->src_query = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_src_query);
+  agg_class->flush = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_flush);
+  agg_class->start = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_start);
+  agg_class->stop = GST_DEBUG_FUNCPTR (gst_th_mouth_compositor_stop);
+  /* the output has the video pad's caps, set from its CAPS event */
+  agg_class->negotiate = NULL;
+}
+
+static void
+gst_th_mouth_compositor_init (GstThMouthCompositor *self)
+{
+  GstPadTemplate *templ;
+
+  templ = gst_static_pad_template_get (&video_template);
+  self->video_pad = g_object_new (GST_TYPE_AGGREGATOR_PAD, "name", "video",
+                                  "direction", GST_PAD_SINK, "template", templ, NULL);
+  gst_object_unref (templ);
+  gst_element_add_pad (GST_ELEMENT (self), GST_PAD (self->video_pad));
+
+  templ = gst_static_pad_template_get (&units_template);
+  self->units_pad = g_object_new (GST_TYPE_AGGREGATOR_PAD, "name", "units",
+                                  "direction", GST_PAD_SINK, "template", templ, NULL);
+  gst_object_unref (templ);
+  gst_element_add_pad (GST_ELEMENT (self), GST_PAD (self->units_pad));
+
+  self->mouth_x = DEFAULT_MOUTH_X;
+  self->mouth_y = DEFAULT_MOUTH_Y;
+  self->mouth_width = DEFAULT_MOUTH_WIDTH;
+  self->mouth_height = DEFAULT_MOUTH_HEIGHT;
+  self->mouth_angle = DEFAULT_MOUTH_ANGLE;
+  self->feather = DEFAULT_FEATHER;
+  self->color_match = DEFAULT_COLOR_MATCH;
+  self->alpha = DEFAULT_ALPHA;
+  self->debug_overlay = DEFAULT_DEBUG_OVERLAY;
+  self->keep_background = DEFAULT_KEEP_BACKGROUND;
+  self->cache_size = DEFAULT_CACHE_SIZE;
+  g_mutex_init (&self->cache_lock);
+  self->cache = g_hash_table_new_full (g_direct_hash, g_direct_equal, NULL, cached_mouth_free);
+  g_queue_init (&self->lru);
+  gst_video_info_init (&self->info);
+}

@@ -1,0 +1,16 @@
+/* gstmouthcompositor.h: the selected mouth images of a speaker database
+ * warped into a background video and blended in without a seam. */
+#pragma once
+
+#include <gst/gst.h>
+#include <gst/base/gstaggregator.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_TH_MOUTH_COMPOSITOR (gst_th_mouth_compositor_get_type ())
+G_DECLARE_FINAL_TYPE (GstThMouthCompositor, gst_th_mouth_compositor, GST, TH_MOUTH_COMPOSITOR,
+                      GstAggregator)
+
+GST_ELEMENT_REGISTER_DECLARE (mouthcompositor);
+
+G_END_DECLS

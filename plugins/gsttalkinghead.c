@@ -1,0 +1,292 @@
+/* gsttalkinghead.c: phonemesrc ! unitselect ! mouthcompositor (+ speakersrc) !
+ * avsync in one bin with an audio and a video source pad.
+ *
+ * SECTION:element-talkinghead
+ * @title: talkinghead
+ *
+ * The complete talking head for applications that embed it: text in (the
+ * #GstThTalkingHead:text property, or the "say" action signal when live), speech
+ * on the `audio` pad and the lip-synced video of the speaker on the `video` pad.
+ * Inside: phonemesrc (espeak-ng) gives audio and phonemes, unitselect picks one
+ * recorded mouth per frame, speakersrc plays the speaker's background video,
+ * mouthcompositor stitches the mouth in, and avsync delivers both in sync.
+ * "interrupt" (barge-in) stops the current utterance within a frame.
+ *
+ * ## Example launch lines
+ * |[
+ * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
+ * ]| Says one sentence in a window.
+ * |[
+ * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! avenc_aac ! mux.
+ * ]| To an MP4 file.
+ */
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gsttalkinghead.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_th_talking_head_debug);
+#define GST_CAT_DEFAULT gst_th_talking_head_debug
+
+enum {
+  PROP_0,
+  PROP_TEXT,
+  PROP_DATABASE,
+  PROP_VOICE,
+  PROP_LANGUAGE,
+  PROP_RATE,
+  PROP_IS_LIVE,
+  PROP_LOOKAHEAD,
+};
+
+enum {
+  SIGNAL_SAY,
+  SIGNAL_INTERRUPT,
+  N_SIGNALS,
+};
+
+static guint signals[N_SIGNALS];
+
+struct _GstThTalkingHead {
+  GstBin parent;
+
+  /* children, set in init, never changed */
+  GstElement *phonemes, *units, *background, *compositor, *sync;
+  GstElement *audio_queue, *phoneme_queue;
+  GstPad *audio_pad, *video_pad;  /* ghost pads */
+};
+
+static GstStaticPadTemplate audio_template = GST_STATIC_PAD_TEMPLATE ("audio",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS ("audio/x-raw"));
+static GstStaticPadTemplate video_template = GST_STATIC_PAD_TEMPLATE ("video",
+    GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw"));
+
+#define gst_th_talking_head_parent_class parent_class
+G_DEFINE_TYPE (GstThTalkingHead, gst_th_talking_head, GST_TYPE_BIN);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (talkinghead, "talkinghead", GST_RANK_NONE,
+    GST_TYPE_TH_TALKING_HEAD,
+    GST_DEBUG_CATEGORY_INIT (gst_th_talking_head_debug, "talkinghead", 0,
+        "talking-head bin"));
+
+/* Which child a bin property belongs to, and its name there. */
+static GstElement *
+child_for (GstThTalkingHead *self, guint prop_id, const char **name)
+{
+  switch (prop_id) {
+    case PROP_TEXT: *name = "text"; return self->phonemes;
+    case PROP_VOICE: *name = "voice"; return self->phonemes;
+    case PROP_LANGUAGE: *name = "language"; return self->phonemes;
+    case PROP_RATE: *name = "rate"; return self->phonemes;
+    case PROP_LOOKAHEAD: *name = "lookahead"; return self->units;
+    default: return NULL;
+  }
+}
+
+static void
+gst_th_talking_head_set_property (GObject *object, guint prop_id, const GValue *value,
+                                  GParamSpec *pspec)
+{
+  GstThTalkingHead *self = GST_TH_TALKING_HEAD (object);
+  const char *name;
+  GstElement *child;
+
+  if (prop_id == PROP_DATABASE) {
+    /* one database for the three elements that read it */
+    g_object_set_property (G_OBJECT (self->units), "database", value);
+    g_object_set_property (G_OBJECT (self->background), "database", value);
+    g_object_set_property (G_OBJECT (self->compositor), "database", value);
+    return;
+  }
+  if (prop_id == PROP_IS_LIVE) {
+    g_object_set_property (G_OBJECT (self->phonemes), "is-live", value);
+    g_object_set_property (G_OBJECT (self->background), "is-live", value);
+    return;
+  }
+  child = child_for (self, prop_id, &name);
+  if (!child) {
+    G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+    return;
+  }
+  g_object_set_property (G_OBJECT (child), name, value);
+}
+
+static void
+gst_th_talking_head_get_property (GObject *object, guint prop_id, GValue *value,
+                                  GParamSpec *pspec)
+{
+  GstThTalkingHead *self = GST_TH_TALKING_HEAD (object);
+  const char *name;
+  GstElement *child;
+
+  if (prop_id == PROP_DATABASE) {
+    g_object_get_property (G_OBJECT (self->units), "database", value);
+    return;
+  }
+  if (prop_id == PROP_IS_LIVE) {
+    g_object_get_property (G_OBJECT (self->phonemes), "is-live", value);
+    return;
+  }
+  child = child_for (self, prop_id, &name);
+  if (!child) {
+    G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+    return;
+  }
+  g_object_get_property (G_OBJECT (child), name, value);
+}
+
+static void
+gst_th_talking_head_say (GstThTalkingHead *self, const char *text)
+{
+  g_signal_emit_by_name (self->phonemes, "say", text);
+}
+
+static void
+gst_th_talking_head_interrupt (GstThTalkingHead *self)
+{
+  g_signal_emit_by_name (self->phonemes, "interrupt");
+}
+
+/* Copies a child's property spec under the bin, so gst-inspect shows one text. */
+static void
+install_from (GObjectClass *klass, guint id, const char *factory, const char *prop,
+              const char *name)
+{
+  GstElement *e = gst_element_factory_make (factory, NULL);
+  GParamSpec *spec;
+
+  if (!e) {
+    /* plugin incomplete: keep the property so set/get stay valid */
+    g_object_class_install_property (klass, id,
+        g_param_spec_string (name, name, "(element missing)", NULL, G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS));
+    return;
+  }
+  spec = g_object_class_find_property (G_OBJECT_GET_CLASS (e), prop);
+  g_assert (spec != NULL);
+  if (G_IS_PARAM_SPEC_STRING (spec))
+    spec = g_param_spec_string (name, g_param_spec_get_nick (spec), g_param_spec_get_blurb (spec),
+                                G_PARAM_SPEC_STRING (spec)->default_value,
+                                spec->flags & (G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING
+                                               | GST_PARAM_MUTABLE_READY));
+  else if (G_IS_PARAM_SPEC_UINT (spec))
+    spec = g_param_spec_uint (name, g_param_spec_get_nick (spec), g_param_spec_get_blurb (spec),
+                              G_PARAM_SPEC_UINT (spec)->minimum, G_PARAM_SPEC_UINT (spec)->maximum,
+                              G_PARAM_SPEC_UINT (spec)->default_value,
+                              spec->flags & (G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING));
+  else if (G_IS_PARAM_SPEC_INT (spec))
+    spec = g_param_spec_int (name, g_param_spec_get_nick (spec), g_param_spec_get_blurb (spec),
+                             G_PARAM_SPEC_INT (spec)->minimum, G_PARAM_SPEC_INT (spec)->maximum,
+                             G_PARAM_SPEC_INT (spec)->default_value,
+                             spec->flags & (G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING));
+  else if (G_IS_PARAM_SPEC_BOOLEAN (spec))
+    spec = g_param_spec_boolean (name, g_param_spec_get_nick (spec), g_param_spec_get_blurb (spec),
+                                 G_PARAM_SPEC_BOOLEAN (spec)->default_value,
+                                 spec->flags & (G_PARAM_READWRITE | GST_PARAM_MUTABLE_READY));
+  else
+    g_error ("talkinghead: unexpected type of %s::%s", factory, prop);
+  g_object_class_install_property (klass, id, spec);
+  gst_object_unref (gst_object_ref_sink (e));
+}
+
+static void
+gst_th_talking_head_class_init (GstThTalkingHeadClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+
+  gobject_class->set_property = gst_th_talking_head_set_property;
+  gobject_class->get_property = gst_th_talking_head_get_property;
+
+  /* The properties are the children's, under the same names (see phonemesrc,
+   * unitselect, speakersrc and mouthcompositor). */
+  install_from (gobject_class, PROP_TEXT, "phonemesrc", "text", "text");
+  install_from (gobject_class, PROP_VOICE, "phonemesrc", "voice", "voice");
+  install_from (gobject_class, PROP_LANGUAGE, "phonemesrc", "language", "language");
+  install_from (gobject_class, PROP_RATE, "phonemesrc", "rate", "rate");
+  install_from (gobject_class, PROP_IS_LIVE, "phonemesrc", "is-live", "is-live");
+  install_from (gobject_class, PROP_DATABASE, "unitselect", "database", "database");
+  install_from (gobject_class, PROP_LOOKAHEAD, "unitselect", "lookahead", "lookahead");
+
+  /**
+   * GstThTalkingHead::say:
+   * @text: what to say
+   *
+   * Queues an utterance (live mode).
+   */
+  signals[SIGNAL_SAY] = g_signal_new_class_handler ("say", G_TYPE_FROM_CLASS (klass),
+      G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION, G_CALLBACK (gst_th_talking_head_say), NULL, NULL,
+      NULL, G_TYPE_NONE, 1, G_TYPE_STRING);
+  /**
+   * GstThTalkingHead::interrupt:
+   *
+   * Barge-in: drops the current utterance; speech and mouth stop within a frame.
+   */
+  signals[SIGNAL_INTERRUPT] = g_signal_new_class_handler ("interrupt",
+      G_TYPE_FROM_CLASS (klass), G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION,
+      G_CALLBACK (gst_th_talking_head_interrupt), NULL, NULL, NULL, G_TYPE_NONE, 0);
+
+  gst_element_class_add_static_pad_template (element_class, &audio_template);
+  gst_element_class_add_static_pad_template (element_class, &video_template);
+  gst_element_class_set_static_metadata (element_class, "Talking head",
+      "Source/Audio/Video/Talking head",
+      "Text in, speech and the lip-synced video of a recorded speaker out "
+      "(phonemesrc, unitselect, speakersrc, mouthcompositor, avsync in one bin)",
+      "talkinghead developers");
+}
+
+static GstElement *
+add_child (GstThTalkingHead *self, const char *factory, const char *name)
+{
+  GstElement *e = gst_element_factory_make (factory, name);
+  if (!e) {
+    GST_ERROR_OBJECT (self, "element %s is missing: the talkinghead plugin is incomplete", factory);
+    return NULL;
+  }
+  gst_bin_add (GST_BIN (self), e);
+  return e;
+}
+
+static void
+gst_th_talking_head_init (GstThTalkingHead *self)
+{
+  GstPadTemplate *templ;
+  GstPad *target;
+
+  self->phonemes = add_child (self, "phonemesrc", "phonemes");
+  self->units = add_child (self, "unitselect", "units");
+  self->background = add_child (self, "speakersrc", "background");
+  self->compositor = add_child (self, "mouthcompositor", "compositor");
+  self->sync = add_child (self, "avsync", "sync");
+  /* phonemesrc pushes both pads from one thread: queues decouple them, so a
+   * muxer that waits for video never blocks the phonemes that make it */
+  self->audio_queue = add_child (self, "queue", "audio-queue");
+  self->phoneme_queue = add_child (self, "queue", "phoneme-queue");
+  if (!self->phonemes || !self->units || !self->background || !self->compositor || !self->sync
+      || !self->audio_queue || !self->phoneme_queue)
+    return;
+  g_object_set (self->audio_queue, "max-size-buffers", 0, "max-size-bytes", 0,
+                "max-size-time", (guint64) 3 * GST_SECOND, NULL);
+  g_object_set (self->phoneme_queue, "max-size-buffers", 0, "max-size-bytes", 0,
+                "max-size-time", (guint64) 3 * GST_SECOND, NULL);
+
+  gst_element_link_pads (self->phonemes, "phonemes", self->phoneme_queue, "sink");
+  gst_element_link_pads (self->phoneme_queue, "src", self->units, "sink");
+  gst_element_link_pads (self->units, "src", self->compositor, "units");
+  gst_element_link_pads (self->background, "src", self->compositor, "video");
+  gst_element_link_pads (self->compositor, "src", self->sync, "vsink");
+  gst_element_link_pads (self->phonemes, "audio", self->audio_queue, "sink");
+  gst_element_link_pads (self->audio_queue, "src", self->sync, "asink");
+
+  target = gst_element_get_static_pad (self->sync, "asrc");
+  templ = gst_static_pad_template_get (&audio_template);
+  self->audio_pad = gst_ghost_pad_new_from_template ("audio", target, templ);
+  gst_object_unref (templ);
+  gst_object_unref (target);
+  target = gst_element_get_static_pad (self->sync, "vsrc");
+  templ = gst_static_pad_template_get (&video_template);
+  self->video_pad = gst_ghost_pad_new_from_template ("video", target, templ);
+  gst_object_unref (templ);
+  gst_object_unref (target);
+  gst_element_add_pad (GST_ELEMENT (self), self->audio_pad);
+  gst_element_add_pad (GST_ELEMENT (self), self->video_pad);
+}

@@ -1,0 +1,1181 @@
+/* th-build-db: the analysis. Turns a directory of recordings of one speaker into
+ * a speaker database (paper section 2.1).
+ *
+ *   th-build-db RECORDINGS_DIR -o speaker.thdb [--held-out N | --held-out-list FILE]
+ *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--jobs 2] [--background ID]
+ *
+ * A recordings directory (DESIGN.md, "Recordings"): ID.<video> or video/ID.<video>
+ * (any container GStreamer reads, with audio), transcripts.tsv (id<TAB>text) and
+ * optionally align/ID.<ext>: phoneme timings (TextGrid, HTK .lab, JSON) are taken
+ * as they are, word timings (GRID .align) are refined to phonemes inside the word
+ * boundaries by th-align; without them the transcript is aligned to the audio.
+ * Synthetic recordings (th-record-synthetic) carry truth/ID.json: its first
+ * frame's mouth box is the mouth hint, and the truth measures the analysis
+ * (placement error, opening correlation; never copied into the database).
+ *
+ * Per clip: phonemes per video frame; the face (Haar cascade) and mouth in the
+ * first frame; head motion against the reference frame (ECC on the face above
+ * the mouth); a normalized mouth image per frame with its placement; geometry
+ * measured on the image. Over all clips: PCA texture parameters (>= 90% of the
+ * variance), feature weights k_d (th_unit_table_discrimination_weights), then the
+ * database. Clips run on --jobs threads and are merged in order; a clip that
+ * fails is reported by name and the others go on.
+ *
+ * GRID clips: M. Cooke, J. Barker, S. Cunningham, X. Shao, "An audio-visual corpus
+ * for speech perception and automatic speech recognition", J. Acoust. Soc. Am.
+ * 120(5), 2006, pp. 2421-2424, CC BY 4.0.
+ */
+#include <errno.h>
+#include <json-glib/json-glib.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <gst/gst.h>
+
+#include "th-align.h"
+#include "th-db.h"
+#include "th-media-audio.h"
+#include "th-media-video.h"
+#include "th-mouth-features.h"
+#include "th-mouth-track.h"
+#include "th-timing.h"
+#include "th-tts.h"
+#include "th-units.h"
+
+#define AUDIO_RATE 16000
+/* a clip whose registration fails on more frames than this is dropped */
+#define MAX_LOST_FRACTION 0.2
+/* mouth-plane points (cm) whose placement is compared with the truth */
+static const float truth_points[][2] = {
+  { -2.5f, -1.f }, { 0.f, -1.f }, { 2.5f, -1.f },
+  { -2.5f, 0.f }, { 0.f, 0.f }, { 2.5f, 0.f },
+  { -2.5f, 1.f }, { 0.f, 1.f }, { 2.5f, 1.f },
+};
+#define N_TRUTH_POINTS G_N_ELEMENTS (truth_points)
+
+static const char *const video_exts[] = { "mkv", "mpg", "mpeg", "mp4", "avi", "webm",
+                                          "mov", "ogv", "ogg", NULL };
+static const char *const align_exts[] = { "TextGrid", "textgrid", "lab", "json", "align",
+                                          "marks", "seg", NULL };
+
+typedef struct {
+  gboolean have;
+  guint n_frames;
+  float (*affine)[6];     /* per frame: mouth-plane cm -> pixels */
+  float *opening;         /* per frame: lip gap, cm */
+  ThRect mouth0;          /* the first frame's outer lip box */
+} Truth;
+
+typedef struct {
+  char *id;
+  char *video;            /* path or NULL */
+  char *align;            /* path or NULL */
+  char *truth;            /* path or NULL */
+  const char *transcript; /* owned by the transcripts table, or NULL */
+  gboolean held_out;
+  gboolean background;
+
+  /* results */
+  gboolean ok;
+  char *error;
+  guint n_frames;
+  int fps_n, fps_d;
+  guint8 *phonemes;       /* n_frames */
+  guint8 *mouths;         /* n_frames * mouth bytes */
+  float *texture;         /* n_frames * texture dim */
+  float *geometry;        /* n_frames * 4 */
+  float *placements;      /* n_frames * 6 */
+  guint8 *frames;         /* background clips: the frames */
+  guint width, height;
+  guint lost;
+  double seconds, align_s, video_s;
+  Truth t;
+  ThTiming *timing;
+} Clip;
+
+typedef struct {
+  const char *dir;
+  ThMouthReference *ref;
+  ThRect roi;
+  gboolean have_roi;
+  guint mouth_w, mouth_h, texture_factor, texture_dim;
+  ThAlignOptions align;
+  char *write_align;       /* directory for the alignments used, or NULL */
+
+  Clip *clips;
+  guint n_clips;
+  gint next;               /* atomic: next clip to analyse */
+  GMutex lock;
+  GCond done_cond;
+  guint n_done, frames_done;
+  gint n_proportional;     /* atomic: clips whose words th-align could not refine */
+} Build;
+
+static void
+truth_clear (Truth *t)
+{
+  g_free (t->affine);
+  g_free (t->opening);
+  memset (t, 0, sizeof *t);
+}
+
+/* ---- inputs ---------------------------------------------------------------- */
+
+static GHashTable *
+read_transcripts (const char *path, GError **error)
+{
+  g_autofree char *data = NULL;
+  g_auto (GStrv) lines = NULL;
+  GHashTable *t;
+
+  if (!g_file_get_contents (path, &data, NULL, error))
+    return NULL;
+  t = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, g_free);
+  lines = g_strsplit (data, "\n", -1);
+  for (guint i = 0; lines[i]; i++) {
+    char *line = lines[i];
+    char *tab = strchr (line, '\t');
+    if (tab == NULL || *line == '#')
+      continue;
+    *tab = '\0';
+    g_strstrip (line);
+    if (i == 0 && g_strcmp0 (line, "id") == 0)
+      continue;
+    if (*line != '\0')
+      g_hash_table_replace (t, g_strdup (line), g_strdup (g_strstrip (tab + 1)));
+  }
+  return t;
+}
+
+static char *
+find_with_ext (const char *dir, const char *id, const char *const *exts)
+{
+  for (guint i = 0; exts[i]; i++) {
+    char *p = g_strdup_printf ("%s/%s.%s", dir, id, exts[i]);
+    if (g_file_test (p, G_FILE_TEST_IS_REGULAR))
+      return p;
+    g_free (p);
+  }
+  return NULL;
+}
+
+static gboolean
+has_video_ext (const char *name, char **id)
+{
+  const char *dot = strrchr (name, '.');
+  if (dot == NULL || dot == name)
+    return FALSE;
+  for (guint i = 0; video_exts[i]; i++)
+    if (g_ascii_strcasecmp (dot + 1, video_exts[i]) == 0) {
+      *id = g_strndup (name, dot - name);
+      return TRUE;
+    }
+  return FALSE;
+}
+
+static gint
+cmp_str (gconstpointer a, gconstpointer b)
+{
+  return strcmp (*(char *const *) a, *(char *const *) b);
+}
+
+/* Every ID with a video in DIR or DIR/video, plus transcript ids without one. */
+static GPtrArray *
+list_ids (const char *dir, GHashTable *transcripts, GHashTable *videos)
+{
+  GPtrArray *ids = g_ptr_array_new_with_free_func (g_free);
+  const char *subs[] = { "", "/video" };
+
+  for (guint s = 0; s < G_N_ELEMENTS (subs); s++) {
+    g_autofree char *d = g_strconcat (dir, subs[s], NULL);
+    g_autoptr (GDir) gd = g_dir_open (d, 0, NULL);
+    const char *name;
+    if (gd == NULL)
+      continue;
+    while ((name = g_dir_read_name (gd)) != NULL) {
+      char *id = NULL;
+      if (has_video_ext (name, &id) && !g_hash_table_contains (videos, id)) {
+        g_hash_table_insert (videos, id, g_build_filename (d, name, NULL));
+        g_ptr_array_add (ids, g_strdup (id));
+      } else {
+        g_free (id);
+      }
+    }
+  }
+  if (transcripts != NULL) {
+    GHashTableIter it;
+    gpointer key;
+    g_hash_table_iter_init (&it, transcripts);
+    while (g_hash_table_iter_next (&it, &key, NULL))
+      if (!g_hash_table_contains (videos, key))
+        g_ptr_array_add (ids, g_strdup (key));
+  }
+  g_ptr_array_sort (ids, cmp_str);
+  return ids;
+}
+
+static gboolean
+read_truth (const char *path, Truth *t, GError **error)
+{
+  g_autoptr (JsonParser) parser = json_parser_new ();
+  JsonObject *root;
+  JsonArray *frames;
+
+  memset (t, 0, sizeof *t);
+  if (!json_parser_load_from_file (parser, path, error))
+    return FALSE;
+  root = JSON_NODE_HOLDS_OBJECT (json_parser_get_root (parser))
+             ? json_node_get_object (json_parser_get_root (parser)) : NULL;
+  frames = root && json_object_has_member (root, "frames")
+               ? json_object_get_array_member (root, "frames") : NULL;
+  if (frames == NULL || json_array_get_length (frames) == 0) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA, "%s: no frames", path);
+    return FALSE;
+  }
+  t->n_frames = json_array_get_length (frames);
+  t->affine = g_malloc0_n (t->n_frames, sizeof (float[6]));
+  t->opening = g_new0 (float, t->n_frames);
+  for (guint i = 0; i < t->n_frames; i++) {
+    JsonObject *f = json_array_get_object_element (frames, i);
+    JsonArray *a = f && json_object_has_member (f, "mouth_affine")
+                       ? json_object_get_array_member (f, "mouth_affine") : NULL;
+    if (a == NULL || json_array_get_length (a) != 6 ||
+        !json_object_has_member (f, "lip_gap_cm")) {
+      g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
+                   "%s: frame %u lacks mouth_affine or lip_gap_cm", path, i);
+      truth_clear (t);
+      return FALSE;
+    }
+    for (guint k = 0; k < 6; k++)
+      t->affine[i][k] = (float) json_array_get_double_element (a, k);
+    t->opening[i] = (float) json_object_get_double_member (f, "lip_gap_cm");
+    if (i == 0) {
+      JsonArray *b = json_object_has_member (f, "mouth_bbox")
+                         ? json_object_get_array_member (f, "mouth_bbox") : NULL;
+      if (b == NULL || json_array_get_length (b) != 4) {
+        g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
+                     "%s: frame 0 lacks mouth_bbox", path);
+        truth_clear (t);
+        return FALSE;
+      }
+      t->mouth0.x = (float) json_array_get_double_element (b, 0);
+      t->mouth0.y = (float) json_array_get_double_element (b, 1);
+      t->mouth0.w = (float) json_array_get_double_element (b, 2) - t->mouth0.x;
+      t->mouth0.h = (float) json_array_get_double_element (b, 3) - t->mouth0.y;
+    }
+  }
+  t->have = TRUE;
+  return TRUE;
+}
+
+/* ---- one clip ---------------------------------------------------------------- */
+
+/* Each non-pause word of WORDS as espeak-ng speaks it, its phonemes stretched
+ * onto the word's interval in the proportions of espeak's durations. */
+static ThTiming *
+proportional_timing (const ThTiming *words, GError **error)
+{
+  g_autoptr (ThTiming) out = th_timing_new (TH_TIMING_PHONEMES, TH_ALPHABET_ESPEAK);
+
+  for (guint w = 0; w < words->segments->len; w++) {
+    const ThSegment *ws = &g_array_index (words->segments, ThSegment, w);
+    g_autofree gint16 *samples = NULL;
+    g_autoptr (ThTiming) spoken = NULL;
+    gsize n = 0;
+    gint64 total = 0, at = ws->start, acc = 0;
+
+    if ((ws->flags & TH_SEGMENT_PAUSE) || th_timing_is_pause_label (ws->symbol))
+      continue;
+    th_timing_append_word (out, ws->start, ws->duration, ws->symbol, NULL);
+    if (!th_tts_synthesize (NULL, ws->symbol, &samples, &n, &spoken, error))
+      return NULL;
+    for (guint i = 0; i < spoken->segments->len; i++) {
+      const ThSegment *p = &g_array_index (spoken->segments, ThSegment, i);
+      if (!(p->flags & TH_SEGMENT_PAUSE) && p->phoneme != TH_PH_SIL)
+        total += p->duration;
+    }
+    for (guint i = 0; i < spoken->segments->len && total > 0; i++) {
+      const ThSegment *p = &g_array_index (spoken->segments, ThSegment, i);
+      gint64 end;
+      if ((p->flags & TH_SEGMENT_PAUSE) || p->phoneme == TH_PH_SIL)
+        continue;
+      acc += p->duration;
+      end = ws->start + (gint64) ((double) ws->duration * acc / total);
+      if (end > at && !th_timing_append (out, at, end - at, p->symbol, p->flags, error))
+        return NULL;
+      at = MAX (at, end);
+    }
+  }
+  th_timing_mark_word_starts (out);
+  return g_steal_pointer (&out);
+}
+
+/* The phoneme timing of a clip: a phoneme alignment as it is; words (GRID) or
+ * nothing: aligned to the audio by th-align. The audio is always decoded: a
+ * recording without audio is no recording. */
+static ThTiming *
+clip_timing (Build *b, Clip *c, GError **error)
+{
+  g_autofree float *samples = NULL;
+  gsize n = 0;
+  g_autoptr (ThTiming) given = NULL;
+  GError *err = NULL;
+
+  if (!th_media_audio_decode_float (c->video, AUDIO_RATE, &samples, &n, &err)) {
+    g_set_error (error, TH_MEDIA_AUDIO_ERROR, err->code, "no audio: %s", err->message);
+    g_error_free (err);
+    return NULL;
+  }
+  if (c->align != NULL) {
+    given = th_timing_read_file (c->align, NULL, error);
+    if (given == NULL)
+      return NULL;
+    if (given->kind == TH_TIMING_PHONEMES || given->kind == TH_TIMING_VISEMES)
+      return g_steal_pointer (&given);
+  }
+  {
+    ThTiming *t = th_align (&b->align, samples, n, AUDIO_RATE, c->transcript, given, &err);
+    if (t != NULL || given == NULL || given->kind != TH_TIMING_WORDS) {
+      if (t == NULL)
+        g_propagate_error (error, err);
+      return t;
+    }
+    /* th-align could not place the phonemes of a word inside its interval: the
+     * words' espeak phonemes spread over their intervals in espeak's proportions */
+    g_atomic_int_inc (&b->n_proportional);
+    g_clear_error (&err);
+    return proportional_timing (given, error);
+  }
+}
+
+typedef struct {
+  Build *b;
+  Clip *c;
+  ThMouthTracker *tracker;
+  GArray *mouths, *texture, *geometry, *placements;
+  GByteArray *frames;
+  float *tex;
+  guint8 *mouth;
+  gboolean started;
+} ClipRun;
+
+static gboolean
+on_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb, gpointer user_data,
+          GError **error)
+{
+  ClipRun *r = user_data;
+  Build *b = r->b;
+  Clip *c = r->c;
+  float placement[6];
+  ThMouthGeometry g;
+  GError *err = NULL;
+
+  if (!r->started) {
+    ThRect face;
+    const ThRect *facep = NULL;
+    c->width = info->width;
+    c->height = info->height;
+    if (c->t.have) {
+      th_mouth_face_from_mouth (&c->t.mouth0, info->width, info->height, &face);
+      facep = &face;
+    } else if (!b->have_roi) {
+      if (!th_mouth_find_face (rgb, info->width, info->height, NULL, &face, NULL, error))
+        return FALSE;
+      facep = &face;
+    }
+    th_mouth_tracker_start (r->tracker, facep);
+    r->started = TRUE;
+  }
+  if (!th_mouth_tracker_process (r->tracker, rgb, info->width, info->height, NULL, placement,
+                                 r->mouth, NULL, &err)) {
+    if (err->domain == TH_MOUTH_TRACK_ERROR && err->code == TH_MOUTH_TRACK_ERROR_LOST) {
+      c->lost++;
+      g_clear_error (&err);
+    } else {
+      g_propagate_error (error, err);
+      return FALSE;
+    }
+  }
+  th_mouth_geometry_measure (r->mouth, b->mouth_w, b->mouth_h, NULL, &g);
+  th_mouth_texture_vector (r->mouth, b->mouth_w, b->mouth_h, b->texture_factor, r->tex);
+  g_array_append_vals (r->mouths, r->mouth, (guint) b->mouth_w * b->mouth_h * 3);
+  g_array_append_vals (r->texture, r->tex, b->texture_dim);
+  {
+    float gv[4] = { g.opening, g.width, g.inner_area, g.teeth_area };
+    g_array_append_vals (r->geometry, gv, 4);
+  }
+  g_array_append_vals (r->placements, placement, 6);
+  if (r->frames != NULL)
+    g_byte_array_append (r->frames, rgb, (guint) info->width * info->height * 3);
+  (void) index;
+  return TRUE;
+}
+
+static gboolean
+analyse_clip (Build *b, Clip *c, GError **error)
+{
+  g_autoptr (ThTiming) timing = NULL;
+  ThMediaVideoInfo info;
+  guint n_frames = 0;
+  ClipRun r = { 0 };
+  gboolean ok;
+  gint64 t0 = g_get_monotonic_time ();
+
+  if (c->video == NULL) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_FOUND, "video missing");
+    return FALSE;
+  }
+  if (c->transcript == NULL) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_FOUND, "transcript missing");
+    return FALSE;
+  }
+  if (c->truth != NULL && !c->t.have && !read_truth (c->truth, &c->t, error))
+    return FALSE;
+
+  timing = clip_timing (b, c, error);
+  if (timing == NULL)
+    return FALSE;
+  c->align_s = (g_get_monotonic_time () - t0) / 1e6;
+
+  r.b = b;
+  r.c = c;
+  r.tracker = th_mouth_tracker_new (b->ref);
+  r.mouths = g_array_new (FALSE, FALSE, 1);
+  r.texture = g_array_new (FALSE, FALSE, sizeof (float));
+  r.geometry = g_array_new (FALSE, FALSE, sizeof (float));
+  r.placements = g_array_new (FALSE, FALSE, sizeof (float));
+  r.frames = c->background ? g_byte_array_new () : NULL;
+  r.tex = g_new (float, b->texture_dim);
+  r.mouth = g_malloc ((gsize) b->mouth_w * b->mouth_h * 3);
+  ok = th_media_video_foreach (c->video, on_frame, &r, &info, &n_frames, error);
+  th_mouth_tracker_free (r.tracker);
+  g_free (r.tex);
+  g_free (r.mouth);
+  if (ok && c->lost > MAX_LOST_FRACTION * n_frames) {
+    g_set_error (error, TH_MOUTH_TRACK_ERROR, TH_MOUTH_TRACK_ERROR_LOST,
+                 "head tracking lost on %u of %u frames", c->lost, n_frames);
+    ok = FALSE;
+  }
+  if (!ok) {
+    g_array_free (r.mouths, TRUE);
+    g_array_free (r.texture, TRUE);
+    g_array_free (r.geometry, TRUE);
+    g_array_free (r.placements, TRUE);
+    if (r.frames)
+      g_byte_array_free (r.frames, TRUE);
+    return FALSE;
+  }
+  c->n_frames = n_frames;
+  c->fps_n = info.fps_n;
+  c->fps_d = info.fps_d;
+  c->phonemes = th_timing_sample_frames (timing, info.fps_n, info.fps_d, n_frames);
+  c->mouths = (guint8 *) g_array_free (r.mouths, FALSE);
+  c->texture = (float *) g_array_free (r.texture, FALSE);
+  c->geometry = (float *) g_array_free (r.geometry, FALSE);
+  c->placements = (float *) g_array_free (r.placements, FALSE);
+  c->frames = r.frames ? g_byte_array_free (r.frames, FALSE) : NULL;
+  c->timing = g_steal_pointer (&timing);
+  c->seconds = (g_get_monotonic_time () - t0) / 1e6;
+  c->video_s = c->seconds - c->align_s;
+  return TRUE;
+}
+
+static gpointer
+worker (gpointer user_data)
+{
+  Build *b = user_data;
+
+  for (;;) {
+    guint i = (guint) g_atomic_int_add (&b->next, 1);
+    Clip *c;
+    GError *err = NULL;
+    if (i >= b->n_clips)
+      break;
+    c = &b->clips[i];
+    c->ok = analyse_clip (b, c, &err);
+    if (!c->ok) {
+      c->error = g_strdup (err ? err->message : "failed");
+      g_clear_error (&err);
+    }
+    g_mutex_lock (&b->lock);
+    b->n_done++;
+    b->frames_done += c->ok ? c->n_frames : 0;
+    g_cond_signal (&b->done_cond);
+    g_mutex_unlock (&b->lock);
+  }
+  return NULL;
+}
+
+/* ---- the reference frame --------------------------------------------------- */
+
+static gboolean
+first_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb,
+             gpointer user_data, GError **error)
+{
+  ThMediaVideo *v = user_data;
+  if (index == 0) {
+    v->info = *info;
+    v->n_frames = 1;
+    v->frame_size = (gsize) info->width * info->height * 3;
+    v->rgb = g_memdup2 (rgb, v->frame_size);
+  }
+  return TRUE;
+}
+
+/* The reference: the first frame of clip C, its face and mouth from the ROI, the
+ * synthetic hint or the Haar cascade. */
+static ThMouthReference *
+make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, GError **error)
+{
+  ThMediaVideo v = { 0 };
+  ThRect face, mouth;
+  ThMouthReference *ref = NULL;
+
+  if (c->video == NULL || c->transcript == NULL) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_FOUND, "%s: %s missing", c->id,
+                 c->video == NULL ? "video" : "transcript");
+    return NULL;
+  }
+  if (!th_media_video_foreach (c->video, first_frame, &v, NULL, NULL, error))
+    goto out;
+  if (c->truth != NULL && !c->t.have && !read_truth (c->truth, &c->t, error))
+    goto out;
+  if (b->have_roi) {
+    mouth = b->roi;
+    th_mouth_face_from_mouth (&mouth, v.info.width, v.info.height, &face);
+  } else if (c->t.have) {
+    mouth = c->t.mouth0;
+    th_mouth_face_from_mouth (&mouth, v.info.width, v.info.height, &face);
+  } else if (!th_mouth_find_face (v.rgb, v.info.width, v.info.height, NULL, &face, &mouth,
+                                  error)) {
+    g_prefix_error (error, "%s: ", c->id);
+    goto out;
+  }
+  ref = th_mouth_reference_new (params, v.rgb, v.info.width, v.info.height, &face, &mouth,
+                                error);
+  if (ref != NULL)
+    g_print ("reference: %s frame 0, face %.0f,%.0f %.0fx%.0f, mouth %.1f,%.1f %.1fx%.1f (%s)\n",
+             c->id, face.x, face.y, face.w, face.h, mouth.x, mouth.y, mouth.w, mouth.h,
+             b->have_roi ? "--mouth-roi" : c->t.have ? "truth hint" : "Haar cascade");
+out:
+  g_free (v.rgb);
+  return ref;
+}
+
+/* ---- truth measures ----------------------------------------------------------- */
+
+typedef struct {
+  double err_sum, err_max;
+  guint n_err;
+  GArray *err_all;  /* double */
+  GArray *est, *truth;
+} Measures;
+
+static void
+measure_clip (const Clip *ref_clip, const float ref_placement[6], const Clip *c, Measures *m)
+{
+  float inv[6], q[N_TRUTH_POINTS][2];
+  guint n = MIN (c->n_frames, c->t.n_frames);
+
+  if (!c->t.have || !ref_clip->t.have || !th_affine_invert (ref_placement, inv))
+    return;
+  /* the truth points in the normalized image: where the reference frame has them */
+  for (guint j = 0; j < N_TRUTH_POINTS; j++) {
+    float px, py;
+    th_affine_apply (ref_clip->t.affine[0], truth_points[j][0], truth_points[j][1], &px, &py);
+    th_affine_apply (inv, px, py, &q[j][0], &q[j][1]);
+  }
+  for (guint i = 0; i < n; i++) {
+    double e = 0;
+    for (guint j = 0; j < N_TRUTH_POINTS; j++) {
+      float ex, ey, tx, ty;
+      th_affine_apply (c->placements + 6 * i, q[j][0], q[j][1], &ex, &ey);
+      th_affine_apply (c->t.affine[i], truth_points[j][0], truth_points[j][1], &tx, &ty);
+      e += hypot (ex - tx, ey - ty);
+    }
+    e /= N_TRUTH_POINTS;
+    m->err_sum += e;
+    m->err_max = MAX (m->err_max, e);
+    m->n_err++;
+    g_array_append_val (m->err_all, e);
+    {
+      double est = c->geometry[4 * i + TH_DB_GEOMETRY_OPENING], tru = c->t.opening[i];
+      g_array_append_val (m->est, est);
+      g_array_append_val (m->truth, tru);
+    }
+  }
+}
+
+static double
+pearson (const double *x, const double *y, guint n)
+{
+  double mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
+  for (guint i = 0; i < n; i++) {
+    mx += x[i];
+    my += y[i];
+  }
+  mx /= n;
+  my /= n;
+  for (guint i = 0; i < n; i++) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+    sxy += (x[i] - mx) * (y[i] - my);
+  }
+  return sxx > 0 && syy > 0 ? sxy / sqrt (sxx * syy) : 0;
+}
+
+/* ---- writing ------------------------------------------------------------------ */
+
+typedef struct {
+  ThDbWriter *writer;
+  Clip *clips;
+  guint n_clips;
+  guint *seq_index;
+  float *features;     /* per clip offset table below */
+  gsize *unit_offset;  /* first unit of each clip in FEATURES */
+  guint dim;
+  gsize mouth_bytes;
+  guint worker, n_workers;
+  char *error;
+} AddWork;
+
+static gpointer
+add_worker (gpointer user_data)
+{
+  AddWork *w = user_data;
+  for (guint i = w->worker; i < w->n_clips; i += w->n_workers) {
+    Clip *c = &w->clips[i];
+    if (!c->ok)
+      continue;
+    for (guint f = 0; f < c->n_frames; f++) {
+      GError *err = NULL;
+      const float *feat = w->features + (w->unit_offset[i] + f) * w->dim;
+      if (!th_db_writer_add_unit (w->writer, w->seq_index[i], f, (ThPhoneme) c->phonemes[f],
+                                  feat, c->geometry + 4 * f, c->mouths + f * w->mouth_bytes,
+                                  &err)) {
+        if (w->error == NULL)
+          w->error = g_strdup_printf ("%s frame %u: %s", c->id, f, err->message);
+        g_error_free (err);
+        return NULL;
+      }
+    }
+  }
+  return NULL;
+}
+
+/* ---- main ------------------------------------------------------------------- */
+
+static gboolean
+parse_roi (const char *s, ThRect *r)
+{
+  return s != NULL && sscanf (s, "%f,%f,%f,%f", &r->x, &r->y, &r->w, &r->h) == 4 &&
+         r->w >= 4 && r->h >= 2 && r->x >= 0 && r->y >= 0;
+}
+
+static gboolean
+parse_size (const char *s, guint *w, guint *h)
+{
+  return s != NULL && sscanf (s, "%ux%u", w, h) == 2 && *w >= 16 && *h >= 16 && *w <= 512 &&
+         *h <= 512;
+}
+
+static void
+clip_clear (Clip *c)
+{
+  g_free (c->id);
+  g_free (c->video);
+  g_free (c->align);
+  g_free (c->truth);
+  g_free (c->error);
+  g_free (c->phonemes);
+  g_free (c->mouths);
+  g_free (c->texture);
+  g_free (c->geometry);
+  g_free (c->placements);
+  g_free (c->frames);
+  if (c->timing)
+    th_timing_free (c->timing);
+  truth_clear (&c->t);
+}
+
+int
+main (int argc, char **argv)
+{
+  g_autofree char *out = NULL, *held_list = NULL, *roi_s = NULL, *size_s = NULL;
+  g_autofree char *background = NULL, *motion_s = NULL, *write_align = NULL;
+  int held_n = 0, jobs = 2, max_clips = 0, texture_factor = 2;
+  double variance = 0.9;
+  gboolean quiet = FALSE;
+  GOptionEntry entries[] = {
+    { "output", 'o', 0, G_OPTION_ARG_FILENAME, &out, "database to write", "FILE" },
+    { "held-out", 0, 0, G_OPTION_ARG_INT, &held_n,
+      "hold out N clips (evenly spread) for training", "N" },
+    { "held-out-list", 0, 0, G_OPTION_ARG_FILENAME, &held_list,
+      "hold out the clip ids listed in FILE (one per line)", "FILE" },
+    { "mouth-roi", 0, 0, G_OPTION_ARG_STRING, &roi_s,
+      "the mouth (lips) box in the reference frame instead of face finding", "X,Y,W,H" },
+    { "mouth-size", 0, 0, G_OPTION_ARG_STRING, &size_s,
+      "normalized mouth image size (default 64x48)", "WxH" },
+    { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
+    { "background", 0, 0, G_OPTION_ARG_STRING, &background,
+      "clip(s) whose frames become the background track (comma-separated; default the "
+      "first clip)", "ID[,ID...]" },
+    { "motion", 0, 0, G_OPTION_ARG_STRING, &motion_s,
+      "head motion model: euclidean (default), affine, translation", "MODEL" },
+    { "variance", 0, 0, G_OPTION_ARG_DOUBLE, &variance,
+      "fraction of the texture variance the PCA keeps (default 0.9)", "F" },
+    { "texture-factor", 0, 0, G_OPTION_ARG_INT, &texture_factor,
+      "the PCA's texture vector: mouth luma box-filtered by this factor (default 2)", "N" },
+    { "max-clips", 0, 0, G_OPTION_ARG_INT, &max_clips, "analyse the first N clips only", "N" },
+    { "write-alignments", 0, 0, G_OPTION_ARG_FILENAME, &write_align,
+      "write each clip's phoneme alignment as DIR/ID.TextGrid", "DIR" },
+    { "quiet", 'q', 0, G_OPTION_ARG_NONE, &quiet, "no progress line", NULL },
+    { NULL }
+  };
+  g_autoptr (GOptionContext) ctx =
+      g_option_context_new ("RECORDINGS_DIR - build a speaker database from recordings");
+  g_autoptr (GError) error = NULL;
+  g_autoptr (GHashTable) transcripts = NULL, videos = NULL, held = NULL, bg = NULL;
+  g_autoptr (GPtrArray) ids = NULL;
+  g_autofree char *tpath = NULL;
+  ThMouthTrackParams params;
+  Build b = { 0 };
+  GThread **threads;
+  gint64 t_start = g_get_monotonic_time ();
+  guint n_ok = 0, n_units = 0, ref_index = G_MAXUINT, n_bg = 0;
+  ThPca *pca = NULL;
+  float k[3] = { 0 };
+  int status = 0;
+  double analysis_s, wall_s, last_print = 0;
+  guint last_done = G_MAXUINT;
+
+  g_option_context_add_main_entries (ctx, entries, NULL);
+  g_option_context_add_group (ctx, gst_init_get_option_group ());
+  if (!g_option_context_parse (ctx, &argc, &argv, &error)) {
+    g_printerr ("th-build-db: %s\n", error->message);
+    return 2;
+  }
+  if (argc != 2 || out == NULL) {
+    g_printerr ("usage: th-build-db RECORDINGS_DIR -o speaker.thdb [options] (--help)\n");
+    return 2;
+  }
+  th_mouth_track_params_init (&params);
+  if (size_s != NULL && !parse_size (size_s, &params.mouth_width, &params.mouth_height)) {
+    g_printerr ("th-build-db: --mouth-size wants WxH in 16..512, not %s\n", size_s);
+    return 2;
+  }
+  if (roi_s != NULL && !parse_roi (roi_s, &b.roi)) {
+    g_printerr ("th-build-db: --mouth-roi wants X,Y,W,H (pixels), not %s\n", roi_s);
+    return 2;
+  }
+  b.have_roi = roi_s != NULL;
+  if (motion_s != NULL) {
+    if (strcmp (motion_s, "affine") == 0)
+      params.model = TH_MOTION_AFFINE;
+    else if (strcmp (motion_s, "euclidean") == 0)
+      params.model = TH_MOTION_EUCLIDEAN;
+    else if (strcmp (motion_s, "translation") == 0)
+      params.model = TH_MOTION_TRANSLATION;
+    else {
+      g_printerr ("th-build-db: --motion is affine, euclidean or translation\n");
+      return 2;
+    }
+  }
+  if (jobs < 1 || jobs > 64 || held_n < 0 || !(variance > 0 && variance <= 1) ||
+      texture_factor < 1 || texture_factor > 8) {
+    g_printerr ("th-build-db: --jobs 1..64, --held-out >= 0, --variance in (0, 1], "
+                "--texture-factor 1..8\n");
+    return 2;
+  }
+  if (!th_media_audio_init (&error)) {
+    g_printerr ("th-build-db: %s\n", error->message);
+    return 1;
+  }
+
+  b.dir = argv[1];
+  b.mouth_w = params.mouth_width;
+  b.mouth_h = params.mouth_height;
+  b.texture_factor = (guint) texture_factor;
+  b.texture_dim = th_mouth_texture_dim (b.mouth_w, b.mouth_h, b.texture_factor);
+  b.write_align = write_align;
+  th_align_options_init (&b.align);
+  if (!g_file_test (b.dir, G_FILE_TEST_IS_DIR)) {
+    g_printerr ("th-build-db: %s is not a directory\n", b.dir);
+    return 1;
+  }
+  if (write_align != NULL && g_mkdir_with_parents (write_align, 0755) != 0) {
+    g_printerr ("th-build-db: cannot create %s: %s\n", write_align, g_strerror (errno));
+    return 1;
+  }
+
+  tpath = g_build_filename (b.dir, "transcripts.tsv", NULL);
+  transcripts = read_transcripts (tpath, &error);
+  if (transcripts == NULL) {
+    g_printerr ("th-build-db: %s (every clip will fail: transcript missing)\n",
+                error->message);
+    g_clear_error (&error);
+  }
+  videos = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, g_free);
+  ids = list_ids (b.dir, transcripts, videos);
+  if (max_clips > 0 && ids->len > (guint) max_clips)
+    g_ptr_array_set_size (ids, max_clips);
+  if (ids->len == 0) {
+    g_printerr ("th-build-db: no recordings in %s\n", b.dir);
+    return 1;
+  }
+
+  held = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
+  if (held_list != NULL) {
+    g_autofree char *data = NULL;
+    g_auto (GStrv) lines = NULL;
+    if (!g_file_get_contents (held_list, &data, NULL, &error)) {
+      g_printerr ("th-build-db: %s\n", error->message);
+      return 1;
+    }
+    lines = g_strsplit (data, "\n", -1);
+    for (guint i = 0; lines[i]; i++) {
+      g_strstrip (lines[i]);
+      if (lines[i][0] != '\0' && lines[i][0] != '#')
+        g_hash_table_add (held, g_strdup (lines[i]));
+    }
+  }
+  bg = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
+  if (background != NULL) {
+    g_auto (GStrv) parts = g_strsplit (background, ",", -1);
+    for (guint i = 0; parts[i]; i++)
+      if (*g_strstrip (parts[i]))
+        g_hash_table_add (bg, g_strdup (parts[i]));
+  }
+
+  b.n_clips = ids->len;
+  b.clips = g_new0 (Clip, b.n_clips);
+  for (guint i = 0; i < b.n_clips; i++) {
+    Clip *c = &b.clips[i];
+    g_autofree char *adir = g_build_filename (b.dir, "align", NULL);
+    g_autofree char *tdir = g_build_filename (b.dir, "truth", NULL);
+    g_autofree char *truth = NULL;
+    c->id = g_strdup (ids->pdata[i]);
+    c->video = g_strdup (g_hash_table_lookup (videos, c->id));
+    c->align = find_with_ext (adir, c->id, align_exts);
+    truth = g_strdup_printf ("%s/%s.json", tdir, c->id);
+    if (g_file_test (truth, G_FILE_TEST_IS_REGULAR))
+      c->truth = g_steal_pointer (&truth);
+    c->transcript = transcripts ? g_hash_table_lookup (transcripts, c->id) : NULL;
+    if (held_list != NULL)
+      c->held_out = g_hash_table_contains (held, c->id);
+    c->background = g_hash_table_contains (bg, c->id);
+  }
+
+  /* the reference frame: the first background clip, else the first clip that has one */
+  for (guint pass = 0; pass < 2 && b.ref == NULL; pass++)
+    for (guint i = 0; i < b.n_clips && b.ref == NULL; i++) {
+      Clip *c = &b.clips[i];
+      if (pass == 0 && !c->background)
+        continue;
+      if (c->video == NULL || c->transcript == NULL)
+        continue;
+      b.ref = make_reference (&b, c, &params, &error);
+      if (b.ref == NULL) {
+        g_printerr ("th-build-db: no reference in %s: %s\n", c->id, error->message);
+        g_clear_error (&error);
+      } else {
+        ref_index = i;
+      }
+      if (pass == 0)
+        break;
+    }
+  if (b.ref == NULL) {
+    g_printerr ("th-build-db: no clip gives a reference frame (face and mouth)\n");
+    return 1;
+  }
+  if (background == NULL)
+    b.clips[ref_index].background = TRUE;
+
+  /* analysis on JOBS threads, the progress line here */
+  g_mutex_init (&b.lock);
+  g_cond_init (&b.done_cond);
+  threads = g_new0 (GThread *, jobs);
+  for (int j = 0; j < jobs; j++)
+    threads[j] = g_thread_new ("th-build-db", worker, &b);
+  g_mutex_lock (&b.lock);
+  while (b.n_done < b.n_clips) {
+    gint64 deadline = g_get_monotonic_time () + G_TIME_SPAN_SECOND / 2;
+    double s;
+    g_cond_wait_until (&b.done_cond, &b.lock, deadline);
+    s = (g_get_monotonic_time () - t_start) / 1e6;
+    if (b.n_done == last_done && s < last_print + 5)
+      continue;
+    last_done = b.n_done;
+    last_print = s;
+    if (!quiet)
+      fprintf (stderr, "\r[%u/%u clips] %u frames, %.0f frames/s, %.0f s   ", b.n_done,
+               b.n_clips, b.frames_done, s > 0 ? b.frames_done / s : 0, s);
+  }
+  g_mutex_unlock (&b.lock);
+  for (int j = 0; j < jobs; j++)
+    g_thread_join (threads[j]);
+  g_free (threads);
+  if (!quiet)
+    fprintf (stderr, "\n");
+  analysis_s = (g_get_monotonic_time () - t_start) / 1e6;
+
+  /* merge in order; clips of another frame rate or size than the reference's drop */
+  for (guint i = 0; i < b.n_clips; i++) {
+    Clip *c = &b.clips[i];
+    Clip *r = &b.clips[ref_index];
+    if (c->ok && r->ok && (c->fps_n * r->fps_d != r->fps_n * c->fps_d)) {
+      c->ok = FALSE;
+      c->error = g_strdup_printf ("frame rate %d/%d, not the reference's %d/%d", c->fps_n,
+                                  c->fps_d, r->fps_n, r->fps_d);
+    }
+    if (!c->ok) {
+      g_printerr ("th-build-db: %s failed: %s\n", c->id, c->error);
+      continue;
+    }
+    n_ok++;
+    n_units += c->n_frames;
+    if (write_align != NULL && c->timing != NULL) {
+      g_autofree char *p = g_strdup_printf ("%s/%s.TextGrid", write_align, c->id);
+      GError *err = NULL;
+      if (!th_timing_write_file (c->timing, p, "textgrid", &err)) {
+        g_printerr ("th-build-db: %s\n", err->message);
+        g_error_free (err);
+      }
+    }
+  }
+  /* --held-out N: N of the clips that worked, evenly spread */
+  if (held_list == NULL && held_n > 0)
+    for (guint i = 0, j = 0; i < b.n_clips; i++)
+      if (b.clips[i].ok) {
+        b.clips[i].held_out = (guint) (((guint64) (j + 1) * held_n) / n_ok) !=
+                              (guint) (((guint64) j * held_n) / n_ok);
+        j++;
+      }
+  if (n_ok == 0 || !b.clips[ref_index].ok) {
+    g_printerr ("th-build-db: %s\n", n_ok == 0 ? "no clip could be analysed"
+                                               : "the reference clip failed");
+    status = 1;
+    goto done;
+  }
+
+  {
+    guint dim, groups[3];
+    float *tex = g_new (float, (gsize) n_units * b.texture_dim);
+    float *features;
+    gsize *offset = g_new0 (gsize, b.n_clips);
+    guint *seq = g_new0 (guint, b.n_clips);
+    gsize u = 0;
+    g_autoptr (ThDbWriter) writer = NULL;
+    g_autoptr (ThUnitTable) table = NULL;
+    GThread **aw_threads;
+    AddWork *aw;
+    gsize db_size = 0;
+    gint64 t_load;
+    double pca_s, write_s, load_ms = -1;
+    gint64 t1 = g_get_monotonic_time ();
+    Clip *rc = &b.clips[ref_index];
+    Measures m = { 0 };
+
+    for (guint i = 0; i < b.n_clips; i++) {
+      Clip *c = &b.clips[i];
+      if (!c->ok)
+        continue;
+      offset[i] = u;
+      memcpy (tex + u * b.texture_dim, c->texture,
+              sizeof (float) * b.texture_dim * c->n_frames);
+      u += c->n_frames;
+    }
+    pca = th_pca_fit (tex, n_units, b.texture_dim, variance, 0, (guint) jobs, &error);
+    if (pca == NULL) {
+      g_printerr ("th-build-db: PCA: %s\n", error->message);
+      g_free (tex);
+      g_free (offset);
+      g_free (seq);
+      status = 1;
+      goto done;
+    }
+    groups[0] = pca->n_components;
+    groups[1] = 3; /* opening, width, inner area */
+    groups[2] = 1; /* teeth area */
+    dim = groups[0] + groups[1] + groups[2];
+    features = g_new (float, (gsize) n_units * dim);
+    for (gsize v = 0; v < n_units; v++) {
+      float *f = features + v * dim;
+      th_pca_project (pca, tex + v * b.texture_dim, f);
+    }
+    g_free (tex);
+    for (guint i = 0; i < b.n_clips; i++) {
+      Clip *c = &b.clips[i];
+      if (!c->ok)
+        continue;
+      for (guint f = 0; f < c->n_frames; f++) {
+        float *x = features + (offset[i] + f) * dim + groups[0];
+        const float *g = c->geometry + 4 * f;
+        x[0] = g[TH_DB_GEOMETRY_OPENING];
+        x[1] = g[TH_DB_GEOMETRY_WIDTH];
+        x[2] = g[TH_DB_GEOMETRY_INNER_AREA];
+        x[3] = g[TH_DB_GEOMETRY_TEETH_AREA];
+      }
+    }
+
+    /* k_d from the selectable units' discrimination (docs/unit-selection.md) */
+    table = th_unit_table_new (3, groups);
+    for (guint i = 0, s = 0; i < b.n_clips; i++) {
+      Clip *c = &b.clips[i];
+      if (!c->ok || c->held_out)
+        continue;
+      for (guint f = 0; f < c->n_frames; f++)
+        th_unit_table_add (table, s, f, (ThPhoneme) c->phonemes[f],
+                           features + (offset[i] + f) * dim, NULL);
+      s++;
+    }
+    if (th_unit_table_size (table) == 0 || !th_unit_table_finish (table, &error)) {
+      g_printerr ("th-build-db: %s\n", error ? error->message : "every clip is held out");
+      g_free (features);
+      g_free (offset);
+      g_free (seq);
+      status = 1;
+      goto done;
+    }
+    th_unit_table_discrimination_weights (table, k);
+    pca_s = (g_get_monotonic_time () - t1) / 1e6;
+
+    t1 = g_get_monotonic_time ();
+    writer = th_db_writer_new ((guint) rc->fps_n, (guint) rc->fps_d, b.mouth_w, b.mouth_h, 3,
+                               groups);
+    th_db_writer_set_feature_weights (writer, k);
+    for (guint i = 0; i < b.n_clips; i++)
+      if (b.clips[i].ok)
+        seq[i] = th_db_writer_add_sequence (writer, b.clips[i].id, b.clips[i].held_out);
+    aw = g_new0 (AddWork, jobs);
+    aw_threads = g_new0 (GThread *, jobs);
+    for (int j = 0; j < jobs; j++) {
+      aw[j] = (AddWork) { writer, b.clips, b.n_clips, seq, features, offset, dim,
+                          (gsize) b.mouth_w * b.mouth_h * 3, (guint) j, (guint) jobs, NULL };
+      aw_threads[j] = g_thread_new ("th-db-add", add_worker, &aw[j]);
+    }
+    for (int j = 0; j < jobs; j++)
+      g_thread_join (aw_threads[j]);
+    for (int j = 0; j < jobs; j++)
+      if (aw[j].error != NULL) {
+        if (status == 0)
+          g_printerr ("th-build-db: %s\n", aw[j].error);
+        status = 1;
+        g_free (aw[j].error);
+      }
+    g_free (aw);
+    g_free (aw_threads);
+    for (guint i = 0; i < b.n_clips && status == 0; i++) {
+      Clip *c = &b.clips[i];
+      if (!c->ok || !c->background || c->frames == NULL)
+        continue;
+      for (guint f = 0; f < c->n_frames && status == 0; f++)
+        if (!th_db_writer_add_background_frame (writer, c->width, c->height,
+                                                c->frames + (gsize) f * c->width * c->height * 3,
+                                                c->placements + 6 * f, &error)) {
+          g_printerr ("th-build-db: background %s: %s\n", c->id, error->message);
+          status = 1;
+        } else {
+          n_bg++;
+        }
+    }
+    if (status == 0 && !th_db_writer_write (writer, out, &error)) {
+      g_printerr ("th-build-db: %s\n", error->message);
+      status = 1;
+    }
+    write_s = (g_get_monotonic_time () - t1) / 1e6;
+    if (status == 0) {
+      ThDb *db;
+      t_load = g_get_monotonic_time ();
+      db = th_db_open (out, &error);
+      if (db == NULL) {
+        g_printerr ("th-build-db: the written database does not open: %s\n", error->message);
+        status = 1;
+      } else {
+        load_ms = (g_get_monotonic_time () - t_load) / 1e3;
+        db_size = th_db_file_size (db);
+        th_db_unref (db);
+      }
+    }
+
+    /* the summary */
+    wall_s = (g_get_monotonic_time () - t_start) / 1e6;
+    g_print ("clips: %u ok, %u failed (of %u)\n", n_ok, b.n_clips - n_ok, b.n_clips);
+    for (guint i = 0; i < b.n_clips; i++)
+      if (!b.clips[i].ok)
+        g_print ("  failed %s: %s\n", b.clips[i].id, b.clips[i].error);
+    {
+      guint n_held = 0, lost = 0;
+      for (guint i = 0; i < b.n_clips; i++)
+        if (b.clips[i].ok) {
+          n_held += b.clips[i].held_out;
+          lost += b.clips[i].lost;
+        }
+      if (b.n_proportional > 0)
+        g_print ("alignment: th-align could not refine the words of %d clips: their "
+                 "phonemes are spread over the word intervals\n", b.n_proportional);
+      g_print ("units: %u (%u sequences, %u held out), %u background frames, "
+               "%u frames with failed registration\n",
+               n_units, n_ok, n_held, n_bg, lost);
+    }
+    g_print ("mouth images: %ux%u; texture PCA on %u values (luma /%d): %u components keep "
+             "%.1f%% of the variance\n",
+             b.mouth_w, b.mouth_h, b.texture_dim, texture_factor, pca->n_components,
+             100 * pca->kept);
+    g_print ("feature weights k_d: texture %.4g, geometry (opening, width, inner area) %.4g, "
+             "teeth %.4g\n", k[0], k[1], k[2]);
+    if (status == 0)
+      g_print ("database: %s, %.1f MB, %.0f bytes/unit, opens in %.1f ms\n", out,
+               db_size / 1e6, n_units ? (double) db_size / n_units : 0, load_ms);
+    {
+      double align_s = 0, video_s = 0;
+      for (guint i = 0; i < b.n_clips; i++)
+        if (b.clips[i].ok) {
+          align_s += b.clips[i].align_s;
+          video_s += b.clips[i].video_s;
+        }
+      g_print ("time: analysis %.1f s (%.0f frames/s on %d threads; per thread: audio + "
+               "alignment %.1f s, video + tracking + features %.1f s), PCA + k_d %.1f s, "
+               "writing %.1f s, wall %.1f s: %.0f frames/s overall\n",
+               analysis_s, n_units / analysis_s, jobs, align_s / jobs, video_s / jobs, pca_s,
+               write_s, wall_s, n_units / wall_s);
+    }
+
+    m.err_all = g_array_new (FALSE, FALSE, sizeof (double));
+    m.est = g_array_new (FALSE, FALSE, sizeof (double));
+    m.truth = g_array_new (FALSE, FALSE, sizeof (double));
+    {
+      float refp[6];
+      th_mouth_reference_placement (b.ref, refp);
+      for (guint i = 0; i < b.n_clips; i++)
+        if (b.clips[i].ok)
+          measure_clip (rc, refp, &b.clips[i], &m);
+    }
+    if (m.n_err > 0) {
+      double *e = (double *) m.err_all->data;
+      g_print ("truth: mouth placement error mean %.3f px, 95%% %.3f px, max %.3f px over "
+               "%u frames; opening correlation %.3f\n",
+               m.err_sum / m.n_err, th_align_quantile (e, m.err_all->len, 0.95), m.err_max,
+               m.n_err, pearson ((double *) m.est->data, (double *) m.truth->data, m.est->len));
+    }
+    g_array_free (m.err_all, TRUE);
+    g_array_free (m.est, TRUE);
+    g_array_free (m.truth, TRUE);
+    g_free (features);
+    g_free (offset);
+    g_free (seq);
+  }
+
+done:
+  th_pca_free (pca);
+  th_mouth_reference_unref (b.ref);
+  for (guint i = 0; i < b.n_clips; i++)
+    clip_clear (&b.clips[i]);
+  g_free (b.clips);
+  g_mutex_clear (&b.lock);
+  g_cond_clear (&b.done_cond);
+  return status;
+}

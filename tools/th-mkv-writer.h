@@ -1,0 +1,22 @@
+/* th-mkv-writer.h: writes BGRx video frames and S16 mono audio into Matroska
+ * (FFV1, lossless, and FLAC) through a GStreamer appsrc pipeline. */
+#pragma once
+
+#include <glib.h>
+
+G_BEGIN_DECLS
+
+typedef struct _ThMkvWriter ThMkvWriter;
+
+/* gst_init must have run. Errors are GStreamer's (a missing encoder names its
+ * package). */
+ThMkvWriter *th_mkv_writer_new (const char *path, guint width, guint height, int fps_n,
+                                int fps_d, guint sample_rate, GError **error);
+/* Frame I (BGRx, top-down, width * 4 stride) and the audio of its duration. */
+gboolean th_mkv_writer_push (ThMkvWriter *w, const guint8 *bgrx, const gint16 *samples,
+                             gsize n_samples, GError **error);
+/* Ends the streams and waits until the file is complete; frees W. */
+gboolean th_mkv_writer_finish (ThMkvWriter *w, GError **error);
+void th_mkv_writer_free (ThMkvWriter *w);
+
+G_END_DECLS
