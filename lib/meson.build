@@ -44,6 +44,9 @@ lib_deps += zlib_dep
 # mouth features of the analysis: PCA texture parameters, measured geometry
 lib_sources += files('th-mouth-features.c')
 
+# training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights
+lib_sources += files('th-eval.c', 'th-pareto.c')
+
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
   include_directories : config_inc,

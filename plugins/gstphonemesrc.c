@@ -22,11 +22,13 @@
  * in a TextGrid) are phoneme buffers with the pause flag: they belong to the
  * utterance and unitselect gives them the rest mouth. Time that no phoneme covers,
  * that is the holes of a timing file and the silence between live utterances,
- * travels as GAP events, at most 40 ms each in live mode.
+ * travels as GAP events of at most 40 ms each.
  *
- * Both pads are fed from one streaming thread in time order, a phoneme before the
- * audio it overlaps and never more than 40 ms of audio apart, so an aggregator
- * downstream that waits for both never starves.
+ * One thread produces both outputs in time order (a phoneme before the audio it
+ * overlaps); each pad has a thread of its own that pushes them through a short
+ * queue (200 ms). So a sink on each branch prerolls without a queue element in
+ * the pipeline, and the two pads never drift more than 200 ms apart: an
+ * aggregator downstream that waits for both never starves.
  *
  * ## From text
  * With #GstThPhonemeSrc:text set, the element synthesizes the text once (many
@@ -56,6 +58,10 @@
  * new segment that continues at the current position, then silence; the
  * utterances queued after it are still spoken. A live element never sends EOS
  * from text; from a timing file it does once the file has been played.
+ *
+ * When an utterance has been sent (or interrupted) the element posts an element
+ * message "phonemesrc-utterance-end" with the fields "position" (guint64, stream
+ * time in ns) and "interrupted" (gboolean), so applications know when to speak on.
  *
  * ## Example launch lines
  * |[
@@ -974,9 +980,29 @@ next_utterance (GstThPhonemeSrc * self, GstFlowReturn * ret)
   return u;
 }
 
+/* Tells the application (th-say --live, kiosks) that an utterance is over:
+ * an element message "phonemesrc-utterance-end" with the stream time it ended at
+ * and whether it was interrupted. */
+static void
+post_utterance_end (GstThPhonemeSrc * self, gboolean interrupted)
+{
+  GstStructure *s = gst_structure_new ("phonemesrc-utterance-end",
+      "position", G_TYPE_UINT64, (guint64) self->position,
+      "interrupted", G_TYPE_BOOLEAN, interrupted, NULL);
+  gst_element_post_message (GST_ELEMENT (self),
+      gst_message_new_element (GST_OBJECT (self), s));
+}
+
 static void
 finish_utterance (GstThPhonemeSrc * self)
 {
+  if (self->current) {
+    gboolean interrupted;
+    GST_OBJECT_LOCK (self);
+    interrupted = self->interrupt;
+    GST_OBJECT_UNLOCK (self);
+    post_utterance_end (self, interrupted);
+  }
   g_clear_pointer (&self->current, utterance_free);
   GST_OBJECT_LOCK (self);
   self->speaking = FALSE;

@@ -30,7 +30,7 @@ find_tool (const char *name)
   return g_find_program_in_path (name);
 }
 
-/* Runs ARGV with stderr passed through; the first line of stdout goes to *OUT. */
+/* Runs ARGV with stderr passed through; the last line of stdout goes to *OUT. */
 static gboolean
 run_tool (char **argv, char **out, GError **error)
 {
@@ -45,10 +45,9 @@ run_tool (char **argv, char **out, GError **error)
     return FALSE;
   }
   if (out) {
-    char *nl;
-    *out = g_strdup (g_strstrip (stdout_text ? stdout_text : ""));
-    if ((nl = strchr (*out, '\n')))
-      *nl = '\0';
+    char *text = g_strstrip (stdout_text);
+    char *nl = strrchr (text, '\n');
+    *out = g_strdup (nl ? nl + 1 : text);
   }
   return TRUE;
 }
