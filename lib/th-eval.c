@@ -507,45 +507,54 @@ th_evaluator_run_sentence (const ThEvaluator *ev, guint i, const ThCostParams *p
   return TRUE;
 }
 
-gboolean
-th_evaluator_run (const ThEvaluator *ev, const ThCostParams *params, ThEvalResult *per_sentence,
-                  ThEvalResult *mean, GError **error)
+void
+th_eval_results_mean (const ThEvalResult *rs, guint n, ThEvalResult *mean)
 {
   ThEvalResult sum = { 0 };
-  guint n = ev->sentences->len, n_closure = 0;
+  guint n_closure = 0;
 
   for (guint i = 0; i < n; i++) {
-    ThEvalResult r;
-    if (!th_evaluator_run_sentence (ev, i, params, &r, NULL, NULL, error))
-      return FALSE;
-    if (per_sentence)
-      per_sentence[i] = r;
-    sum.tc_avg += r.tc_avg;
-    sum.vc_avg += r.vc_avg;
-    sum.sl_avg += r.sl_avg;
-    sum.similarity += r.similarity;
-    sum.opening_rmse += r.opening_rmse;
-    sum.pc += r.pc;
-    sum.lag += r.lag;
-    sum.n_frames += r.n_frames;
-    sum.n_closure_frames += r.n_closure_frames;
-    if (r.n_closure_frames) {
-      sum.closed_share += r.closed_share;
-      sum.closed_share_real += r.closed_share_real;
+    const ThEvalResult *r = &rs[i];
+    sum.tc_avg += r->tc_avg;
+    sum.vc_avg += r->vc_avg;
+    sum.sl_avg += r->sl_avg;
+    sum.similarity += r->similarity;
+    sum.opening_rmse += r->opening_rmse;
+    sum.pc += r->pc;
+    sum.n_frames += r->n_frames;
+    sum.n_closure_frames += r->n_closure_frames;
+    if (r->n_closure_frames) {
+      sum.closed_share += r->closed_share;
+      sum.closed_share_real += r->closed_share_real;
       n_closure++;
     }
   }
-  if (mean) {
-    *mean = sum;
+  *mean = sum;
+  if (n) {
     mean->tc_avg /= n;
     mean->vc_avg /= n;
     mean->sl_avg /= n;
     mean->similarity /= n;
     mean->opening_rmse /= n;
     mean->pc /= n;
-    mean->lag = 0;
-    mean->closed_share = n_closure ? sum.closed_share / n_closure : NAN;
-    mean->closed_share_real = n_closure ? sum.closed_share_real / n_closure : NAN;
   }
+  mean->closed_share = n_closure ? sum.closed_share / n_closure : NAN;
+  mean->closed_share_real = n_closure ? sum.closed_share_real / n_closure : NAN;
+}
+
+gboolean
+th_evaluator_run (const ThEvaluator *ev, const ThCostParams *params, ThEvalResult *per_sentence,
+                  ThEvalResult *mean, GError **error)
+{
+  guint n = ev->sentences->len;
+  g_autofree ThEvalResult *rs = g_new0 (ThEvalResult, MAX (n, 1));
+
+  for (guint i = 0; i < n; i++)
+    if (!th_evaluator_run_sentence (ev, i, params, &rs[i], NULL, NULL, error))
+      return FALSE;
+  if (per_sentence)
+    memcpy (per_sentence, rs, n * sizeof (ThEvalResult));
+  if (mean)
+    th_eval_results_mean (rs, n, mean);
   return TRUE;
 }

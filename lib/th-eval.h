@@ -147,4 +147,7 @@ gboolean th_evaluator_run_sentence (const ThEvaluator *ev, guint i, const ThCost
 gboolean th_evaluator_run (const ThEvaluator *ev, const ThCostParams *params,
                            ThEvalResult *per_sentence, ThEvalResult *mean, GError **error);
 
+/* The means of N results as th_evaluator_run gives them (lag 0). */
+void th_eval_results_mean (const ThEvalResult *rs, guint n, ThEvalResult *mean);
+
 G_END_DECLS

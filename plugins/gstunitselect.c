@@ -13,6 +13,10 @@
  * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived, so the element
  * adds that many frames of latency, which it reports in the LATENCY query.
  *
+ * The cost weights default to those trained into the database (th-train --store),
+ * where it has them, for every property the application does not set; the output
+ * frame rate defaults to the database's.
+ *
  * Each GAP event ends an utterance: the remaining frames are decided by a full
  * traceback and the frames of the gap get the rest unit (a closed, neutral mouth).
  * So do EOS, a new segment and a timestamp discontinuity. A flush (barge-in)
@@ -35,6 +39,9 @@
 
 #include "gstunitselect.h"
 
+#include <string.h>
+
+#include "th-db.h"
 #include "th-search.h"
 #include "th-stream.h"
 #include "th-timing.h"
@@ -75,12 +82,14 @@ struct _GstThUnitSelect {
   guint candidates;       /* K, 0 = all */
   guint lookahead;        /* L, frames */
   gboolean params_dirty;  /* a search parameter changed: rebuild at the next utterance */
+  guint explicit_props;   /* 1 << PROP_* of the parameters the application set */
 
   /* streaming thread only */
   ThUnitTable *table;
   ThSearch *search;
   ThAlphabet alphabet;    /* of the incoming symbols, from the caps */
   gint fps_n, fps_d;      /* output frame rate */
+  gint db_fps_n, db_fps_d; /* the database's frame rate (25/1 for random tables) */
   GstSegment segment;
   gboolean have_position;
   guint64 next_frame;     /* next frame to target, on the grid i * fps_d / fps_n s */
@@ -321,10 +330,17 @@ negotiate_src (GstThUnitSelect *self)
   caps = gst_caps_truncate (peer);
   caps = gst_caps_make_writable (caps);
   s = gst_caps_get_structure (caps, 0);
-  gst_structure_fixate_field_nearest_fraction (s, "framerate", DEFAULT_FPS_N, DEFAULT_FPS_D);
+  /* the rate the speaker was recorded at, when downstream leaves the choice */
+  gst_structure_fixate_field_nearest_fraction (s, "framerate", self->db_fps_n, self->db_fps_d);
   caps = gst_caps_fixate (caps);
   gst_structure_get_fraction (gst_caps_get_structure (caps, 0), "framerate", &self->fps_n,
                               &self->fps_d);
+  if ((gint64) self->fps_n * self->db_fps_d != (gint64) self->db_fps_n * self->fps_d)
+    GST_ELEMENT_WARNING (self, CORE, NEGOTIATION,
+                         ("The speaker database was recorded at %d/%d fps, the output runs at %d/%d",
+                          self->db_fps_n, self->db_fps_d, self->fps_n, self->fps_d),
+                         ("mouth motion is sampled at the output rate; the costs were trained at "
+                          "the database's"));
   GST_INFO_OBJECT (self, "output %" GST_PTR_FORMAT, caps);
   ok = gst_pad_set_caps (self->srcpad, caps);
   gst_caps_unref (caps);
@@ -435,6 +451,45 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
 
 /* ---- state --------------------------------------------------------------- */
 
+/* The weights trained into the database (th-train --store) are the defaults:
+ * they replace every parameter the application did not set itself. */
+static void
+take_database_weights (GstThUnitSelect *self, const char *path)
+{
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThDb) db = th_db_open (path, &error);
+  ThCostParams stored;
+  guint explicit_props;
+  guint fps_n, fps_d;
+
+  if (!db)
+    return;  /* th_unit_table_open opened it: cannot happen but for a race */
+  th_db_fps (db, &fps_n, &fps_d);
+  self->db_fps_n = fps_n;
+  self->db_fps_d = fps_d;
+  GST_OBJECT_LOCK (self);
+  explicit_props = self->explicit_props;
+  if (th_db_get_weights (db, &stored)) {
+    GST_INFO_OBJECT (self, "trained weights from the database: wtc %g wcc %g wccf %g wccg %g",
+                     stored.wtc, stored.wcc, stored.wccf, stored.wccg);
+#define TAKE(prop, field) \
+    if (!(explicit_props & (1u << (prop)))) self->params.field = stored.field
+    TAKE (PROP_WTC, wtc);
+    TAKE (PROP_WCC, wcc);
+    TAKE (PROP_WCCF, wccf);
+    TAKE (PROP_WCCG, wccg);
+    TAKE (PROP_N, n);
+    TAKE (PROP_BETA1, beta1);
+    TAKE (PROP_BETA2, beta2);
+    TAKE (PROP_P, p);
+#undef TAKE
+  }
+  /* the database's feature-group weights k_d, trained or not */
+  self->params.n_groups = stored.n_groups;
+  memcpy (self->params.k, stored.k, sizeof stored.k);
+  GST_OBJECT_UNLOCK (self);
+}
+
 static gboolean
 open_database (GstThUnitSelect *self)
 {
@@ -453,6 +508,10 @@ open_database (GstThUnitSelect *self)
     g_free (database);
     return FALSE;
   }
+  self->db_fps_n = DEFAULT_FPS_N;
+  self->db_fps_d = DEFAULT_FPS_D;
+  if (!g_str_has_prefix (database, "random:"))
+    take_database_weights (self, database);
   g_free (database);
   GST_OBJECT_LOCK (self);
   th_cost_params_resolve (&self->params, self->table);
@@ -543,6 +602,7 @@ gst_th_unit_select_set_property (GObject *object, guint prop_id, const GValue *v
       return;
   }
   self->params_dirty = TRUE;
+  self->explicit_props |= 1u << prop_id;
   GST_OBJECT_UNLOCK (self);
   if (latency_changed)
     gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
@@ -691,8 +751,8 @@ gst_th_unit_select_init (GstThUnitSelect *self)
   th_cost_params_init (&self->params);
   self->candidates = DEFAULT_CANDIDATES;
   self->lookahead = DEFAULT_LOOKAHEAD;
-  self->fps_n = DEFAULT_FPS_N;
-  self->fps_d = DEFAULT_FPS_D;
+  self->fps_n = self->db_fps_n = DEFAULT_FPS_N;
+  self->fps_d = self->db_fps_d = DEFAULT_FPS_D;
   self->last_unit = -1;
   self->unknown_symbols = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
 }

@@ -28,5 +28,6 @@ plugin_init (GstPlugin *plugin)
 
 GST_PLUGIN_DEFINE (GST_VERSION_MAJOR, GST_VERSION_MINOR, talkinghead,
     "Image-based talking head: text or phoneme timings in, lip-synced video of a "
-    "recorded speaker out (phonemesrc, unitselect)",
+    "recorded speaker out (phonemesrc, unitselect, speakersrc, mouthcompositor, avsync, "
+    "talkinghead)",
     plugin_init, VERSION, GST_LICENSE, GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

@@ -17,6 +17,8 @@ lib_tests = {
   'viterbi' : ['lib/test-viterbi.c'],
   'metrics' : ['lib/test-metrics.c'],
   'db' : ['lib/test-db.c'],
+  'eval' : ['lib/test-eval.c'],
+  'pareto' : ['lib/test-pareto.c'],
 }
 
 foreach name, srcs : lib_tests
@@ -53,6 +55,18 @@ endif
 # th-db end to end (make-random, info, verify, export, contact-sheet, bench, bad input)
 test('th-db', find_program('tools/test-th-db.sh'), args : [th_db_exe], suite : 'tools',
   timeout : 120)
+
+# th-train and th-eval end to end on random databases (same seed, resume, --store, bad input)
+train_env = environment()
+train_env.set('CK_DEFAULT_TIMEOUT', '300')
+train_env.set('G_DEBUG', 'fatal-criticals')
+train_env.set('TH_TRAIN', th_train_exe.full_path())
+train_env.set('TH_EVAL', th_eval_exe.full_path())
+exe = executable('test-train', 'tools/test-train.c',
+  include_directories : include_directories('lib'),
+  dependencies : [th_dep, check_dep])
+test('train', exe, env : train_env, suite : 'tools', timeout : 600,
+  depends : [th_train_exe, th_eval_exe])
 
 # The analysis: PCA, mouth geometry and head-motion compensation (OpenCV), then
 # th-build-db end to end on GRID clips (TH_GRID_DIR; skipped without them)

@@ -77,3 +77,12 @@ if have_gst and get_option('bench').allowed()
     env : {'GST_PLUGIN_PATH_1_0' : plugin_dir},
     depends : gst_plugin, timeout : 600)
 endif
+
+# th-eval: FIDM of unit selection on held-out sentences; th-train: Pareto optimization
+# of the weights (both plot with th-plot on th-db-png's PNG writer and font)
+th_eval_exe = executable('th-eval', 'th-eval.c', 'th-plot.c', 'th-db-png.c',
+  dependencies : [th_dep, dependency('libpng')],
+  install : true)
+th_train_exe = executable('th-train', 'th-train.c', 'th-plot.c', 'th-db-png.c',
+  dependencies : [th_dep, dependency('libpng')],
+  install : true)

@@ -196,6 +196,8 @@ record_all (Job *job, int n_threads, gboolean progress, GError **error)
 
   if (!prepare_out (job->out, error) || !write_transcripts (job, error))
     return FALSE;
+  /* GStreamer only when there is something to encode (main deinitializes it) */
+  gst_init (NULL, NULL);
   /* speech first, in order, in this thread: espeak-ng's output depends a little
    * on what it spoke before, so a fixed order keeps the audio reproducible */
   job->takes = g_new0 (ThSynthTake *, job->sentences->len);
@@ -358,7 +360,6 @@ main (int argc, char **argv)
   guint limit;
 
   g_option_context_add_main_entries (ctx, entries, NULL);
-  g_option_context_add_group (ctx, gst_init_get_option_group ());
   if (!g_option_context_parse (ctx, &argc, &argv, &error))
     goto fail;
   job.fps_n = 25;
@@ -446,6 +447,8 @@ main (int argc, char **argv)
         goto fail;
     }
     printf ("%s\n", dir);
+    if (gst_is_initialized ())
+      gst_deinit ();
     return EXIT_SUCCESS;
   }
 
@@ -468,9 +471,13 @@ main (int argc, char **argv)
     if (!contact_sheet (&job, sheet_index, sheet, &error))
       goto fail;
   }
+  if (gst_is_initialized ())
+    gst_deinit ();
   return EXIT_SUCCESS;
 
 fail:
   fprintf (stderr, "th-record-synthetic: %s\n", error ? error->message : "failed");
+  if (gst_is_initialized ())
+    gst_deinit ();
   return EXIT_FAILURE;
 }

@@ -2,7 +2,9 @@
  * flushes, EOS, bad input. */
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
+#include <glib/gstdio.h>
 
+#include "th-db.h"
 #include "th-stream.h"
 #include "th-timing.h"
 
@@ -332,6 +334,45 @@ GST_START_TEST (test_bad_database)
 }
 GST_END_TEST;
 
+GST_START_TEST (test_database_weights_are_defaults)
+{
+  g_autofree char *dir = g_dir_make_tmp ("unitselect-XXXXXX", NULL);
+  g_autofree char *path = g_build_filename (dir, "speaker.thdb", NULL);
+  GError *error = NULL;
+  ThCostParams trained;
+  GstElement *e;
+  float wtc, wcc;
+
+  fail_unless (th_db_write_random (path, 300, 5, &error));
+  th_cost_params_init (&trained);
+  trained.wtc = 3.5f;
+  trained.wcc = 0.25f;
+  fail_unless (th_db_store_weights (path, &trained, &error));
+
+  /* the stored weights replace the defaults ... */
+  e = gst_element_factory_make ("unitselect", NULL);
+  g_object_set (e, "database", path, NULL);
+  fail_unless_equals_int (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_SUCCESS);
+  g_object_get (e, "wtc", &wtc, "wcc", &wcc, NULL);
+  fail_unless_equals_float (wtc, 3.5f);
+  fail_unless_equals_float (wcc, 0.25f);
+  gst_element_set_state (e, GST_STATE_NULL);
+  gst_object_unref (e);
+
+  /* ... but not what the application set */
+  e = gst_element_factory_make ("unitselect", NULL);
+  g_object_set (e, "database", path, "wtc", 7.f, NULL);
+  fail_unless_equals_int (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_SUCCESS);
+  g_object_get (e, "wtc", &wtc, "wcc", &wcc, NULL);
+  fail_unless_equals_float (wtc, 7.f);
+  fail_unless_equals_float (wcc, 0.25f);
+  gst_element_set_state (e, GST_STATE_NULL);
+  gst_object_unref (e);
+  g_unlink (path);
+  g_rmdir (dir);
+}
+GST_END_TEST;
+
 static Suite *
 unitselect_suite (void)
 {
@@ -350,6 +391,7 @@ unitselect_suite (void)
   tcase_add_test (tc, test_unknown_phoneme_warns_and_goes_on);
   tcase_add_test (tc, test_malformed_buffer);
   tcase_add_test (tc, test_bad_database);
+  tcase_add_test (tc, test_database_weights_are_defaults);
   suite_add_tcase (s, tc);
   return s;
 }

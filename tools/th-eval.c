@@ -1,0 +1,326 @@
+/* th-eval: objective evaluation (the paper's FIDM, section 3) of unit selection on
+ * a speaker database's held-out sentences.
+ *
+ *   th-eval DB [--wtc W] [--wcc W] [--wccf W] [--wccg W] [--sentences SET]
+ *              [--validation-every N] [--candidates K] [--fps N/D]
+ *              [--json out.json] [--plot out.png]
+ *
+ * The weights default to those the database stores (th_db_get_weights: the trained
+ * ones, else the defaults); each option replaces one. SET is held-out (all),
+ * training or validation (every Nth held-out sentence, N = 4: see th-eval.h). Prints
+ * per sentence and the mean: TC_avg (7), VC_avg (8), SL_avg (9), similarity (the
+ * cross-correlation of opening + 3 texture parameters, lag +-2 frames), its lag, the
+ * opening RMSE (mouth-image pixels) and the share of closed mouths on /p b m/ frames
+ * (animated / real). --json writes the same for programs; --plot a PNG of the real
+ * (black) against the animated (red) mouth opening of every sentence.
+ */
+#include <json-glib/json-glib.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "th-eval.h"
+#include "th-plot.h"
+
+static double opt_w[4] = { NAN, NAN, NAN, NAN };
+static char *opt_sentences = NULL;
+static int opt_every = TH_EVAL_DEFAULT_VALIDATION_EVERY;
+static int opt_k = TH_EVAL_DEFAULT_K;
+static char *opt_fps = NULL;
+static char *opt_json = NULL;
+static char *opt_plot = NULL;
+static int opt_max_sentences = 0;
+
+static GOptionEntry entries[] = {
+  { "wtc", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[0], "Weight of the target cost", "W" },
+  { "wcc", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[1], "Weight of the concatenation cost", "W" },
+  { "wccf", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[2], "Weight of the visual cost in CC", "W" },
+  { "wccg", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[3], "Weight of the skip cost in CC", "W" },
+  { "sentences", 's', 0, G_OPTION_ARG_STRING, &opt_sentences,
+    "held-out (default), training or validation", "SET" },
+  { "validation-every", 0, 0, G_OPTION_ARG_INT, &opt_every,
+    "Every Nth held-out sentence is a validation sentence (default 4)", "N" },
+  { "max-sentences", 0, 0, G_OPTION_ARG_INT, &opt_max_sentences, "Use the first N of the set", "N" },
+  { "candidates", 'k', 0, G_OPTION_ARG_INT, &opt_k, "Candidates per frame K (default 200)", "K" },
+  { "fps", 0, 0, G_OPTION_ARG_STRING, &opt_fps,
+    "The frame rate expected (an error if the database's differs)", "N/D" },
+  { "json", 0, 0, G_OPTION_ARG_FILENAME, &opt_json, "Write the results as JSON", "FILE" },
+  { "plot", 0, 0, G_OPTION_ARG_FILENAME, &opt_plot,
+    "Write a PNG of the real against the animated mouth opening", "FILE" },
+  { NULL }
+};
+
+static gboolean
+parse_fps (const char *s, guint *n, guint *d)
+{
+  char *end;
+  guint64 a, b = 1;
+  a = g_ascii_strtoull (s, &end, 10);
+  if (end == s)
+    return FALSE;
+  if (*end == '/') {
+    const char *s2 = end + 1;
+    b = g_ascii_strtoull (s2, &end, 10);
+    if (end == s2)
+      return FALSE;
+  }
+  if (*end || a == 0 || b == 0 || a > G_MAXINT32 || b > G_MAXINT32)
+    return FALSE;
+  *n = a;
+  *d = b;
+  return TRUE;
+}
+
+static void
+add_result (JsonBuilder *b, const ThEvalResult *r)
+{
+#define MEMBER_D(name, v)                       \
+  json_builder_set_member_name (b, name);       \
+  if (isfinite (v))                             \
+    json_builder_add_double_value (b, v);       \
+  else                                          \
+    json_builder_add_null_value (b);
+  MEMBER_D ("tc_avg", r->tc_avg);
+  MEMBER_D ("vc_avg", r->vc_avg);
+  MEMBER_D ("sl_avg", r->sl_avg);
+  MEMBER_D ("similarity", r->similarity);
+  MEMBER_D ("opening_rmse", r->opening_rmse);
+  MEMBER_D ("closed_share", r->closed_share);
+  MEMBER_D ("closed_share_real", r->closed_share_real);
+  MEMBER_D ("path_cost", r->pc);
+#undef MEMBER_D
+  json_builder_set_member_name (b, "frames");
+  json_builder_add_int_value (b, r->n_frames);
+  json_builder_set_member_name (b, "closure_frames");
+  json_builder_add_int_value (b, r->n_closure_frames);
+}
+
+static gboolean
+write_json (const char *path, const char *db_path, const ThEvaluator *ev, const ThCostParams *p,
+            ThEvalSet set, const ThEvalResult *rs, const ThEvalResult *mean, GError **error)
+{
+  g_autoptr (JsonBuilder) b = json_builder_new ();
+  g_autoptr (JsonGenerator) gen = json_generator_new ();
+  g_autoptr (JsonNode) root = NULL;
+  guint fps_n, fps_d;
+  char fps[32];
+  double lo, hi, thr = th_evaluator_closed_threshold (ev, &lo, &hi);
+
+  th_db_fps (th_evaluator_db (ev), &fps_n, &fps_d);
+  json_builder_begin_object (b);
+  json_builder_set_member_name (b, "database");
+  json_builder_add_string_value (b, db_path);
+  json_builder_set_member_name (b, "fps");
+  g_snprintf (fps, sizeof fps, "%u/%u", fps_n, fps_d);
+  json_builder_add_string_value (b, fps);
+  json_builder_set_member_name (b, "sentences_set");
+  json_builder_add_string_value (b, th_eval_set_name (set));
+  json_builder_set_member_name (b, "candidates");
+  json_builder_add_int_value (b, th_evaluator_k (ev));
+  json_builder_set_member_name (b, "weights");
+  json_builder_begin_object (b);
+  json_builder_set_member_name (b, "wtc");
+  json_builder_add_double_value (b, p->wtc);
+  json_builder_set_member_name (b, "wcc");
+  json_builder_add_double_value (b, p->wcc);
+  json_builder_set_member_name (b, "wccf");
+  json_builder_add_double_value (b, p->wccf);
+  json_builder_set_member_name (b, "wccg");
+  json_builder_add_double_value (b, p->wccg);
+  json_builder_end_object (b);
+  json_builder_set_member_name (b, "similarity");
+  json_builder_add_string_value (b, "mean Pearson correlation of opening and texture parameters "
+                                    "0..2 between animation and recording, best common lag in "
+                                    "-2..2 frames");
+  json_builder_set_member_name (b, "closed_threshold");
+  json_builder_add_double_value (b, thr);
+  json_builder_set_member_name (b, "opening_p5_p95");
+  json_builder_begin_array (b);
+  json_builder_add_double_value (b, lo);
+  json_builder_add_double_value (b, hi);
+  json_builder_end_array (b);
+  json_builder_set_member_name (b, "per_sentence");
+  json_builder_begin_array (b);
+  for (guint i = 0; i < th_evaluator_n_sentences (ev); i++) {
+    json_builder_begin_object (b);
+    json_builder_set_member_name (b, "name");
+    json_builder_add_string_value (b, th_evaluator_sentence_name (ev, i));
+    add_result (b, &rs[i]);
+    json_builder_set_member_name (b, "lag");
+    json_builder_add_int_value (b, rs[i].lag);
+    json_builder_end_object (b);
+  }
+  json_builder_end_array (b);
+  json_builder_set_member_name (b, "mean");
+  json_builder_begin_object (b);
+  add_result (b, mean);
+  json_builder_end_object (b);
+  json_builder_end_object (b);
+  root = json_builder_get_root (b);
+  json_generator_set_root (gen, root);
+  json_generator_set_pretty (gen, TRUE);
+  return json_generator_to_file (gen, path, error);
+}
+
+/* One panel per sentence (four columns): real opening black, animated red. */
+static gboolean
+write_plot (const char *path, const ThEvaluator *ev, float *const *anim, const ThEvalResult *rs,
+            GError **error)
+{
+  static const guint8 black[3] = { 0, 0, 0 }, red[3] = { 220, 30, 30 };
+  const guint n = th_evaluator_n_sentences (ev), cols = MIN (n, 4), rows = (n + cols - 1) / cols;
+  const int pw = 300, ph = 150, top = 40;
+  g_autoptr (ThCanvas) c = th_canvas_new (cols * pw, top + rows * ph);
+  double ymax = 1.0;
+
+  for (guint i = 0; i < n; i++) {
+    const float *real = th_evaluator_sentence_opening (ev, i);
+    for (guint f = 0; f < th_evaluator_sentence_frames (ev, i); f++)
+      ymax = MAX (ymax, MAX (real[f], anim[i][f]));
+  }
+  th_canvas_text (c, 10, 8, 2, "MOUTH OPENING - REAL", black);
+  th_canvas_text (c, 10 + th_canvas_text_width ("MOUTH OPENING - REAL ", 2), 8, 2, "BLACK", black);
+  th_canvas_text (c, 10 + th_canvas_text_width ("MOUTH OPENING - REAL BLACK ", 2), 8, 2,
+                  "ANIMATED RED", red);
+  for (guint i = 0; i < n; i++) {
+    guint nf = th_evaluator_sentence_frames (ev, i);
+    g_autofree double *x = g_new (double, nf);
+    g_autofree double *yr = g_new (double, nf);
+    g_autofree double *ya = g_new (double, nf);
+    const float *real = th_evaluator_sentence_opening (ev, i);
+    int ox = (i % cols) * pw, oy = top + (i / cols) * ph;
+    ThPlotArea a = { ox + 40, oy + 30, ox + pw - 10, oy + ph - 25, 0, MAX (nf, 2) - 1, 0, ymax };
+    char title[96];
+    for (guint f = 0; f < nf; f++) {
+      x[f] = f;
+      yr[f] = real[f];
+      ya[f] = anim[i][f];
+    }
+    g_snprintf (title, sizeof title, "%s SIM %.3f", th_evaluator_sentence_name (ev, i),
+                rs[i].similarity);
+    th_plot_axes (c, &a, "FRAME", "PX", NULL);
+    th_canvas_text (c, ox + 40, oy + 10, 1, title, black);
+    th_plot_polyline (c, &a, x, yr, nf, black);
+    th_plot_polyline (c, &a, x, ya, nf, red);
+  }
+  return th_canvas_write_png (c, path, error);
+}
+
+int
+main (int argc, char **argv)
+{
+  g_autoptr (GOptionContext) octx = g_option_context_new ("DB - evaluate unit selection on held-out sentences");
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThDb) db = NULL;
+  g_autoptr (ThEvaluator) ev = NULL;
+  g_autofree ThEvalResult *rs = NULL;
+  float **anim;
+  ThEvalOptions eo;
+  ThCostParams params;
+  ThEvalResult mean = { 0 };
+  int set;
+  guint n;
+
+  g_option_context_add_main_entries (octx, entries, NULL);
+  if (!g_option_context_parse (octx, &argc, &argv, &error)) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 2;
+  }
+  if (argc != 2) {
+    g_printerr ("th-eval: give one database (th-eval --help)\n");
+    return 2;
+  }
+  th_eval_options_init (&eo);
+  set = opt_sentences ? th_eval_set_from_name (opt_sentences) : TH_EVAL_SET_HELD_OUT;
+  if (set < 0) {
+    g_printerr ("th-eval: --sentences must be held-out, training or validation (got \"%s\")\n",
+                opt_sentences);
+    return 2;
+  }
+  if (opt_every < 2 || opt_k < 1 || opt_max_sentences < 0) {
+    g_printerr ("th-eval: --validation-every must be >= 2, --candidates >= 1, --max-sentences >= 0\n");
+    return 2;
+  }
+  if (opt_fps && !parse_fps (opt_fps, &eo.fps_n, &eo.fps_d)) {
+    g_printerr ("th-eval: --fps must be N or N/D (got \"%s\")\n", opt_fps);
+    return 2;
+  }
+  eo.set = set;
+  eo.validation_every = opt_every;
+  eo.k = opt_k;
+  eo.max_sentences = opt_max_sentences;
+
+  db = th_db_open (argv[1], &error);
+  if (!db) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 1;
+  }
+  th_db_get_weights (db, &params);
+  if (!isnan (opt_w[0]))
+    params.wtc = opt_w[0];
+  if (!isnan (opt_w[1]))
+    params.wcc = opt_w[1];
+  if (!isnan (opt_w[2]))
+    params.wccf = opt_w[2];
+  if (!isnan (opt_w[3]))
+    params.wccg = opt_w[3];
+  if (!th_eval_check_weights (&params, &error)) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 2;
+  }
+  eo.base = &params;
+  ev = th_evaluator_new (db, &eo, &error);
+  if (!ev) {
+    g_printerr ("th-eval: %s: %s\n", argv[1], error->message);
+    return 1;
+  }
+  n = th_evaluator_n_sentences (ev);
+  rs = g_new0 (ThEvalResult, n);
+  anim = g_new0 (float *, n);
+  for (guint i = 0; i < n; i++) {
+    anim[i] = g_new (float, th_evaluator_sentence_frames (ev, i));
+    if (!th_evaluator_run_sentence (ev, i, &params, &rs[i], NULL, anim[i], &error)) {
+      g_printerr ("th-eval: %s\n", error->message);
+      return 1;
+    }
+  }
+  th_eval_results_mean (rs, n, &mean);
+
+  printf ("%s: %u %s sentences, weights wtc %g wcc %g wccf %g wccg %g, K %u\n", argv[1], n,
+          th_eval_set_name (set), params.wtc, params.wcc, params.wccf, params.wccg,
+          th_evaluator_k (ev));
+  printf ("%-12s %6s %8s %8s %7s %7s %4s %7s %13s\n", "sentence", "frames", "TC_avg", "VC_avg",
+          "SL_avg", "sim", "lag", "rmse_px", "closed/real");
+  for (guint i = 0; i < n; i++) {
+    const ThEvalResult *r = &rs[i];
+    printf ("%-12s %6u %8.4f %8.4f %7.2f %7.4f %4d %7.3f", th_evaluator_sentence_name (ev, i),
+            r->n_frames, r->tc_avg, r->vc_avg, r->sl_avg, r->similarity, r->lag, r->opening_rmse);
+    if (r->n_closure_frames)
+      printf (" %6.2f/%-6.2f\n", r->closed_share, r->closed_share_real);
+    else
+      printf ("  %11s\n", "-");
+  }
+  printf ("%-12s %6u %8.4f %8.4f %7.2f %7.4f %4s %7.3f %6.2f/%-6.2f\n", "mean", mean.n_frames,
+          mean.tc_avg, mean.vc_avg, mean.sl_avg, mean.similarity, "", mean.opening_rmse,
+          mean.closed_share, mean.closed_share_real);
+  {
+    double lo, hi, thr = th_evaluator_closed_threshold (ev, &lo, &hi);
+    printf ("closed: opening <= %.2f px (p5 %.2f + %.1f x (p95 %.2f - p5)); similarity: opening + "
+            "%u texture parameters, lag +-%d frames\n",
+            thr, lo, TH_EVAL_CLOSED_FRACTION, hi, TH_EVAL_N_TEXTURE, TH_EVAL_MAX_LAG);
+  }
+
+  if (opt_json && !write_json (opt_json, argv[1], ev, &params, set, rs, &mean, &error)) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 1;
+  }
+  if (opt_plot && !write_plot (opt_plot, ev, anim, rs, &error)) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 1;
+  }
+  for (guint i = 0; i < n; i++)
+    g_free (anim[i]);
+  g_free (anim);
+  return 0;
+}
