@@ -13,7 +13,7 @@ if [[ ${1:-} == --sanitize ]]; then
   # any report is fatal; leaks of GLib's one-time type and quark tables are not ours
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$top/tests/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0}
+  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$top/tests/lsan.supp:print_suppressions=0}
   exec meson test -C build-asan --print-errorlogs --timeout-multiplier 4
 fi
 

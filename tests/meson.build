@@ -45,9 +45,13 @@ if is_variable('th_record_synthetic')
   record_env.set('CK_DEFAULT_TIMEOUT', '300')
   record_env.set('G_DEBUG', 'fatal-criticals')
   record_env.set('TH_RECORD_SYNTHETIC', th_record_synthetic.full_path())
+  # The tool runs GStreamer and Mesa, whose one-time allocations LeakSanitizer
+  # cannot tell from leaks with fast unwinding (and slow unwinding makes the
+  # render crawl): leaks of the rendering code are checked by the synth test.
+  record_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
   exe = executable('test-record-synthetic', 'tools/test-record-synthetic.c',
     include_directories : include_directories('lib'),
-    dependencies : [th_dep, gst_dep, check_dep])
+    dependencies : [th_dep, check_dep])
   test('record-synthetic', exe, env : record_env, suite : 'tools', timeout : 600,
     depends : th_record_synthetic)
 endif

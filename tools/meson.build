@@ -86,3 +86,11 @@ th_eval_exe = executable('th-eval', 'th-eval.c', 'th-plot.c', 'th-db-png.c',
 th_train_exe = executable('th-train', 'th-train.c', 'th-plot.c', 'th-db-png.c',
   dependencies : [th_dep, dependency('libpng')],
   install : true)
+
+# th-avcheck: the acceptance checks measured on an output file (durations, A/V offset
+# from mouth opening against the audio envelope, closed mouth on /p b m/)
+if is_variable('th_media_video_dep') and espeak_dep.found()
+  th_avcheck = executable('th-avcheck', 'th-avcheck.c',
+    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep],
+    install : true)
+endif

@@ -134,3 +134,77 @@ th_mkv_writer_free (ThMkvWriter *w)
   gst_object_unref (w->pipeline);
   g_free (w);
 }
+
+static guint64
+drain (GstElement *sink, gboolean audio)
+{
+  guint64 n = 0;
+  for (;;) {
+    GstSample *sample = NULL;
+    /* NULL at the end; a timeout too, so a failed pipeline cannot hang us */
+    g_signal_emit_by_name (sink, "try-pull-sample", (guint64) (10 * GST_SECOND), &sample);
+    if (sample == NULL)
+      return n;
+    /* frames count one per buffer, audio by its S16 mono size */
+    n += audio ? gst_buffer_get_size (gst_sample_get_buffer (sample)) / 2 : 1;
+    gst_sample_unref (sample);
+  }
+}
+
+typedef struct {
+  GstElement *sink;
+  gboolean audio;
+  guint64 n;
+} Drain;
+
+static gpointer
+drain_thread (gpointer data)
+{
+  Drain *d = data;
+  d->n = drain (d->sink, d->audio);
+  return NULL;
+}
+
+gboolean
+th_mkv_count (const char *path, guint64 *frames, guint64 *samples, GError **error)
+{
+  GstElement *p = gst_parse_launch (
+      "filesrc name=src ! matroskademux name=d "
+      "d. ! queue ! avdec_ffv1 ! appsink name=v sync=false "
+      "d. ! queue ! flacparse ! flacdec ! audioconvert ! audio/x-raw,format=S16LE,channels=1 "
+      "! appsink name=a sync=false", error);
+  GstElement *src;
+  Drain v = { 0 }, a = { 0 };
+  GThread *tv, *ta;
+  gboolean ok = TRUE;
+
+  if (p == NULL)
+    return FALSE;
+  src = gst_bin_get_by_name (GST_BIN (p), "src");
+  g_object_set (src, "location", path, NULL);
+  gst_object_unref (src);
+  v.sink = gst_bin_get_by_name (GST_BIN (p), "v");
+  a.sink = gst_bin_get_by_name (GST_BIN (p), "a");
+  a.audio = TRUE;
+  gst_element_set_state (p, GST_STATE_PLAYING);
+  /* both sinks at once: the demuxer would stall one waiting on the other */
+  tv = g_thread_new ("count-v", drain_thread, &v);
+  ta = g_thread_new ("count-a", drain_thread, &a);
+  g_thread_join (tv);
+  g_thread_join (ta);
+  {
+    g_autoptr (GstBus) bus = gst_element_get_bus (p);
+    g_autoptr (GstMessage) msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
+    if (msg) {
+      gst_message_parse_error (msg, error, NULL);
+      ok = FALSE;
+    }
+  }
+  gst_element_set_state (p, GST_STATE_NULL);
+  gst_object_unref (v.sink);
+  gst_object_unref (a.sink);
+  gst_object_unref (p);
+  *frames = v.n;
+  *samples = a.n;
+  return ok;
+}

@@ -19,4 +19,8 @@ gboolean th_mkv_writer_push (ThMkvWriter *w, const guint8 *bgrx, const gint16 *s
 gboolean th_mkv_writer_finish (ThMkvWriter *w, GError **error);
 void th_mkv_writer_free (ThMkvWriter *w);
 
+/* Decodes PATH and counts its video frames and audio samples (a check that a
+ * written file is whole). */
+gboolean th_mkv_count (const char *path, guint64 *frames, guint64 *samples, GError **error);
+
 G_END_DECLS

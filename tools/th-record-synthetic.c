@@ -329,7 +329,7 @@ int
 main (int argc, char **argv)
 {
   g_autofree char *out = NULL, *corpus = NULL, *voice = NULL, *fps = NULL, *sheet = NULL;
-  g_autofree char *select_pool = NULL;
+  g_autofree char *select_pool = NULL, *count = NULL;
   g_auto (GStrv) texts = NULL;
   int sentences = -1, width = 640, height = 480, threads = 2, sheet_index = 0;
   gint64 seed = 1;
@@ -350,6 +350,7 @@ main (int argc, char **argv)
     { "coverage", 0, 0, G_OPTION_ARG_NONE, &coverage, "Report phoneme and diphone coverage of the sentences and exit", NULL },
     { "select", 0, 0, G_OPTION_ARG_FILENAME, &select_pool, "Pick --sentences sentences of POOL greedily for coverage, print them", "POOL" },
     { "default-speaker", 0, 0, G_OPTION_ARG_NONE, &default_speaker, "Make the embedded default speaker's recording in the cache unless there; print its path", NULL },
+    { "count", 0, 0, G_OPTION_ARG_FILENAME, &count, "Decode a recording and print its video frames and audio samples", "MKV" },
     { "quiet", 'q', 0, G_OPTION_ARG_NONE, &quiet, "No progress line", NULL },
     { NULL }
   };
@@ -372,6 +373,16 @@ main (int argc, char **argv)
     g_set_error (&error, G_OPTION_ERROR, G_OPTION_ERROR_BAD_VALUE,
                  "bad size %dx%d or thread count %d", width, height, threads);
     goto fail;
+  }
+
+  if (count) {
+    guint64 frames = 0, samples = 0;
+    gst_init (NULL, NULL);
+    if (!th_mkv_count (count, &frames, &samples, &error))
+      goto fail;
+    printf ("frames %" G_GUINT64_FORMAT " samples %" G_GUINT64_FORMAT "\n", frames, samples);
+    gst_deinit ();
+    return EXIT_SUCCESS;
   }
 
   if (select_pool) {
