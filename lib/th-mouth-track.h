@@ -56,6 +56,11 @@ typedef struct {
   guint pyramid_levels;             /* ECC coarse-to-fine levels on the first frame */
   guint max_iterations;             /* ECC iterations per level */
   double epsilon;                   /* ECC convergence */
+  /* The registered region: face rows from this fraction of the face height down
+   * to just above the mouth. 0.52 (the default) keeps the nose and cheeks and
+   * leaves out eyes, brows and hair line, which move on their own or carry
+   * little texture; 0 registers the whole upper face. */
+  float register_from;
 } ThMouthTrackParams;
 
 /* 64x48 mouth images, window 1.6 mouth widths, Euclidean motion (on the synthetic

@@ -145,3 +145,23 @@ if is_variable('th_media_audio_dep')
     dependencies : [th_dep, th_media_audio_dep, check_dep])
   test('align-grid', test_align_grid, env : test_env, suite : 'tools', timeout : 600)
 endif
+
+# The example pipelines (pipelines/*.sh, RTP on loopback) and th-say end to end, on a
+# random database each test makes itself; th-avcheck measures the outputs
+if is_variable('th_say') and is_variable('th_avcheck')
+  shell_env = environment()
+  shell_env.set('GST_PLUGIN_PATH_1_0', plugin_dir)
+  shell_env.set('GST_PLUGIN_PATH', plugin_dir)
+  shell_env.set('TH_SOURCE_DIR', meson.project_source_root())
+  # GStreamer and the system plugins keep what they allocate: no leak detection in
+  # gst-launch-1.0 and th-say (the scripts preload the sanitizer runtime when needed)
+  shell_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1:verify_asan_link_order=0')
+  test('pipelines', find_program('tools/test-pipelines.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    env : shell_env, suite : 'pipelines', timeout : 180,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe], is_parallel : false)
+  test('th-say', find_program('tools/test-th-say.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    env : shell_env, suite : 'tools', timeout : 180,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+endif

@@ -336,6 +336,8 @@ check_tracking (ThMotionModel model, gboolean with_scale)
   guint8 mouth_rgb[64 * 48 * 3];
 
   th_mouth_track_params_init (&params);
+  /* the test face carries its texture all over: register all of it */
+  params.register_from = 0.f;
   params.model = model;
   render_frame (ident, 0, rgb);
   ref = th_mouth_reference_new (&params, rgb, FW, FH, &face, &mouth, &error);

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# Runs every example in pipelines/ as it stands, on a small random speaker database,
+# and checks what each produced: exit status 0, a non-empty file, video frames and
+# audio (th-avcheck, gst-launch-1.0 decoding).
+#   test-pipelines.sh BUILD_ROOT SOURCE_ROOT
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/th-shell-env.sh" "$1"
+pipelines=$2/pipelines
+text="Hello, I am a talking head."
+
+# check_av FILE MIN_FRAMES: decodable, video frames and audio, durations within a frame
+check_av () {
+  local f=$1 min=$2 json frames audio ok
+  [[ -s $f ]] || fail "$f is missing or empty"
+  json=$(avcheck_json "$f")
+  frames=$(json_value "$json" video_frames)
+  audio=$(json_value "$json" audio_s)
+  ok=$(json_value "$json" duration_ok)
+  [[ -n $frames && $frames -ge $min ]] || fail "$f: ${frames:-no} video frames, wanted >= $min ($json)"
+  awk -v a="${audio:-0}" 'BEGIN { exit !(a > 0.2) }' || fail "$f: ${audio:-no} s of audio"
+  echo "$f: $frames frames, $audio s of audio, durations within a frame: $ok"
+  [[ ${3:-} == no-duration ]] || [[ $ok == true ]] || fail "$f: audio and video durations differ by more than a frame ($json)"
+}
+
+# every script is covered: a new one must be added here
+for s in "$pipelines"/*.sh; do
+  case $(basename "$s") in
+    common.sh | file.sh | window.sh | fake-source.sh | live-stdin.sh | rtp-send.sh | rtp-receive.sh) ;;
+    *) fail "pipelines/$(basename "$s") is not run by this test" ;;
+  esac
+done
+
+# file.sh: MP4, H.264 + AAC. The durations are not held to a frame here: AAC's
+# encoder delay (1024 samples, 1.16 frames at 22050 Hz) is not trimmed in MP4 by
+# GStreamer 1.22's mp4mux (see th-avcheck)
+bash "$pipelines/file.sh" "$text" "$dir/file.mp4"
+check_av "$dir/file.mp4" 25 no-duration
+
+# window.sh with fake sinks
+VIDEOSINK=fakesink AUDIOSINK=fakesink bash "$pipelines/window.sh" "$text"
+echo "window.sh: ok"
+
+# fake-source.sh: videotestsrc background, a TextGrid's phonemes (1.36 s: 34 frames)
+bash "$pipelines/fake-source.sh" "$2/tests/fixtures/formats/textgrid/mfa-words-and-ipa-phones.TextGrid" \
+  "$dir/fake.mkv"
+[[ -s $dir/fake.mkv ]] || fail "fake-source.sh wrote nothing"
+n=$(count_buffers "$dir/fake.mkv" video/x-raw)
+[[ $n -eq 34 ]] || fail "fake-source.sh: $n frames, wanted 34 (1.358685 s at 25 fps)"
+echo "fake-source.sh: $n frames"
+bash "$pipelines/fake-source.sh" >/dev/null   # defaults: the fixture into fakesink
+
+# live-stdin.sh: two lines, recorded
+printf 'Hello\nBye\n' | bash "$pipelines/live-stdin.sh" -o "$dir/live.mkv" >/dev/null
+check_av "$dir/live.mkv" 10
+
+# RTP on loopback: the receiver records, the sender sends. Free ports (a test run
+# beside another one must not receive its stream).
+free_port_pair () {
+  python3 - <<'EOF'
+import random, socket
+for _ in range(200):
+    p = random.randrange(20000, 60000, 2)
+    try:
+        socks = []
+        for q in (p, p + 2):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            s.bind(("0.0.0.0", q))
+            socks.append(s)
+        print(p)
+        break
+    except OSError:
+        pass
+    finally:
+        for s in socks:
+            s.close()
+EOF
+}
+port=$(free_port_pair)
+[[ -n $port ]] || fail "no free UDP ports"
+export VIDEO_PORT=$port AUDIO_PORT=$((port + 2))
+# the receiver runs for TIMEOUT seconds: the sender's 2 s of speech in real time,
+# plus start-up (a sanitizer build is slower)
+timeout_s=8
+[[ -z $asan_libs ]] || timeout_s=20
+OUT=$dir/rtp.mkv TIMEOUT=$timeout_s bash "$pipelines/rtp-receive.sh" &
+receiver=$!
+sleep 1
+bash "$pipelines/rtp-send.sh" "Hello over RTP, on the loopback." 127.0.0.1
+wait "$receiver" || fail "rtp-receive.sh failed"
+# the receiver is stopped by timeout(1): the file is not finalized, but playable;
+# the first frames may be lost before the first key frame reached it
+check_av "$dir/rtp.mkv" 25 no-duration
+echo "all pipelines ok"
