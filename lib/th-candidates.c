@@ -1,6 +1,7 @@
 /* th-candidates.c: candidate lists by viseme, pruned by target cost. */
 #include "th-candidates.h"
 
+#include <math.h>
 #include <string.h>
 
 struct _ThCandidateSelector {
@@ -9,6 +10,7 @@ struct _ThCandidateSelector {
   guint k;
   guint capacity;
   ThCandidate *work;  /* every unit of the largest viseme */
+  ThContinuation *continuations; /* [capacity] */
   guint8 *marked;     /* [units] already a candidate of the frame being built */
   float v[TH_CONTEXT_LEN]; /* normalised context weights of eq. (1) */
 };
@@ -53,6 +55,7 @@ th_candidate_selector_new (const ThUnitTable *table, const ThCostParams *params,
   s->k = k >= most ? 0 : k;
   s->capacity = s->k == 0 ? most : MIN (2 * s->k, most);
   s->work = g_new (ThCandidate, MAX (most, 1));
+  s->continuations = g_new (ThContinuation, MAX (s->capacity, 1));
   s->marked = g_new0 (guint8, MAX (th_unit_table_size (table), 1));
   th_target_weights (params, s->v);
   return s;
@@ -64,6 +67,7 @@ th_candidate_selector_free (ThCandidateSelector *s)
   if (!s)
     return;
   g_free (s->work);
+  g_free (s->continuations);
   g_free (s->marked);
   g_free (s);
 }
@@ -123,7 +127,7 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
 {
   ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
   const guint32 *units;
-  guint n, added = 0;
+  guint n;
 
   if (vis == TH_N_VISEMES)
     return 0;
@@ -143,16 +147,124 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
   for (guint i = 0; i < n; i++)
     s->marked[out[i].unit] = 1;
 
-  /* the continuations of the best partial paths */
-  for (guint r = 0; prev && r < prev->n_ranked && added < s->k; r++) {
-    gint64 next = th_unit_table_successor (s->table, prev->cand[prev->order[r]].unit);
-    if (next < 0 || s->marked[next] || th_unit_table_unit (s->table, next)->viseme != vis)
-      continue;
-    s->marked[next] = 1;
-    out[n++] = (ThCandidate) { next, tc_of (s, targets, next) };
-    added++;
-  }
+  if (prev)
+    n = th_candidates_add_continuations (s->table, s->params, s->v, targets, vis, prev, s->k,
+                                         s->marked, s->continuations, out, n);
   for (guint i = 0; i < n; i++)
     s->marked[out[i].unit] = 0;
   return n;
+}
+
+/* ---- continuations and ranking ------------------------------------------- */
+
+static inline gboolean
+continuation_less (const ThContinuation *x, const ThContinuation *y)
+{
+  return x->acc < y->acc || (x->acc == y->acc && x->index < y->index);
+}
+
+static void
+sort_continuations (ThContinuation *c, guint n)
+{
+  /* insertion sort: a few dozen entries */
+  for (guint i = 1; i < n; i++) {
+    ThContinuation x = c[i];
+    guint j = i;
+    while (j > 0 && continuation_less (&x, &c[j - 1])) {
+      c[j] = c[j - 1];
+      j--;
+    }
+    c[j] = x;
+  }
+}
+
+guint
+th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *params,
+                                 const float *v, const guint8 *targets, ThViseme vis,
+                                 const ThColumn *prev, guint k, guint8 *marked,
+                                 ThContinuation *work, ThCandidate *out, guint n)
+{
+  guint m = 0;
+
+  /* No two candidates share a successor, so the set is that of the first K
+   * qualifying ones in rank order: collect, then sort only those. */
+  for (guint i = 0; i < prev->n; i++) {
+    gint64 next;
+    if (!isfinite (prev->acc[i]))
+      continue;
+    next = th_unit_table_successor (table, prev->cand[i].unit);
+    if (next < 0 || marked[next] || th_unit_table_unit (table, next)->viseme != vis)
+      continue;
+    work[m++] = (ThContinuation) { prev->acc[i], i, (guint32) next };
+  }
+  sort_continuations (work, m);
+  m = MIN (m, k);
+  for (guint c = 0; c < m; c++) {
+    marked[work[c].next] = 1;
+    out[n++] = (ThCandidate) { work[c].next, th_target_cost_weighted (
+                                   params, v, targets, th_unit_table_unit (table, work[c].next)) };
+  }
+  return n;
+}
+
+static inline gboolean
+index_less (const ThColumn *col, guint32 a, guint32 b)
+{
+  return col->acc[a] < col->acc[b] || (col->acc[a] == col->acc[b] && a < b);
+}
+
+static void
+sift_down (ThColumn *col, guint i)
+{
+  guint32 *h = col->heap;
+  for (;;) {
+    guint l = 2 * i + 1, best = i;
+    if (l < col->heap_n && index_less (col, h[l], h[best]))
+      best = l;
+    if (l + 1 < col->heap_n && index_less (col, h[l + 1], h[best]))
+      best = l + 1;
+    if (best == i)
+      return;
+    {
+      guint32 t = h[i];
+      h[i] = h[best];
+      h[best] = t;
+    }
+    i = best;
+  }
+}
+
+void
+th_column_rank (ThColumn *col)
+{
+  guint m = 0;
+
+  for (guint i = 0; i < col->n; i++)
+    if (isfinite (col->acc[i]))
+      col->heap[m++] = i;
+  col->n_ranked = col->heap_n = m;
+  col->n_sorted = 0;
+  for (guint i = m / 2; i-- > 0;)
+    sift_down (col, i);
+}
+
+void
+th_column_extend (ThColumn *col, guint want)
+{
+  while (col->n_sorted < want && col->heap_n > 0) {
+    col->order[col->n_sorted++] = col->heap[0];
+    col->heap[0] = col->heap[--col->heap_n];
+    sift_down (col, 0);
+  }
+}
+
+void
+th_column_fix (ThColumn *col, guint32 j)
+{
+  for (guint i = 0; i < col->n; i++)
+    if (i != j)
+      col->acc[i] = INFINITY;
+  col->order[0] = j;
+  col->n_ranked = col->n_sorted = 1;
+  col->heap_n = 0;
 }

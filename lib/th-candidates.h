@@ -23,9 +23,49 @@ typedef struct {
   ThCandidate *cand;  /* [n] */
   double *acc;        /* [n] best path cost ending here; INFINITY where excluded */
   gint32 *back;       /* [n] index into the previous column, -1 in the first */
-  guint32 *order;     /* [n] candidate indices by acc, best first, finite ones only */
-  guint n_ranked;     /* entries of order */
+  /* The finite candidates by (acc, index), best first, sorted lazily: the search
+   * reads only the first few, so order[0 .. n_sorted) is sorted and the rest waits
+   * in a binary heap. Read through th_column_ranked(). */
+  guint32 *order;     /* [n] */
+  guint32 *heap;      /* [n] */
+  guint n_ranked;     /* finite candidates */
+  guint n_sorted;     /* entries of order sorted so far */
+  guint heap_n;       /* entries left in heap */
 } ThColumn;
+
+/* Ranks COL's finite candidates (after its acc are final). */
+void th_column_rank (ThColumn *col);
+/* Sorts the first WANT ranked entries (or all there are). */
+void th_column_extend (ThColumn *col, guint want);
+
+/* The index of COL's R-th best finite candidate, R < n_ranked. The column is a
+ * lazy cache: reading it may sort a little more, hence the cast. */
+static inline guint32
+th_column_ranked (const ThColumn *col, guint r)
+{
+  if (r >= col->n_sorted)
+    th_column_extend ((ThColumn *) col, r + 1);
+  return col->order[r];
+}
+
+/* Restricts COL to its candidate J (a decision): the only finite one. */
+void th_column_fix (ThColumn *col, guint32 j);
+
+typedef struct {
+  double acc;
+  guint32 index;
+  guint32 next;
+} ThContinuation;
+
+/* Appends to OUT (holding N candidates, all set in MARKED) up to K recorded
+ * continuations of PREV's partial paths, those of the best (acc, index) first:
+ * the unit recorded right after a candidate's, when it has viseme VIS and is not
+ * MARKED; their target costs from TARGETS with the weights V (th_target_weights).
+ * Marks what it adds. WORK has room for prev->n. Returns the new count. */
+guint th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *params,
+                                       const float *v, const guint8 *targets, ThViseme vis,
+                                       const ThColumn *prev, guint k, guint8 *marked,
+                                       ThContinuation *work, ThCandidate *out, guint n);
 
 /* The viseme whose units stand in for VIS: VIS itself when the table has units of
  * it, otherwise the viseme with units whose representative phoneme is visually

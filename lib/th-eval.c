@@ -397,6 +397,8 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
   g_autofree double *acc = g_new (double, (gsize) n_frames * max);
   g_autofree gint32 *back = g_new (gint32, (gsize) n_frames * max);
   g_autofree guint32 *order = g_new (guint32, (gsize) n_frames * max);
+  g_autofree guint32 *heap = g_new (guint32, (gsize) n_frames * max);
+  g_autofree ThContinuation *work = g_new (ThContinuation, MAX (max, 1));
   g_autofree guint8 *marked = g_new0 (guint8, MAX (th_unit_table_size (ev->table), 1));
   ThStepScratch *scratch = th_step_scratch_new (ev->table, max);
   guint8 window[TH_CONTEXT_LEN];
@@ -406,11 +408,12 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
   for (guint i = 0; i < n_frames; i++) {
     ThColumn *col = &cols[i];
     const ThColumn *prev = i > 0 ? &cols[i - 1] : NULL;
-    guint n, added = 0;
+    guint n;
     col->cand = cand + (gsize) i * max;
     col->acc = acc + (gsize) i * max;
     col->back = back + (gsize) i * max;
     col->order = order + (gsize) i * max;
+    col->heap = heap + (gsize) i * max;
     n = sen->n_top[i];
     memcpy (col->cand, sen->top + (gsize) i * ev->stride, n * sizeof (ThCandidate));
     if (sen->pruned[i] && prev) {
@@ -418,18 +421,8 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
       th_target_window (sen->targets, n_frames, i, ev->base.n, window);
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 1;
-      for (guint r = 0; r < prev->n_ranked && added < ev->k; r++) {
-        gint64 next = th_unit_table_successor (ev->table, prev->cand[prev->order[r]].unit);
-        const ThUnit *unit;
-        if (next < 0 || marked[next])
-          continue;
-        unit = th_unit_table_unit (ev->table, next);
-        if (unit->viseme != sen->vis[i])
-          continue;
-        marked[next] = 1;
-        col->cand[n++] = (ThCandidate) { next, th_target_cost_weighted (&ev->base, ev->v, window, unit) };
-        added++;
-      }
+      n = th_candidates_add_continuations (ev->table, &ev->base, ev->v, window, sen->vis[i], prev,
+                                           ev->k, marked, work, col->cand, n);
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 0;
     }
@@ -438,7 +431,7 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
   }
   th_step_scratch_free (scratch);
 
-  j = cols[n_frames - 1].order[0];
+  j = th_column_ranked (&cols[n_frames - 1], 0);
   for (guint i = n_frames; i-- > 0;) {
     path->units[i] = cols[i].cand[j].unit;
     j = cols[i].back[j];

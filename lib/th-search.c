@@ -37,6 +37,7 @@ column_new (guint max)
   c->acc = g_new (double, max);
   c->back = g_new (gint32, max);
   c->order = g_new (guint32, max);
+  c->heap = g_new (guint32, max);
   return c;
 }
 
@@ -48,6 +49,7 @@ column_free (gpointer p)
   g_free (c->acc);
   g_free (c->back);
   g_free (c->order);
+  g_free (c->heap);
   g_free (c);
 }
 
@@ -184,11 +186,7 @@ decide (ThSearch *s, guint64 f, gint32 j)
   s->decided = f + 1;
 
   /* fixed from now on: the only way through frame f */
-  for (guint i = 0; i < col->n; i++)
-    if ((gint32) i != j)
-      col->acc[i] = INFINITY;
-  col->order[0] = j;
-  col->n_ranked = 1;
+  th_column_fix (col, j);
   recycle_columns_before (s, f);
 }
 
@@ -204,7 +202,7 @@ trace (ThSearch *s, guint64 from, gint32 j, guint64 to)
 static gint32
 best_index (const ThColumn *col)
 {
-  return col->n_ranked > 0 ? (gint32) col->order[0] : 0;
+  return col->n_ranked > 0 ? (gint32) th_column_ranked (col, 0) : 0;
 }
 
 /* The latest undecided frame on which every surviving path ending at frame LAST

@@ -68,13 +68,7 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
 
 /* ---- the step ------------------------------------------------------------ */
 
-typedef struct {
-  double acc;
-  guint32 index;
-} Ranked;
-
 struct _ThStepScratch {
-  Ranked *ranked;     /* [max] predecessors by acc */
   gint32 *position;   /* [units] index of a unit in the previous column, or -1 */
   guint max;
   /* the table's feature layout, copied here so the hot loop inlines it */
@@ -88,7 +82,6 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   ThStepScratch *s = g_new0 (ThStepScratch, 1);
   guint n_units = th_unit_table_size (table);
   s->max = MAX (max_candidates, 1);
-  s->ranked = g_new (Ranked, s->max);
   s->position = g_new (gint32, MAX (n_units, 1));
   for (guint u = 0; u < n_units; u++)
     s->position[u] = -1;
@@ -104,72 +97,8 @@ th_step_scratch_free (ThStepScratch *scratch)
 {
   if (!scratch)
     return;
-  g_free (scratch->ranked);
   g_free (scratch->position);
   g_free (scratch);
-}
-
-static inline gboolean
-ranked_less (const Ranked *x, const Ranked *y)
-{
-  return x->acc < y->acc || (x->acc == y->acc && x->index < y->index);
-}
-
-/* Sorts by (acc, index): quicksort with insertion sort for short runs, inlined
- * comparisons (qsort's callback was a fifth of the search time). */
-static void
-sort_ranked (Ranked *r, guint n)
-{
-  while (n > 16) {
-    Ranked pivot = r[n / 2], t;
-    guint i = 0, j = n - 1;
-    for (;;) {
-      while (ranked_less (&r[i], &pivot))
-        i++;
-      while (ranked_less (&pivot, &r[j]))
-        j--;
-      if (i >= j)
-        break;
-      t = r[i];
-      r[i] = r[j];
-      r[j] = t;
-      i++;
-      j--;
-    }
-    /* recurse into the smaller side, loop on the larger */
-    if (j + 1 < n - j - 1) {
-      sort_ranked (r, j + 1);
-      r += j + 1;
-      n -= j + 1;
-    } else {
-      sort_ranked (r + j + 1, n - j - 1);
-      n = j + 1;
-    }
-  }
-  for (guint i = 1; i < n; i++) {
-    Ranked x = r[i];
-    guint j = i;
-    while (j > 0 && ranked_less (&x, &r[j - 1])) {
-      r[j] = r[j - 1];
-      j--;
-    }
-    r[j] = x;
-  }
-}
-
-void
-th_column_rank (ThColumn *col, ThStepScratch *s)
-{
-  guint m = 0;
-
-  g_assert (col->n <= s->max);
-  for (guint i = 0; i < col->n; i++)
-    if (isfinite (col->acc[i]))
-      s->ranked[m++] = (Ranked) { col->acc[i], i };
-  sort_ranked (s->ranked, m);
-  for (guint r = 0; r < m; r++)
-    col->order[r] = s->ranked[r].index;
-  col->n_ranked = m;
 }
 
 typedef float v4sf __attribute__ ((vector_size (16)));
@@ -248,7 +177,7 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
       cur->acc[j] = (double) params->wtc * cur->cand[j].tc;
       cur->back[j] = -1;
     }
-    th_column_rank (cur, s);
+    th_column_rank (cur);
     return;
   }
 
@@ -281,7 +210,7 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     }
     /* Far ones in order of their acc, until even w_p alone cannot beat the best. */
     for (guint r = 0; r < prev->n_ranked; r++) {
-      guint32 i = prev->order[r];
+      guint32 i = th_column_ranked (prev, r);
       double c;
       if (prev->acc[i] + far_skip >= best)
         break;
@@ -301,7 +230,7 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
 
   for (guint i = 0; i < prev->n; i++)
     s->position[prev->cand[i].unit] = -1;
-  th_column_rank (cur, s);
+  th_column_rank (cur);
 }
 
 /* ---- batch --------------------------------------------------------------- */
@@ -316,6 +245,7 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
   g_autofree double *acc = NULL;
   g_autofree gint32 *back = NULL;
   g_autofree guint32 *order = NULL;
+  g_autofree guint32 *heap = NULL;
   ThStepScratch *scratch;
   guint8 window[TH_CONTEXT_LEN];
   ThPath *path;
@@ -347,6 +277,7 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
   acc = g_new (double, (gsize) n_frames * max);
   back = g_new (gint32, (gsize) n_frames * max);
   order = g_new (guint32, (gsize) n_frames * max);
+  heap = g_new (guint32, (gsize) n_frames * max);
   scratch = th_step_scratch_new (table, max);
   for (guint i = 0; i < n_frames; i++) {
     ThColumn *col = &cols[i];
@@ -355,6 +286,7 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
     col->acc = acc + (gsize) i * max;
     col->back = back + (gsize) i * max;
     col->order = order + (gsize) i * max;
+    col->heap = heap + (gsize) i * max;
     th_target_window (targets, n_frames, i, params->n, window);
     col->n = th_candidate_selector_select (selector, window, prev, col->cand);
     th_viterbi_step (table, params, prev, col, scratch);
@@ -363,7 +295,7 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
   th_candidate_selector_free (selector);
 
   /* traceback from the best end */
-  j = cols[n_frames - 1].order[0];
+  j = th_column_ranked (&cols[n_frames - 1], 0);
   for (guint i = n_frames; i-- > 0;) {
     path->units[i] = cols[i].cand[j].unit;
     j = cols[i].back[j];

@@ -47,9 +47,6 @@ void th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
 void th_target_window (const guint8 *targets, guint64 n_frames, guint64 i, guint n,
                        guint8 *window);
 
-/* Ranks COL: its finite candidates by acc into order. */
-void th_column_rank (ThColumn *col, ThStepScratch *scratch);
-
 /* Batch search over N_FRAMES target phonemes. K = 0 keeps every candidate of the
  * viseme, otherwise the K best by target cost and up to K continuations (see
  * th-candidates.h). PARAMS must be resolved

@@ -94,3 +94,10 @@ if is_variable('th_media_video_dep') and espeak_dep.found()
     dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep],
     install : true)
 endif
+
+# th-bench-live: live latency from "say" to the first speaking frame at the sink
+if have_gst and get_option('bench').allowed()
+  th_bench_live = executable('th-bench-live', 'th-bench-live.c',
+    dependencies : [th_dep, gst_dep, dependency('gstreamer-app-1.0', version : gst_req)],
+    install : true)
+endif

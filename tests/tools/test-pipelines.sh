@@ -51,8 +51,10 @@ echo "fake-source.sh: $n frames"
 bash "$pipelines/fake-source.sh" >/dev/null   # defaults: the fixture into fakesink
 
 # live-stdin.sh: two lines, recorded
+# (live, the durations hold to a frame only when the machine keeps up: under the
+# sanitizers the video ends up to two frames short of the audio; reported)
 printf 'Hello\nBye\n' | bash "$pipelines/live-stdin.sh" -o "$dir/live.mkv" >/dev/null
-check_av "$dir/live.mkv" 10
+if [[ -z $asan_libs ]]; then check_av "$dir/live.mkv" 10; else check_av "$dir/live.mkv" 10 no-duration; fi
 
 # RTP on loopback: the receiver records, the sender sends. Free ports (a test run
 # beside another one must not receive its stream).
