@@ -160,7 +160,9 @@ static const Alias aliases[] = {
 /* Pause and silence labels of all the tools we read, in any alphabet. */
 static const char *const silence_symbols[] = {
   "_", "_:", "_!", "_|", "||", "|", "sil", "sp", "spn", "pau", "#", "h#",
-  "<p:>", "<sil>", "<s>", "</s>", "SIL", "SP", "SPN", "PAU", NULL,
+  "<p:>", "<sil>", "<s>", "</s>", "SIL", "SP", "SPN", "PAU",
+  /* espeak-ng's clause pauses between sentences */
+  ";", "_;", "_;_", NULL,
 };
 
 typedef struct {

@@ -8,8 +8,8 @@ source "$(dirname "$0")/common.sh" 2>/dev/null || true
 vcaps='application/x-rtp,media=video,clock-rate=90000,encoding-name=H264,payload=96'
 acaps='application/x-rtp,media=audio,clock-rate=48000,encoding-name=OPUS,payload=97'
 if [[ -n ${OUT:-} ]]; then
-  # stops after TIMEOUT seconds without data
-  timeout "${TIMEOUT:-30}" gst-launch-1.0 -q -e \
+  # stops after TIMEOUT seconds; SIGINT lets gst-launch -e finish the file
+  timeout -s INT "${TIMEOUT:-30}" gst-launch-1.0 -q -e \
     udpsrc port="${VIDEO_PORT:-5000}" caps="$vcaps" timeout=3000000000 ! rtpjitterbuffer ! rtph264depay ! h264parse ! queue ! mux. \
     udpsrc port="${AUDIO_PORT:-5002}" caps="$acaps" ! rtpjitterbuffer ! rtpopusdepay ! opusparse ! queue ! mux. \
     matroskamux name=mux ! filesink location="$OUT" || true

@@ -25,8 +25,10 @@ typedef struct {
 } Container;
 
 static const Container containers[] = {
-  { "mp4", { "x264enc", "openh264enc", NULL }, { "avenc_aac", "opusenc", NULL }, "mp4mux" },
-  { "m4v", { "x264enc", "openh264enc", NULL }, { "avenc_aac", "opusenc", NULL }, "mp4mux" },
+  /* Opus before AAC in MP4: GStreamer 1.22's mp4mux writes no edit list for the
+   * AAC encoder's 1024-sample delay, so AAC audio would start 46 ms late */
+  { "mp4", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
+  { "m4v", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
   { "mov", { "x264enc", "openh264enc", NULL }, { "avenc_aac", NULL }, "qtmux" },
   { "webm", { "vp8enc", NULL }, { "opusenc", "vorbisenc", NULL }, "webmmux" },
   { "mkv", { "x264enc", "vp8enc", NULL }, { "opusenc", "flacenc", NULL }, "matroskamux" },
@@ -54,6 +56,19 @@ encoder_options (const char *encoder)
   if (g_str_equal (encoder, "vp8enc"))
     return " deadline=1 cpu-used=8 target-bitrate=1500000 keyframe-max-dist=50";
   return "";
+}
+
+/* The talkinghead plugin of this build or installation: build/plugins beside
+ * build/tools, or the system's gstreamer-1.0 folder (found by GStreamer itself). */
+static void
+use_own_plugins (void)
+{
+  g_autofree char *self = g_file_read_link ("/proc/self/exe", NULL);
+  g_autofree char *dir = self ? g_path_get_dirname (self) : NULL;
+  g_autofree char *plugins = dir ? g_build_filename (dir, "..", "plugins", NULL) : NULL;
+
+  if (plugins && g_file_test (plugins, G_FILE_TEST_IS_DIR))
+    gst_registry_scan_path (gst_registry_get (), plugins);
 }
 
 static char *
@@ -268,7 +283,8 @@ main (int argc, char **argv)
     fprintf (stderr, "th-say: %s\n", error->message);
     return 2;
   }
-  run.pipeline = gst_parse_launch (description, &error);
+  use_own_plugins ();
+  run.pipeline = gst_parse_launch_full (description, NULL, GST_PARSE_FLAG_FATAL_ERRORS, &error);
   if (!run.pipeline) {
     fprintf (stderr, "th-say: cannot build the pipeline: %s\n", error->message);
     return 1;
@@ -285,9 +301,17 @@ main (int argc, char **argv)
   bus = gst_element_get_bus (run.pipeline);
   gst_bus_add_watch (bus, on_bus, &run);
   progress_id = g_timeout_add (250, show_progress, &run);
-  if (gst_element_set_state (run.pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE)
+  if (gst_element_set_state (run.pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
+    /* the element that failed said why on the bus */
+    GstMessage *msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
+    if (msg) {
+      on_bus (bus, msg, &run);
+      gst_message_unref (msg);
+    } else {
+      fprintf (stderr, "th-say: the pipeline did not start\n");
+    }
     run.status = 1;
-  else
+  } else
     g_main_loop_run (run.loop);
   if (run.progress)
     fprintf (stderr, "\n");
