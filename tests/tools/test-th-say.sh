@@ -42,9 +42,8 @@ for ext in webm mkv mp4; do
 done
 durations "$dir/out.webm" 1
 durations "$dir/out.mkv" 1
-# MP4 with AAC: GStreamer 1.22's mp4mux does not trim the AAC encoder delay (1024
-# samples at 22050 Hz = 1.16 frames): held to that until th-say avoids it
-durations "$dir/out.mp4" 1.2
+# MP4 carries Opus (mp4mux 1.22 would leave AAC's encoder delay in, 1.16 frames)
+durations "$dir/out.mp4" 1
 
 # a database at 30 fps: everything follows its rate
 python3 - "$TH_DATABASE" "$dir/random30.thdb" <<'EOF'
@@ -73,9 +72,8 @@ expect 2 "no text given" "$say" --database "$TH_DATABASE" -o "$dir/x.mp4"
 expect 2 "Unknown output format" "$say" "Hello" --database "$TH_DATABASE" -o "$dir/x.avi"
 expect 2 "give an output file" "$say" "Hello" --database "$TH_DATABASE"
 head -c 3000 "$TH_DATABASE" >"$dir/short.thdb"
-# a damaged database: exit 1 (th-say prints no message here yet: the error posted when
-# the pipeline fails to start is not read from the bus; reported)
-expect 1 "" "$say" "Hello" --database "$dir/short.thdb" -o "$dir/x.webm"
+# a damaged database: exit 1 with the element's message
+expect 1 "Could not open the speaker database" "$say" "Hello" --database "$dir/short.thdb" -o "$dir/x.webm"
 [[ ! -s $dir/x.webm ]] || fail "a truncated database made a video"
 # caps that do not fit: GRAY8 into mouthcompositor
 expect nonzero "can't handle caps" gst-launch-1.0 videotestsrc num-buffers=10 \
