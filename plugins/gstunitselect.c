@@ -14,8 +14,9 @@
  * adds that many frames of latency, which it reports in the LATENCY query.
  *
  * The cost weights default to those trained into the database (th-train --store),
- * where it has them, for every property the application does not set; the output
- * frame rate defaults to the database's.
+ * where it has them, for every property the application does not set. The output
+ * frame rate is the database's: downstream caps that force another rate are a
+ * negotiation error (a random table takes any rate, 25/1 by default).
  *
  * Each GAP event ends an utterance: the remaining frames are decided by a full
  * traceback and the frames of the gap get the rest unit (a closed, neutral mouth).
@@ -89,7 +90,7 @@ struct _GstThUnitSelect {
   ThSearch *search;
   ThAlphabet alphabet;    /* of the incoming symbols, from the caps */
   gint fps_n, fps_d;      /* output frame rate */
-  gint db_fps_n, db_fps_d; /* the database's frame rate (25/1 for random tables) */
+  gint db_fps_n, db_fps_d; /* the database's frame rate (0/1 for random tables) */
   GstSegment segment;
   gboolean have_position;
   guint64 next_frame;     /* next frame to target, on the grid i * fps_d / fps_n s */
@@ -330,17 +331,25 @@ negotiate_src (GstThUnitSelect *self)
   caps = gst_caps_truncate (peer);
   caps = gst_caps_make_writable (caps);
   s = gst_caps_get_structure (caps, 0);
-  /* the rate the speaker was recorded at, when downstream leaves the choice */
-  gst_structure_fixate_field_nearest_fraction (s, "framerate", self->db_fps_n, self->db_fps_d);
+  /* the rate the speaker was recorded at (25/1 for a random table) */
+  gst_structure_fixate_field_nearest_fraction (s, "framerate",
+                                               self->db_fps_n ? self->db_fps_n : DEFAULT_FPS_N,
+                                               self->db_fps_n ? self->db_fps_d : DEFAULT_FPS_D);
   caps = gst_caps_fixate (caps);
   gst_structure_get_fraction (gst_caps_get_structure (caps, 0), "framerate", &self->fps_n,
                               &self->fps_d);
-  if ((gint64) self->fps_n * self->db_fps_d != (gint64) self->db_fps_n * self->fps_d)
-    GST_ELEMENT_WARNING (self, CORE, NEGOTIATION,
-                         ("The speaker database was recorded at %d/%d fps, the output runs at %d/%d",
-                          self->db_fps_n, self->db_fps_d, self->fps_n, self->fps_d),
-                         ("mouth motion is sampled at the output rate; the costs were trained at "
-                          "the database's"));
+  /* a unit is one recorded frame: at another rate the mouth would move too fast
+   * or too slow against the speech */
+  if (self->db_fps_n
+      && (gint64) self->fps_n * self->db_fps_d != (gint64) self->db_fps_n * self->fps_d) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION,
+                       ("The speaker database was recorded at %d/%d fps, but downstream wants %d/%d",
+                        self->db_fps_n, self->db_fps_d, self->fps_n, self->fps_d),
+                       ("use a database recorded at the output rate, or let the rate follow the "
+                        "database (no framerate in the caps after unitselect)"));
+    gst_caps_unref (caps);
+    return FALSE;
+  }
   GST_INFO_OBJECT (self, "output %" GST_PTR_FORMAT, caps);
   ok = gst_pad_set_caps (self->srcpad, caps);
   gst_caps_unref (caps);
@@ -508,8 +517,9 @@ open_database (GstThUnitSelect *self)
     g_free (database);
     return FALSE;
   }
-  self->db_fps_n = DEFAULT_FPS_N;
-  self->db_fps_d = DEFAULT_FPS_D;
+  /* a random table has no recorded rate: any output rate will do */
+  self->db_fps_n = 0;
+  self->db_fps_d = 1;
   if (!g_str_has_prefix (database, "random:"))
     take_database_weights (self, database);
   g_free (database);
@@ -751,8 +761,10 @@ gst_th_unit_select_init (GstThUnitSelect *self)
   th_cost_params_init (&self->params);
   self->candidates = DEFAULT_CANDIDATES;
   self->lookahead = DEFAULT_LOOKAHEAD;
-  self->fps_n = self->db_fps_n = DEFAULT_FPS_N;
-  self->fps_d = self->db_fps_d = DEFAULT_FPS_D;
+  self->fps_n = DEFAULT_FPS_N;
+  self->fps_d = DEFAULT_FPS_D;
+  self->db_fps_n = 0;
+  self->db_fps_d = 1;
   self->last_unit = -1;
   self->unknown_symbols = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
 }

@@ -373,6 +373,39 @@ GST_START_TEST (test_database_weights_are_defaults)
 }
 GST_END_TEST;
 
+GST_START_TEST (test_database_of_another_rate)
+{
+  g_autofree char *dir = g_dir_make_tmp ("unitselect-XXXXXX", NULL);
+  g_autofree char *path = g_build_filename (dir, "speaker.thdb", NULL);
+  g_autofree char *desc = NULL;
+  GError *error = NULL;
+  GstElement *pipeline;
+  GstBus *bus;
+  GstMessage *msg;
+
+  /* a 25 fps database, and caps after unitselect that want 30 fps */
+  fail_unless (th_db_write_random (path, 300, 5, &error));
+  desc = g_strdup_printf ("phonemesrc text=\"Hello\" name=s s.phonemes ! unitselect database=\"%s\" ! "
+                          TH_MOUTH_UNITS_CAPS_NAME ",framerate=30/1 ! fakesink s.audio ! fakesink",
+                          path);
+  pipeline = gst_parse_launch (desc, &error);
+  fail_unless (pipeline != NULL, "%s", error ? error->message : "");
+  bus = gst_element_get_bus (pipeline);
+  gst_element_set_state (pipeline, GST_STATE_PLAYING);
+  msg = gst_bus_timed_pop_filtered (bus, 20 * GST_SECOND, GST_MESSAGE_ERROR | GST_MESSAGE_EOS);
+  fail_unless (msg != NULL && GST_MESSAGE_TYPE (msg) == GST_MESSAGE_ERROR);
+  gst_message_parse_error (msg, &error, NULL);
+  fail_unless (strstr (error->message, "recorded at 25/1 fps") != NULL, "%s", error->message);
+  g_error_free (error);
+  gst_message_unref (msg);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (bus);
+  gst_object_unref (pipeline);
+  g_unlink (path);
+  g_rmdir (dir);
+}
+GST_END_TEST;
+
 static Suite *
 unitselect_suite (void)
 {
@@ -392,6 +425,7 @@ unitselect_suite (void)
   tcase_add_test (tc, test_malformed_buffer);
   tcase_add_test (tc, test_bad_database);
   tcase_add_test (tc, test_database_weights_are_defaults);
+  tcase_add_test (tc, test_database_of_another_rate);
   suite_add_tcase (s, tc);
   return s;
 }

@@ -59,9 +59,9 @@ json=$(avcheck_json "$dir/out30.webm")
 [[ $(json_value "$json" fps) == 30* ]] || fail "a 30 fps database did not give 30 fps video ($json)"
 [[ $(json_value "$json" duration_ok) == true ]] || fail "30 fps: durations ($json)"
 echo "ok: a 30 fps database gives 30 fps video"
-# ... and forced to another rate, unitselect says so
+# ... and forced to another rate, unitselect refuses with a clear error
 tg=$2/tests/fixtures/formats/textgrid/mfa-words-and-ipa-phones.TextGrid
-expect 0 "recorded at 30/1 fps, the output runs at 25/1" gst-launch-1.0 phonemesrc location="$tg" name=p \
+expect 1 "recorded at 30/1 fps, but downstream wants 25/1" gst-launch-1.0 phonemesrc location="$tg" name=p \
   p.phonemes ! unitselect database="$dir/random30.thdb" ! application/x-th-mouth-units,framerate=25/1 ! fakesink \
   p.audio ! fakesink
 
