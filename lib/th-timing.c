@@ -350,6 +350,29 @@ th_frame_time (guint64 frame, int fps_n, int fps_d)
   return t > G_MAXINT64 ? G_MAXINT64 : (gint64) t;
 }
 
+gboolean
+th_frame_rate_parse (const char *text, int *fps_n, int *fps_d)
+{
+  char *end;
+  guint64 n, d = 1;
+
+  g_return_val_if_fail (text != NULL, FALSE);
+  n = g_ascii_strtoull (text, &end, 10);
+  if (end == text || !g_ascii_isdigit (*text))
+    return FALSE;
+  if (*end == '/') {
+    const char *den = end + 1;
+    if (!g_ascii_isdigit (*den))
+      return FALSE;
+    d = g_ascii_strtoull (den, &end, 10);
+  }
+  if (*end || n == 0 || d == 0 || n > G_MAXINT32 || d > G_MAXINT32 || n > 1000 * d)
+    return FALSE;
+  *fps_n = (int) n;
+  *fps_d = (int) d;
+  return TRUE;
+}
+
 guint64
 th_frame_count (gint64 duration, int fps_n, int fps_d)
 {

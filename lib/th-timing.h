@@ -96,6 +96,8 @@ ThAlphabet th_timing_guess_alphabet (const ThTiming *timing);
 
 /* Frame grid: frame i starts at i * fps_d / fps_n seconds, computed exactly. */
 gint64 th_frame_time (guint64 frame, int fps_n, int fps_d);
+/* Parses a frame rate "N" or "N/D" (30000/1001), 0 < N/D <= 1000 fps. */
+gboolean th_frame_rate_parse (const char *text, int *fps_n, int *fps_d);
 /* Number of frames that cover DURATION: ceil (duration * fps_n / fps_d). */
 guint64 th_frame_count (gint64 duration, int fps_n, int fps_d);
 /* The phoneme at each frame's start time; SIL in gaps and past the end.

@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "th-eval.h"
+#include "th-timing.h"
 #include "th-plot.h"
 
 static double opt_w[4] = { NAN, NAN, NAN, NAN };
@@ -50,27 +51,6 @@ static GOptionEntry entries[] = {
     "Write a PNG of the real against the animated mouth opening", "FILE" },
   { NULL }
 };
-
-static gboolean
-parse_fps (const char *s, guint *n, guint *d)
-{
-  char *end;
-  guint64 a, b = 1;
-  a = g_ascii_strtoull (s, &end, 10);
-  if (end == s)
-    return FALSE;
-  if (*end == '/') {
-    const char *s2 = end + 1;
-    b = g_ascii_strtoull (s2, &end, 10);
-    if (end == s2)
-      return FALSE;
-  }
-  if (*end || a == 0 || b == 0 || a > G_MAXINT32 || b > G_MAXINT32)
-    return FALSE;
-  *n = a;
-  *d = b;
-  return TRUE;
-}
 
 static void
 add_result (JsonBuilder *b, const ThEvalResult *r)
@@ -242,9 +222,14 @@ main (int argc, char **argv)
     g_printerr ("th-eval: --validation-every must be >= 2, --candidates >= 1, --max-sentences >= 0\n");
     return 2;
   }
-  if (opt_fps && !parse_fps (opt_fps, &eo.fps_n, &eo.fps_d)) {
-    g_printerr ("th-eval: --fps must be N or N/D (got \"%s\")\n", opt_fps);
-    return 2;
+  if (opt_fps) {
+    int fps_n, fps_d;
+    if (!th_frame_rate_parse (opt_fps, &fps_n, &fps_d)) {
+      g_printerr ("th-eval: --fps must be N or N/D (got \"%s\")\n", opt_fps);
+      return 2;
+    }
+    eo.fps_n = fps_n;
+    eo.fps_d = fps_d;
   }
   eo.set = set;
   eo.validation_every = opt_every;

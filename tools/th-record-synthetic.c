@@ -305,26 +305,6 @@ stamp_text (const Job *job)
                           job->height, job->fps_n, job->fps_d);
 }
 
-static gboolean
-parse_fps (const char *text, int *n, int *d)
-{
-  char *end;
-  long a = strtol (text, &end, 10), b = 1;
-  if (end == text || a <= 0 || a > 1000)
-    return FALSE;
-  if (*end == '/') {
-    const char *s = end + 1;
-    b = strtol (s, &end, 10);
-    if (end == s || b <= 0 || b > 100000)
-      return FALSE;
-  }
-  if (*end)
-    return FALSE;
-  *n = (int) a;
-  *d = (int) b;
-  return TRUE;
-}
-
 int
 main (int argc, char **argv)
 {
@@ -365,7 +345,7 @@ main (int argc, char **argv)
     goto fail;
   job.fps_n = 25;
   job.fps_d = 1;
-  if (fps && !parse_fps (fps, &job.fps_n, &job.fps_d)) {
+  if (fps && !th_frame_rate_parse (fps, &job.fps_n, &job.fps_d)) {
     g_set_error (&error, G_OPTION_ERROR, G_OPTION_ERROR_BAD_VALUE, "bad frame rate \"%s\"", fps);
     goto fail;
   }

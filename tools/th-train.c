@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "th-eval.h"
+#include "th-timing.h"
 #include "th-pareto.h"
 #include "th-plot.h"
 
@@ -72,27 +73,6 @@ static GOptionEntry entries[] = {
   { "quiet", 'q', 0, G_OPTION_ARG_NONE, &opt_quiet, "No progress line", NULL },
   { NULL }
 };
-
-static gboolean
-parse_fps (const char *s, guint *n, guint *d)
-{
-  char *end;
-  guint64 a, b = 1;
-  a = g_ascii_strtoull (s, &end, 10);
-  if (end == s)
-    return FALSE;
-  if (*end == '/') {
-    const char *s2 = end + 1;
-    b = g_ascii_strtoull (s2, &end, 10);
-    if (end == s2)
-      return FALSE;
-  }
-  if (*end || a == 0 || b == 0 || a > G_MAXINT32 || b > G_MAXINT32)
-    return FALSE;
-  *n = a;
-  *d = b;
-  return TRUE;
-}
 
 /* ---- parallel evaluation -------------------------------------------------- */
 
@@ -458,9 +438,14 @@ main (int argc, char **argv)
     return 2;
   }
   th_eval_options_init (&eo);
-  if (opt_fps && !parse_fps (opt_fps, &eo.fps_n, &eo.fps_d)) {
-    g_printerr ("th-train: --fps must be N or N/D (got \"%s\")\n", opt_fps);
-    return 2;
+  if (opt_fps) {
+    int fps_n, fps_d;
+    if (!th_frame_rate_parse (opt_fps, &fps_n, &fps_d)) {
+      g_printerr ("th-train: --fps must be N or N/D (got \"%s\")\n", opt_fps);
+      return 2;
+    }
+    eo.fps_n = fps_n;
+    eo.fps_d = fps_d;
   }
   /* checks the options before any work */
   pareto = th_pareto_new (&po, &error);

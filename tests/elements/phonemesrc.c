@@ -73,7 +73,7 @@ record_of (GstBuffer *buf)
 
 /* Pulls the events up to EOS, then the buffers (all pushed before the EOS). */
 static void
-pull_until_eos (GstHarness *h, GPtrArray *events, GPtrArray *buffers)
+pull_until_eos (GstHarness *h, GPtrArray *events, GPtrArray *bufs)
 {
   GstEvent *event;
   GstBuffer *buf;
@@ -84,7 +84,7 @@ pull_until_eos (GstHarness *h, GPtrArray *events, GPtrArray *buffers)
     g_ptr_array_add (events, event);
   } while (GST_EVENT_TYPE (event) != GST_EVENT_EOS);
   while ((buf = gst_harness_try_pull (h)))
-    g_ptr_array_add (buffers, buf);
+    g_ptr_array_add (bufs, buf);
 }
 
 static GPtrArray *
@@ -133,12 +133,12 @@ check_caps (GstHarness *h, const char *expected)
 /* Audio buffers: contiguous, timestamps and offsets from the sample counter.
  * Returns the number of samples. */
 static guint64
-check_audio (GPtrArray *buffers, guint64 first_sample)
+check_audio (GPtrArray *bufs, guint64 first_sample)
 {
   guint64 n = first_sample;
 
-  for (guint i = 0; i < buffers->len; i++) {
-    GstBuffer *buf = buffers->pdata[i];
+  for (guint i = 0; i < bufs->len; i++) {
+    GstBuffer *buf = bufs->pdata[i];
     guint64 len = gst_buffer_get_size (buf) / 2;
 
     fail_unless (len > 0 && len <= CHUNK);
@@ -158,14 +158,14 @@ check_audio (GPtrArray *buffers, guint64 first_sample)
 /* Phoneme buffers of one synthesis: in time order, each starting where the one
  * before ended. Returns the end. */
 static GstClockTime
-check_phonemes_contiguous (GPtrArray *buffers, GstClockTime start, guint *flags)
+check_phonemes_contiguous (GPtrArray *bufs, GstClockTime start, guint *flags)
 {
   GstClockTime t = start;
 
   *flags = 0;
-  fail_unless (buffers->len > 0);
-  for (guint i = 0; i < buffers->len; i++) {
-    GstBuffer *buf = buffers->pdata[i];
+  fail_unless (bufs->len > 0);
+  for (guint i = 0; i < bufs->len; i++) {
+    GstBuffer *buf = bufs->pdata[i];
     ThPhonemeRecord rec = record_of (buf);
 
     fail_unless_equals_uint64 (GST_BUFFER_PTS (buf), t);

@@ -403,6 +403,23 @@ frame_time_is_exact (guint64 i, int n, int d)
   return t <= exact && exact < t + (guint64) n;
 }
 
+START_TEST (test_frame_rate_parse)
+{
+  int n = 0, d = 0;
+  static const char *const bad[] = { "", "0", "25/0", "-25", "25/", "/1", "25x", "1001/1",
+                                     "99999999999", " 25", NULL };
+
+  ck_assert (th_frame_rate_parse ("25", &n, &d));
+  ck_assert_int_eq (n, 25);
+  ck_assert_int_eq (d, 1);
+  ck_assert (th_frame_rate_parse ("30000/1001", &n, &d));
+  ck_assert_int_eq (n, 30000);
+  ck_assert_int_eq (d, 1001);
+  for (int i = 0; bad[i]; i++)
+    ck_assert_msg (!th_frame_rate_parse (bad[i], &n, &d), "accepted \"%s\"", bad[i]);
+}
+END_TEST
+
 START_TEST (test_frame_time_exact)
 {
   static const int rates[][2] = { { 30000, 1001 }, { 25, 1 }, { 24000, 1001 }, { 60000, 1001 },
@@ -1209,6 +1226,7 @@ timing_suite (void)
   int n = (int) G_N_ELEMENTS (samples);
 
   tcase_add_test (core, test_append_checks);
+  tcase_add_test (core, test_frame_rate_parse);
   tcase_add_test (core, test_events_and_alphabet);
   tcase_add_test (core, test_parse_seconds);
   tcase_add_test (core, test_format_seconds);
