@@ -17,7 +17,6 @@ read_line (ThTiming *timing, const char *line, guint lineno, GError **error)
   guint n = th_timing_split_fields (line, f, G_N_ELEMENTS (f));
   g_autofree char *word = NULL;
   gint64 start, end;
-  const ThField *bad = NULL;
   gboolean pause;
 
   if (n == 0)
@@ -27,19 +26,10 @@ read_line (ThTiming *timing, const char *line, guint lineno, GError **error)
                  "Line %u, column %u: expected \"start end word\"", lineno, f[0].column);
     return FALSE;
   }
-  if (!th_timing_parse_int (f[0].text, f[0].len, TH_TIMING_MAX_TIME / GRID_UNIT, &start, error))
-    bad = &f[0];
-  else if (!th_timing_parse_int (f[1].text, f[1].len, TH_TIMING_MAX_TIME / GRID_UNIT, &end,
-                                 error))
-    bad = &f[1];
-  if (bad) {
-    g_prefix_error (error, "Line %u, column %u: ", lineno, bad->column);
+  if (!th_timing_parse_interval (f, GRID_UNIT, lineno, &start, &end, error))
     return FALSE;
-  }
   word = g_strndup (f[2].text, f[2].len);
   pause = th_timing_is_pause_label (word);
-  start *= GRID_UNIT;
-  end *= GRID_UNIT;
   if (!th_timing_append (timing, start, end - start, word,
                          pause ? TH_SEGMENT_PAUSE : TH_SEGMENT_WORD_START, error)
       || (!pause && !th_timing_append_word (timing, start, end - start, word, error))) {

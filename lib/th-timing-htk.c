@@ -26,7 +26,6 @@ read_line (ThTiming *timing, const char *line, guint lineno, GError **error)
   guint n = th_timing_split_fields (line, f, G_N_ELEMENTS (f));
   g_autofree char *label = NULL;
   gint64 start, end;
-  const ThField *bad = NULL;
 
   if (n == 0)
     return TRUE;
@@ -35,17 +34,10 @@ read_line (ThTiming *timing, const char *line, guint lineno, GError **error)
                  "Line %u, column %u: expected \"start end label\"", lineno, f[0].column);
     return FALSE;
   }
-  if (!th_timing_parse_int (f[0].text, f[0].len, TH_TIMING_MAX_TIME / HTK_UNIT, &start, error))
-    bad = &f[0];
-  else if (!th_timing_parse_int (f[1].text, f[1].len, TH_TIMING_MAX_TIME / HTK_UNIT, &end,
-                                 error))
-    bad = &f[1];
-  if (bad) {
-    g_prefix_error (error, "Line %u, column %u: ", lineno, bad->column);
+  if (!th_timing_parse_interval (f, HTK_UNIT, lineno, &start, &end, error))
     return FALSE;
-  }
   label = g_strndup (f[2].text, f[2].len);
-  if (!th_timing_append (timing, start * HTK_UNIT, (end - start) * HTK_UNIT, label, 0, error)) {
+  if (!th_timing_append (timing, start, end - start, label, 0, error)) {
     g_prefix_error (error, "Line %u: ", lineno);
     return FALSE;
   }

@@ -617,3 +617,22 @@ th_timing_split_fields (const char *line, ThField *fields, guint max_fields)
     n++;
   }
 }
+
+gboolean
+th_timing_parse_interval (const ThField *f, gint64 unit, guint lineno, gint64 *start,
+                          gint64 *end, GError **error)
+{
+  const ThField *bad = NULL;
+
+  if (!th_timing_parse_int (f[0].text, f[0].len, TH_TIMING_MAX_TIME / unit, start, error))
+    bad = &f[0];
+  else if (!th_timing_parse_int (f[1].text, f[1].len, TH_TIMING_MAX_TIME / unit, end, error))
+    bad = &f[1];
+  if (bad) {
+    g_prefix_error (error, "Line %u, column %u: ", lineno, bad->column);
+    return FALSE;
+  }
+  *start *= unit;
+  *end *= unit;
+  return TRUE;
+}

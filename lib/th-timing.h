@@ -175,6 +175,10 @@ typedef struct {
 /* Splits LINE at spaces and tabs into at most MAX_FIELDS fields; returns how many
  * fields the line has (which may be more than MAX_FIELDS). */
 guint th_timing_split_fields (const char *line, ThField *fields, guint max_fields);
+/* The "start end" integer fields F[0] and F[1] of line LINENO in UNIT ns each,
+ * as ns; a bad number is an error naming the line and column. */
+gboolean th_timing_parse_interval (const ThField *f, gint64 unit, guint lineno, gint64 *start,
+                                   gint64 *end, GError **error);
 
 /* The reader descriptors, as th_timing_readers lists them. */
 extern const ThTimingReader th_timing_reader_textgrid;
