@@ -463,16 +463,12 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
 /* The weights trained into the database (th-train --store) are the defaults:
  * they replace every parameter the application did not set itself. */
 static void
-take_database_weights (GstThUnitSelect *self, const char *path)
+take_database_weights (GstThUnitSelect *self, const ThDb *db)
 {
-  g_autoptr (GError) error = NULL;
-  g_autoptr (ThDb) db = th_db_open (path, &error);
   ThCostParams stored;
   guint explicit_props;
   guint fps_n, fps_d;
 
-  if (!db)
-    return;  /* th_unit_table_open opened it: cannot happen but for a race */
   th_db_fps (db, &fps_n, &fps_d);
   self->db_fps_n = fps_n;
   self->db_fps_d = fps_d;
@@ -499,6 +495,8 @@ take_database_weights (GstThUnitSelect *self, const char *path)
   GST_OBJECT_UNLOCK (self);
 }
 
+/* A database file gives units, weights and frame rate; "random:..." a random
+ * table with no recorded rate (any output rate will do). */
 static gboolean
 open_database (GstThUnitSelect *self)
 {
@@ -508,7 +506,17 @@ open_database (GstThUnitSelect *self)
   GST_OBJECT_LOCK (self);
   database = g_strdup (self->database);
   GST_OBJECT_UNLOCK (self);
-  self->table = th_unit_table_open (database, &error);
+  self->db_fps_n = 0;
+  self->db_fps_d = 1;
+  if (database && !g_str_has_prefix (database, "random:")) {
+    g_autoptr (ThDb) db = th_db_open (database, &error);
+    if (db) {
+      self->table = th_db_unit_table (db);
+      take_database_weights (self, db);
+    }
+  } else {
+    self->table = th_unit_table_open (database, &error);
+  }
   if (!self->table) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
                        ("Could not open the speaker database \"%s\"", database ? database : "(none)"),
@@ -517,11 +525,6 @@ open_database (GstThUnitSelect *self)
     g_free (database);
     return FALSE;
   }
-  /* a random table has no recorded rate: any output rate will do */
-  self->db_fps_n = 0;
-  self->db_fps_d = 1;
-  if (!g_str_has_prefix (database, "random:"))
-    take_database_weights (self, database);
   g_free (database);
   GST_OBJECT_LOCK (self);
   th_cost_params_resolve (&self->params, self->table);
