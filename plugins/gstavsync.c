@@ -9,10 +9,18 @@
  * - Continuous streams: a GAP on the audio becomes silence and a GAP on the video
  *   repeats the last frame, so encoders and muxers downstream see no holes
  *   between utterances of a live talking head.
+ * - Starting together: live sources start at different running times (a live
+ *   video source stamps its first frame with the running time it got out at),
+ *   so the video's frame grid is its own, not that of PTS 0. The stream that
+ *   comes second adapts: video after the audio starts on its grid point nearest
+ *   to the first audio sample (its first frame repeated before itself, or the
+ *   frames before that point dropped); audio after the video starts with it
+ *   (silence before its first sample, or what lies before the first frame cut).
  * - Ending together: the EOS of the first stream to end is held back until the
- *   other ends; then the shorter one is padded (silence, or the last frame repeated) up to the end of
- *   the longer one rounded up to a whole video frame, and both end. Audio and
- *   video durations then differ by less than one frame.
+ *   other ends; then the shorter one is padded (silence, or the last frame
+ *   repeated) up to the end of the longer one rounded up to a whole frame of the
+ *   video's grid, and both end. Audio and video durations then differ by at most
+ *   half a frame.
  * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
  *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
  *   cut does not click.
@@ -68,6 +76,8 @@ struct _GstThAvSync {
   GstClockTime audio_end;      /* stream time after the last audio pushed */
   GstClockTime video_end;      /* stream time after the last frame pushed */
   GstClockTime first_audio_rt, first_video_rt; /* running times, for av_offset */
+  GstClockTime audio_start;    /* stream time of the first audio pushed (NONE: not yet) */
+  GstClockTime video_start;    /* stream time of the first frame pushed (NONE: not yet) */
   GstBuffer *last_frame;       /* for GAP and padding */
   gboolean audio_eos, video_eos, finished;
   gboolean fade_pending;       /* the next audio buffer fades in */
@@ -99,23 +109,28 @@ frame_duration (GstThAvSync *self)
   return gst_util_uint64_scale (GST_SECOND, self->fps_d, self->fps_n);
 }
 
-/* T rounded up to the video frame grid. */
+/* T rounded up to the frame grid of the video pushed so far: whole frames after
+ * its end. Not the grid of PTS 0: a live video's frames lie where its source
+ * started. */
 static GstClockTime
 frame_ceil (GstThAvSync *self, GstClockTime t)
 {
-  guint64 frame;
-  if (self->fps_n <= 0)
+  GstClockTime dur = frame_duration (self);
+  if (dur == 0 || !GST_CLOCK_TIME_IS_VALID (self->video_end) || t <= self->video_end)
     return t;
-  frame = gst_util_uint64_scale_ceil (t, self->fps_n, (guint64) self->fps_d * GST_SECOND);
-  return gst_util_uint64_scale (frame, (guint64) self->fps_d * GST_SECOND, self->fps_n);
+  return self->video_end + gst_util_uint64_scale_ceil (t - self->video_end, 1, dur) * dur;
 }
 
 static void
 measure_offset (GstThAvSync *self)
 {
   if (GST_CLOCK_TIME_IS_VALID (self->first_audio_rt)
-      && GST_CLOCK_TIME_IS_VALID (self->first_video_rt))
+      && GST_CLOCK_TIME_IS_VALID (self->first_video_rt)) {
     self->av_offset = GST_CLOCK_DIFF (self->first_audio_rt, self->first_video_rt);
+    GST_INFO_OBJECT (self, "first audio at %" GST_TIME_FORMAT ", first video at %"
+                     GST_TIME_FORMAT, GST_TIME_ARGS (self->first_audio_rt),
+                     GST_TIME_ARGS (self->first_video_rt));
+  }
 }
 
 /* Silence from the audio end up to END, in chunks. */
@@ -165,6 +180,7 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
   while (ret == GST_FLOW_OK && self->video_end < end) {
     GstBuffer *buf = gst_buffer_copy (self->last_frame);
     GST_BUFFER_PTS (buf) = self->video_end;
+    GST_BUFFER_DTS (buf) = GST_CLOCK_TIME_NONE;
     GST_BUFFER_DURATION (buf) = dur;
     GST_BUFFER_FLAG_UNSET (buf, GST_BUFFER_FLAG_DISCONT);
     self->video_end += dur;
@@ -173,6 +189,116 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
     g_mutex_lock (&self->lock);
   }
   return ret;
+}
+
+/* ---- starting together ------------------------------------------------------
+ * Once per stream (not after a flush: a barge-in continues the timeline). The
+ * branch that comes second adapts its start to the first one's: otherwise the
+ * difference of the live sources' starts stays in a recording as a video up to
+ * two frames shorter (or longer) than the audio, whatever the end does. */
+
+/* Where the audio starts when its first data begins at T: at the video's start
+ * if the video came first (what lies before it is cut, silence fills up to T),
+ * else at T. Lock held. */
+static GstClockTime
+audio_start_at (GstThAvSync *self, GstClockTime t)
+{
+  return GST_CLOCK_TIME_IS_VALID (self->video_start) ? self->video_start : t;
+}
+
+/* The first audio buffer *BUF: cut to the video's start, or silence before it
+ * from there. FALSE: drop it (it ends before the video starts). Lock held. */
+static gboolean
+start_audio (GstThAvSync *self, GstBuffer **buf, GstFlowReturn *ret)
+{
+  GstClockTime pts = GST_BUFFER_PTS (*buf), start = audio_start_at (self, pts);
+  gint rate = GST_AUDIO_INFO_RATE (&self->audio_info);
+  gint bpf = GST_AUDIO_INFO_BPF (&self->audio_info);
+
+  *ret = GST_FLOW_OK;
+  if (rate <= 0 || bpf <= 0) {
+    self->audio_start = pts;
+    return TRUE;
+  }
+  if (pts < start) {
+    guint64 first = gst_util_uint64_scale_round (pts, rate, GST_SECOND);
+    guint64 cut = gst_util_uint64_scale_round (start, rate, GST_SECOND);
+    gsize n = gst_buffer_get_size (*buf) / bpf;
+    GstClockTime end = GST_BUFFER_DURATION_IS_VALID (*buf) ? pts + GST_BUFFER_DURATION (*buf)
+                       : gst_util_uint64_scale (first + n, GST_SECOND, rate);
+    if (cut - first >= n) {
+      GST_DEBUG_OBJECT (self, "audio at %" GST_TIME_FORMAT " is before the video's start %"
+                        GST_TIME_FORMAT ": dropped", GST_TIME_ARGS (pts), GST_TIME_ARGS (start));
+      return FALSE;
+    }
+    GST_DEBUG_OBJECT (self, "video started first: audio cut to %" GST_TIME_FORMAT,
+                      GST_TIME_ARGS (start));
+    *buf = gst_audio_buffer_truncate (*buf, bpf, cut - first, -1);
+    GST_BUFFER_PTS (*buf) = gst_util_uint64_scale (cut, GST_SECOND, rate);
+    GST_BUFFER_DURATION (*buf) = end - GST_BUFFER_PTS (*buf);
+  } else if (pts > start) {
+    GST_DEBUG_OBJECT (self, "video started first: silence from %" GST_TIME_FORMAT,
+                      GST_TIME_ARGS (start));
+    self->audio_end = start;
+    *ret = push_silence (self, pts);
+  }
+  self->audio_start = MIN (start, GST_BUFFER_PTS (*buf));
+  return TRUE;
+}
+
+/* The first frame *BUF: when the audio began before it, the video starts on the
+ * grid point (of BUF's grid) nearest to the first audio sample: BUF is repeated
+ * before itself (the first copy shortened where that point lies before the
+ * segment's start), or the frames that lie mostly before the audio are
+ * dropped. So the starts differ by at most half a frame. FALSE: drop BUF. Lock
+ * held. */
+static gboolean
+start_video (GstThAvSync *self, GstBuffer **buf, GstFlowReturn *ret)
+{
+  GstClockTime pts = GST_BUFFER_PTS (*buf), dur = frame_duration (self);
+  GstClockTime a0 = self->audio_start, seg_start = self->vsegment.start, first_end;
+  GstBuffer *copy;
+  guint64 n;
+
+  *ret = GST_FLOW_OK;
+  if (dur == 0 || !GST_CLOCK_TIME_IS_VALID (a0) || pts < seg_start || pts <= a0 + dur / 2) {
+    if (dur > 0 && GST_CLOCK_TIME_IS_VALID (a0) && pts + dur / 2 < a0) {
+      GST_DEBUG_OBJECT (self, "frame at %" GST_TIME_FORMAT " is before the audio's start %"
+                        GST_TIME_FORMAT ": dropped", GST_TIME_ARGS (pts), GST_TIME_ARGS (a0));
+      return FALSE;
+    }
+    self->video_start = pts;
+    return TRUE;
+  }
+  n = (pts - a0 + dur / 2) / dur;
+  if (n * dur > pts - seg_start)
+    n = (pts - seg_start + dur - 1) / dur;
+  if (n == 0) {
+    self->video_start = pts;
+    return TRUE;
+  }
+  GST_DEBUG_OBJECT (self, "audio started at %" GST_TIME_FORMAT ", first frame at %"
+                    GST_TIME_FORMAT ": %" G_GUINT64_FORMAT " frames before it",
+                    GST_TIME_ARGS (a0), GST_TIME_ARGS (pts), n);
+  first_end = pts - (n - 1) * dur;
+  copy = gst_buffer_copy (*buf);
+  GST_BUFFER_PTS (copy) = n * dur <= pts - seg_start ? pts - n * dur : seg_start;
+  GST_BUFFER_DTS (copy) = GST_CLOCK_TIME_NONE;
+  GST_BUFFER_DURATION (copy) = first_end - GST_BUFFER_PTS (copy);
+  self->video_start = GST_BUFFER_PTS (copy);
+  self->video_end = first_end;
+  gst_buffer_replace (&self->last_frame, *buf);
+  g_mutex_unlock (&self->lock);
+  *ret = gst_pad_push (self->vsrc, copy);
+  g_mutex_lock (&self->lock);
+  if (*ret == GST_FLOW_OK)
+    *ret = repeat_frame (self, pts);
+  /* the stream starts with the copies */
+  if (GST_BUFFER_FLAG_IS_SET (*buf, GST_BUFFER_FLAG_DISCONT)) {
+    *buf = gst_buffer_make_writable (*buf);
+    GST_BUFFER_FLAG_UNSET (*buf, GST_BUFFER_FLAG_DISCONT);
+  }
+  return TRUE;
 }
 
 /* ---- audio --------------------------------------------------------------- */
@@ -208,13 +334,27 @@ gst_th_av_sync_audio_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
 {
   GstThAvSync *self = GST_TH_AV_SYNC (parent);
   GstClockTime pts = GST_BUFFER_PTS (buf);
+  GstFlowReturn ret = GST_FLOW_OK;
 
+  GST_LOG_OBJECT (pad, "audio %" GST_TIME_FORMAT " + %" GST_TIME_FORMAT, GST_TIME_ARGS (pts),
+                  GST_TIME_ARGS (GST_BUFFER_DURATION (buf)));
   g_mutex_lock (&self->lock);
   if (GST_CLOCK_TIME_IS_VALID (pts)) {
     if (!GST_CLOCK_TIME_IS_VALID (self->first_audio_rt)) {
       self->first_audio_rt = gst_segment_to_running_time (&self->asegment, GST_FORMAT_TIME, pts);
       measure_offset (self);
     }
+    if (!GST_CLOCK_TIME_IS_VALID (self->audio_start) && !start_audio (self, &buf, &ret)) {
+      g_mutex_unlock (&self->lock);
+      gst_buffer_unref (buf);
+      return GST_FLOW_OK;
+    }
+    if (ret != GST_FLOW_OK) {
+      g_mutex_unlock (&self->lock);
+      gst_buffer_unref (buf);
+      return ret;
+    }
+    pts = GST_BUFFER_PTS (buf);
     self->audio_end = pts + (GST_BUFFER_DURATION_IS_VALID (buf)
                                  ? GST_BUFFER_DURATION (buf)
                                  : gst_util_uint64_scale (gst_buffer_get_size (buf) / MAX (GST_AUDIO_INFO_BPF (&self->audio_info), 1),
@@ -236,12 +376,24 @@ gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
 {
   GstThAvSync *self = GST_TH_AV_SYNC (parent);
   GstClockTime pts = GST_BUFFER_PTS (buf);
+  GstFlowReturn ret = GST_FLOW_OK;
 
+  GST_LOG_OBJECT (pad, "frame %" GST_TIME_FORMAT, GST_TIME_ARGS (pts));
   g_mutex_lock (&self->lock);
   if (GST_CLOCK_TIME_IS_VALID (pts)) {
     if (!GST_CLOCK_TIME_IS_VALID (self->first_video_rt)) {
       self->first_video_rt = gst_segment_to_running_time (&self->vsegment, GST_FORMAT_TIME, pts);
       measure_offset (self);
+    }
+    if (!GST_CLOCK_TIME_IS_VALID (self->video_start) && !start_video (self, &buf, &ret)) {
+      g_mutex_unlock (&self->lock);
+      gst_buffer_unref (buf);
+      return GST_FLOW_OK;
+    }
+    if (ret != GST_FLOW_OK) {
+      g_mutex_unlock (&self->lock);
+      gst_buffer_unref (buf);
+      return ret;
     }
     self->video_end = pts + (GST_BUFFER_DURATION_IS_VALID (buf) ? GST_BUFFER_DURATION (buf)
                                                                 : frame_duration (self));
@@ -303,15 +455,26 @@ handle_gap (GstThAvSync *self, GstEvent *event, gboolean audio)
   end = GST_CLOCK_TIME_IS_VALID (duration) ? ts + duration : ts;
   g_mutex_lock (&self->lock);
   if (audio) {
+    handled = GST_AUDIO_INFO_RATE (&self->audio_info) > 0;
+    if (handled && !GST_CLOCK_TIME_IS_VALID (self->audio_start)) {
+      /* the first audio: silence from where the audio starts (see start_audio) */
+      GstClockTime start = audio_start_at (self, ts);
+      if (end <= start) {
+        g_mutex_unlock (&self->lock);
+        gst_event_unref (event);
+        return TRUE;
+      }
+      self->audio_start = self->audio_end = start;
+    }
     if (!GST_CLOCK_TIME_IS_VALID (self->audio_end))
       self->audio_end = ts;
-    handled = GST_AUDIO_INFO_RATE (&self->audio_info) > 0;
     if (handled)
       push_silence (self, end);
   } else {
     handled = self->last_frame != NULL && frame_duration (self) > 0;
+    /* whole frames on the video's own grid (the next frame starts on it) */
     if (handled)
-      repeat_frame (self, frame_ceil (self, end));
+      repeat_frame (self, end);
   }
   g_mutex_unlock (&self->lock);
   if (handled) {
@@ -442,6 +605,7 @@ reset (GstThAvSync *self)
   g_mutex_lock (&self->lock);
   reset_branch (self, TRUE);
   reset_branch (self, FALSE);
+  self->audio_start = self->video_start = GST_CLOCK_TIME_NONE;
   self->fade_pending = FALSE;
   self->av_offset = 0;
   gst_audio_info_init (&self->audio_info);

@@ -1,5 +1,6 @@
-/* Element tests of avsync: ending together on the frame grid, gaps filled,
- * fade after a flush, the measured offset. */
+/* Element tests of avsync: ending together on the frame grid, starting
+ * together when a live video starts off the audio's start, gaps filled, fade
+ * after a flush, the measured offset. */
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 
@@ -45,30 +46,59 @@ audio_buffer (guint64 first_sample, guint n, gint16 value)
 }
 
 static GstBuffer *
-video_buffer (guint frame)
+video_buffer_at (guint frame, GstClockTime first)
 {
   GstBuffer *buf = gst_buffer_new_allocate (NULL, 8 * 8 * 3, NULL);
   gst_buffer_memset (buf, 0, frame & 0xff, 8 * 8 * 3);
-  GST_BUFFER_PTS (buf) = frame * 40 * GST_MSECOND;
+  GST_BUFFER_PTS (buf) = first + frame * 40 * GST_MSECOND;
   GST_BUFFER_DURATION (buf) = 40 * GST_MSECOND;
   return buf;
 }
 
-/* Sums the durations of everything that came out of H, checking continuity. */
+static GstBuffer *
+video_buffer (guint frame)
+{
+  return video_buffer_at (frame, 0);
+}
+
+/* Pulls everything that came out of H, checking continuity: returns its end,
+ * *START its start, *N the number of buffers. */
 static GstClockTime
-drain_end (GstHarness *h)
+drain_span (GstHarness *h, GstClockTime *start, guint *n)
 {
   GstClockTime end = GST_CLOCK_TIME_NONE;
   GstBuffer *buf;
 
+  *start = GST_CLOCK_TIME_NONE;
+  *n = 0;
   while ((buf = gst_harness_try_pull (h))) {
     if (GST_CLOCK_TIME_IS_VALID (end))
       fail_unless (GST_BUFFER_PTS (buf) <= end + GST_USECOND && GST_BUFFER_PTS (buf) + GST_USECOND >= end,
                    "hole or overlap at %" GST_TIME_FORMAT, GST_TIME_ARGS (GST_BUFFER_PTS (buf)));
+    else
+      *start = GST_BUFFER_PTS (buf);
     end = GST_BUFFER_PTS (buf) + GST_BUFFER_DURATION (buf);
+    (*n)++;
     gst_buffer_unref (buf);
   }
   return end;
+}
+
+static GstClockTime
+drain_end (GstHarness *h)
+{
+  GstClockTime start;
+  guint n;
+  return drain_span (h, &start, &n);
+}
+
+/* Live audio: 40 ms buffers from sample FROM up to sample END, as phonemesrc. */
+static void
+push_live_audio (GstHarness *h, guint64 from, guint64 end)
+{
+  for (guint64 s = from; s < end; s += 882)
+    fail_unless_equals_int (gst_harness_push (h, audio_buffer (s, MIN (882, end - s), 1000)),
+                            GST_FLOW_OK);
 }
 
 static gboolean
@@ -183,6 +213,121 @@ GST_START_TEST (test_fade_after_flush_and_offset)
 }
 GST_END_TEST;
 
+/* Live, as th-say --live records: phonemesrc's audio starts at the running time
+ * it started at (here 8.5 ms) and comes first; the video source started later
+ * and stamped its first frame with its own start (85.14 ms: off the grid of PTS
+ * 0, two frames after the audio), the video stutters (a GAP that does not end
+ * on a frame) and its last frames are missing at EOS. Both must come out
+ * continuous and equally long, within half a frame (a recording's durations
+ * differed by up to two frames). */
+GST_START_TEST (test_live_late_video_same_length)
+{
+  Fixture f;
+  GstClockTime astart, aend, vstart, vend, v0 = 85140 * GST_USECOND;
+  guint na, nv;
+
+  fixture_init (&f);
+  push_live_audio (f.a, 187, 16538);   /* 8.5 ms .. 750 ms */
+  gst_harness_push_event (f.a, gst_event_new_eos ());
+  fail_if (got_eos (f.a));
+  for (guint i = 0; i < 5; i++)
+    fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
+  /* two frames late, covered by a GAP ending between frames */
+  gst_harness_push_event (f.v, gst_event_new_gap (v0 + 200 * GST_MSECOND, 70 * GST_MSECOND));
+  for (guint i = 7; i < 14; i++)
+    fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
+  gst_harness_push_event (f.v, gst_event_new_eos ());
+  fail_unless (got_eos (f.a));
+  fail_unless (got_eos (f.v));
+
+  aend = drain_span (f.a, &astart, &na);
+  vend = drain_span (f.v, &vstart, &nv);
+  /* equally long, counted in frames too (as th-avcheck counts a file) */
+  fail_unless (ABS (GST_CLOCK_DIFF (aend - astart, vend - vstart)) <= 20 * GST_MSECOND,
+               "audio %" GST_TIME_FORMAT ", video %" GST_TIME_FORMAT,
+               GST_TIME_ARGS (aend - astart), GST_TIME_ARGS (vend - vstart));
+  fail_unless (ABS (GST_CLOCK_DIFF (aend - astart, nv * 40 * GST_MSECOND)) <= 20 * GST_MSECOND);
+  /* the video starts on its own grid, at the point nearest to the audio */
+  fail_unless_equals_uint64 (vstart, v0 - 80 * GST_MSECOND);
+  /* both end together, on the video's grid */
+  fail_unless_equals_uint64 (vend, v0 + 680 * GST_MSECOND);
+  fail_unless (ABS (GST_CLOCK_DIFF (aend, vend)) <= GST_SECOND / 22050);
+  fixture_clear (&f);
+}
+GST_END_TEST;
+
+/* Live, the video started before the audio: the frames that lie before the
+ * audio's start (100 ms) are dropped; the first one kept lies mostly after it. */
+GST_START_TEST (test_live_early_video_dropped)
+{
+  Fixture f;
+  GstClockTime astart, aend, vstart, vend, v0 = 13140 * GST_USECOND;
+  guint na, nv;
+
+  fixture_init (&f);
+  push_live_audio (f.a, 2205, 22050);   /* 100 ms .. 1 s */
+  for (guint i = 0; i < 20; i++)
+    fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
+  gst_harness_push_event (f.v, gst_event_new_eos ());
+  gst_harness_push_event (f.a, gst_event_new_eos ());
+  aend = drain_span (f.a, &astart, &na);
+  vend = drain_span (f.v, &vstart, &nv);
+  fail_unless (ABS (GST_CLOCK_DIFF (aend - astart, vend - vstart)) <= 20 * GST_MSECOND,
+               "audio %" GST_TIME_FORMAT ", video %" GST_TIME_FORMAT,
+               GST_TIME_ARGS (aend - astart), GST_TIME_ARGS (vend - vstart));
+  fail_unless_equals_uint64 (vstart, v0 + 80 * GST_MSECOND);
+  fail_unless_equals_uint64 (vend, v0 + 1000 * GST_MSECOND);
+  fail_unless (ABS (GST_CLOCK_DIFF (aend, vend)) <= GST_SECOND / 22050);
+  fixture_clear (&f);
+}
+GST_END_TEST;
+
+/* The video came first (the audio branch was the slower one): an audio that
+ * starts before the video's first frame is cut there, one that starts after it
+ * gets silence before it; either way both start together. And a grid point
+ * before the segment's start: the first repeated frame is shortened. */
+GST_START_TEST (test_live_video_first_audio_follows)
+{
+  Fixture f;
+  GstClockTime astart, aend, vstart, vend, v0 = 45140 * GST_USECOND;
+  guint64 first_samples[2] = { 187, 2205 };   /* 8.5 ms, 100 ms */
+  guint na, nv;
+
+  for (guint k = 0; k < G_N_ELEMENTS (first_samples); k++) {
+    fixture_init (&f);
+    for (guint i = 0; i < 10; i++)
+      fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
+    push_live_audio (f.a, first_samples[k], 11025);
+    gst_harness_push_event (f.a, gst_event_new_eos ());
+    gst_harness_push_event (f.v, gst_event_new_eos ());
+    aend = drain_span (f.a, &astart, &na);
+    vend = drain_span (f.v, &vstart, &nv);
+    fail_unless_equals_uint64 (vstart, v0);
+    fail_unless (ABS (GST_CLOCK_DIFF (astart, vstart)) <= GST_SECOND / 22050,
+                 "audio starts at %" GST_TIME_FORMAT, GST_TIME_ARGS (astart));
+    fail_unless (ABS (GST_CLOCK_DIFF (aend, vend)) <= GST_SECOND / 22050);
+    fixture_clear (&f);
+  }
+
+  /* audio first at 2 ms, video at 71 ms: the nearest grid point, -9 ms, is
+   * before the segment: a first frame of 0 .. 31 ms, one more before 71 ms, the
+   * ten, one repeated up to the audio's end (500 ms) */
+  fixture_init (&f);
+  push_live_audio (f.a, 44, 11025);
+  gst_harness_push_event (f.a, gst_event_new_eos ());
+  for (guint i = 0; i < 10; i++)
+    gst_harness_push (f.v, video_buffer_at (i, 71180 * GST_USECOND));
+  gst_harness_push_event (f.v, gst_event_new_eos ());
+  aend = drain_span (f.a, &astart, &na);
+  vend = drain_span (f.v, &vstart, &nv);
+  fail_unless_equals_uint64 (vstart, 0);
+  fail_unless_equals_int (nv, 13);
+  fail_unless_equals_uint64 (vend, 511180 * GST_USECOND);
+  fail_unless (ABS (GST_CLOCK_DIFF (aend, vend)) <= GST_SECOND / 22050);
+  fixture_clear (&f);
+}
+GST_END_TEST;
+
 static Suite *
 avsync_suite (void)
 {
@@ -192,6 +337,9 @@ avsync_suite (void)
   tcase_add_test (tc, test_short_video_padded_to_grid);
   tcase_add_test (tc, test_gaps_filled);
   tcase_add_test (tc, test_fade_after_flush_and_offset);
+  tcase_add_test (tc, test_live_late_video_same_length);
+  tcase_add_test (tc, test_live_early_video_dropped);
+  tcase_add_test (tc, test_live_video_first_audio_follows);
   suite_add_tcase (s, tc);
   return s;
 }

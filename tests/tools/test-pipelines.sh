@@ -50,11 +50,11 @@ n=$(count_buffers "$dir/fake.mkv" video/x-raw)
 echo "fake-source.sh: $n frames"
 bash "$pipelines/fake-source.sh" >/dev/null   # defaults: the fixture into fakesink
 
-# live-stdin.sh: two lines, recorded
-# (live, the durations hold to a frame only when the machine keeps up: under the
-# sanitizers the video ends up to two frames short of the audio; reported)
+# live-stdin.sh: two lines, recorded. The durations hold to a frame on a slow
+# machine too (the sanitizers): avsync starts the video where the audio starts,
+# though the live sources start at different running times
 printf 'Hello\nBye\n' | bash "$pipelines/live-stdin.sh" -o "$dir/live.mkv" >/dev/null
-if [[ -z $asan_libs ]]; then check_av "$dir/live.mkv" 10; else check_av "$dir/live.mkv" 10 no-duration; fi
+check_av "$dir/live.mkv" 10
 
 # RTP on loopback: the receiver records, the sender sends. Free ports (a test run
 # beside another one must not receive its stream).
