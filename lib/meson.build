@@ -7,6 +7,7 @@ lib_sources = files(
   'th-viterbi.c',
   'th-search.c',
   'th-metrics.c',
+  'th-av-offset.c',
   'th-units-random.c',
   'th-units-open.c',
   # timing sequences: core, one file per format, the reader table

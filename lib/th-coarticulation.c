@@ -268,6 +268,13 @@ th_coarticulate_at (const ThTiming *timing, gint64 t, ThArticulators *out)
          first_span ((Span *) spans->data, spans->len, 0, ts), ts, out);
 }
 
+gint64
+th_coarticulate_frame_time (guint64 frame, int fps_n, int fps_d)
+{
+  gint64 start = th_frame_time (frame, fps_n, fps_d);
+  return start + (th_frame_time (frame + 1, fps_n, fps_d) - start) / 2;
+}
+
 ThArticulators *
 th_coarticulate_frames (const ThTiming *timing, int fps_n, int fps_d, guint64 n_frames)
 {
@@ -281,7 +288,7 @@ th_coarticulate_frames (const ThTiming *timing, int fps_n, int fps_d, guint64 n_
   spans = make_spans (timing);
   frames = g_new0 (ThArticulators, MAX (n_frames, 1));
   for (guint64 i = 0; i < n_frames; i++) {
-    double t = (double) th_frame_time (i, fps_n, fps_d) / TH_SECOND;
+    double t = (double) th_coarticulate_frame_time (i, fps_n, fps_d) / TH_SECOND;
     first = first_span ((Span *) spans->data, spans->len, first, t);
     blend (tables_get (), (Span *) spans->data, spans->len, first, t, &frames[i]);
   }

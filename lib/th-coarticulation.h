@@ -52,9 +52,15 @@ const ThDominance *th_coart_dominance (ThPhoneme ph, ThArticulator a);
  * segments the mouth is at rest (silence). */
 void th_coarticulate_at (const ThTiming *timing, gint64 t, ThArticulators *out);
 
-/* The articulators at the start of each of N_FRAMES frames of the grid FPS_N/FPS_D
- * (as th_timing_sample_frames). Returns N_FRAMES values (g_free). */
+/* The articulators of each of N_FRAMES frames of the grid FPS_N/FPS_D, taken at
+ * the middle of the frame's interval, where a camera whose exposure spans the
+ * frame sees them on average. (Taken at the frame start, a rendered mouth would
+ * lag its sound by half a frame: a frame is shown over its whole interval.)
+ * Returns N_FRAMES values (g_free). */
 ThArticulators *th_coarticulate_frames (const ThTiming *timing, int fps_n, int fps_d,
                                         guint64 n_frames);
+
+/* The time (ns) at which th_coarticulate_frames takes frame FRAME: its middle. */
+gint64 th_coarticulate_frame_time (guint64 frame, int fps_n, int fps_d);
 
 G_END_DECLS

@@ -125,7 +125,7 @@ th_synth_take_frame (const ThSynthTake *take, guint64 i, ThFaceState *state, ThH
   g_return_if_fail (take != NULL && i < take->n_frames);
 
   state->art = take->art[i];
-  th_head_motion_at (take->motion, th_frame_time (i, take->fps_n, take->fps_d), pose,
+  th_head_motion_at (take->motion, th_coarticulate_frame_time (i, take->fps_n, take->fps_d), pose,
                      &state->blink, &state->brow);
 }
 
@@ -179,12 +179,14 @@ th_synth_take_truth_json (const ThSynthTake *take, const char *id, guint width,
     pose_v[3] = pose.tx; pose_v[4] = pose.ty; pose_v[5] = pose.tz;
     memcpy (art_v, a, sizeof art_v);
     g_string_append_printf (s,
-        "{\"frame\":%" G_GUINT64_FORMAT ",\"time\":%.4f,\"phoneme\":\"%s\",\"viseme\":\"%s\","
+        "{\"frame\":%" G_GUINT64_FORMAT ",\"time\":%.4f,\"articulation_time\":%.4f,"
+        "\"phoneme\":\"%s\",\"viseme\":\"%s\","
         "\"jaw\":%.3f,\"jaw_deg\":%.2f,\"lip_opening\":%.3f,\"lip_gap_cm\":%.3f,"
         "\"width\":%.3f,\"mouth_width_cm\":%.3f,\"protrusion\":%.3f,\"protrusion_cm\":%.3f,"
         "\"teeth\":%.3f,\"tongue\":%.3f,\"teeth_px\":%u,\"tongue_px\":%u,\"cavity_px\":%u,"
         "\"lips_px\":%u,\"blink\":%.2f,",
         i, (double) th_frame_time (i, take->fps_n, take->fps_d) / TH_SECOND,
+        (double) th_coarticulate_frame_time (i, take->fps_n, take->fps_d) / TH_SECOND,
         th_phoneme_name (take->frame_phonemes[i]),
         th_viseme_name (th_phoneme_viseme (take->frame_phonemes[i])),
         a[TH_ART_JAW], t->face.jaw_deg, a[TH_ART_LIP_OPEN], t->face.lip_gap,

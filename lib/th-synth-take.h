@@ -10,6 +10,7 @@
 #include "th-coarticulation.h"
 #include "th-head-motion.h"
 #include "th-head-render.h"
+#include "th-synth-version.h"
 #include "th-tts.h"
 
 G_BEGIN_DECLS

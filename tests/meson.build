@@ -32,6 +32,7 @@ endforeach
 synth_tests = {'coarticulation' : [['lib/test-coarticulation.c'], [th_dep]]}
 if espeak_dep.found()
   synth_tests += {'tts' : [['lib/test-tts.c'], [th_dep]]}
+  synth_tests += {'av-offset' : [['lib/test-av-offset.c'], [th_dep]]}
 endif
 if have_render and espeak_dep.found()
   synth_tests += {'synth' : [['lib/test-synth.c'], [th_render_dep]]}
@@ -160,6 +161,11 @@ if is_variable('th_say') and is_variable('th_avcheck')
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'pipelines', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe], is_parallel : false)
+  if is_variable('th_record_synthetic')
+    test('avcheck', find_program('tools/test-avcheck.sh'), args : [meson.project_build_root()],
+      env : shell_env, suite : 'tools', timeout : 180,
+      depends : [gst_plugin, th_avcheck, th_db_exe, th_record_synthetic])
+  endif
   test('th-say', find_program('tools/test-th-say.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,

@@ -39,6 +39,7 @@ endif
 if have_gst
   th_say = executable('th-say', 'th-say.c', 'th-say-speaker.c',
     dependencies : [gst_dep, gio_dep],
+    include_directories : include_directories('../lib'),
     install : true)
 endif
 
@@ -63,7 +64,8 @@ if have_gst and espeak_dep.found() and have_mouth_track
     include_directories : include_directories('.'),
     dependencies : [gst_dep, gstvideo_dep])
   th_build_db = executable('th-build-db', 'th-build-db.c',
-    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep],
+    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep,
+                    dependency('libpng')],
     install : true)
 endif
 
@@ -90,8 +92,10 @@ th_train_exe = executable('th-train', 'th-train.c', 'th-plot.c', 'th-db-png.c',
 # th-avcheck: the acceptance checks measured on an output file (durations, A/V offset
 # from mouth opening against the audio envelope, closed mouth on /p b m/)
 if is_variable('th_media_video_dep') and espeak_dep.found()
-  th_avcheck = executable('th-avcheck', 'th-avcheck.c',
-    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep],
+  th_avcheck = executable('th-avcheck', 'th-avcheck.c', 'th-avcheck-mouth.c', 'th-plot.c',
+    'th-db-png.c',
+    dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep,
+                    dependency('libpng')],
     install : true)
 endif
 

@@ -3,49 +3,39 @@
  *
  *   th-avcheck out.mp4
  *   th-avcheck out.mp4 --text "Hello, my name is Bob." [--voice V --rate R]
- *   th-avcheck out.mp4 --database speaker.thdb --json
+ *   th-avcheck out.mp4 --database speaker.thdb --reference RECORDINGS/ --json
  *
  * (a) Durations. The video's duration is its number of decoded frames times the
  *     frame duration of its caps; the audio's the number of decoded samples over
  *     the rate (16 kHz mono after decoding). Passes when they differ by at most
  *     one frame duration.
  *
- * (b) A/V offset. A mouth-opening signal of the video, one value per frame (the
- *     normalized mouth image of each frame measured with th_mouth_geometry_measure,
- *     in mouth-image pixels), is cross-correlated (th_ncc, Pearson) with the audio
- *     energy envelope, the log RMS of the audio samples of each frame's interval
- *     [k T, (k+1) T) (T the frame duration, floored at -60 dB under the loudest
- *     frame), for lags of -N .. N frames (--max-lag, default 10). The lag of the
- *     maximum is the offset:
+ * (b) A/V offset. The mouth opening of each frame (th-avcheck-mouth.h: tracked, or
+ *     cut out at the database's placement) is cross-correlated with the audio's
+ *     amplitude envelope at lags in steps of 1 ms over +-N frames (--max-lag,
+ *     default 10), as th-av-offset.h describes. The lag of the peak is the offset:
  *
  *         offset > 0: the VIDEO LAGS the audio (the mouth moves after the sound),
  *         offset < 0: the video leads the audio (the mouth moves before the sound).
  *
- *     Passes when |offset| <= 1 frame. The fractional offset (parabola through the
- *     peak and its neighbours) and the correlation at the peak are reported too.
- *
- *     The normalized mouth image of each frame comes from one of two sources
- *     (--mouth-source):
- *       track     OpenCV: the face and mouth are found in the first frame (Haar
- *                 cascade, th_mouth_find_face), that frame is the reference, and
- *                 every frame is registered to it (ECC, th_mouth_tracker_process),
- *                 as the analysis (th-build-db) does on recordings. Needs nothing
- *                 but the file.
- *       database  the documented fallback when --database is given: each output
- *                 frame is matched to the database background frame it was made
- *                 from (least absolute difference of 4x-subsampled luma outside the
- *                 mouth), and the mouth image is cut out at that background
- *                 frame's stored placement: exactly where mouthcompositor pasted
- *                 the unit.
- *       auto      (default) track; database when the face is not found and
- *                 --database is given.
+ *     A mouth and its sound are not one signal delayed, so the estimate has a lag
+ *     of its own even on in-sync recordings of the speaker (about +1 frame on the
+ *     synthetic speaker). --reference names such recordings (files, or folders of
+ *     them; the first --max-references, default 40): their pooled correlation
+ *     curve gives the speaker's own lag, and the offset is then read against it.
+ *     Passes when |offset - reference lag| <= 1 frame (|offset| <= 1 frame without
+ *     references) and the correlation at the peak is positive. --shift-audio MS
+ *     delays the decoded audio first: the estimate must follow a known shift.
  *
  * (c) Closed mouth on /p b m/ (with --text). The text is synthesized again with
  *     th_tts_synthesize, exactly as phonemesrc does (same espeak-ng voice built
  *     from --language and --voice, --rate, --pitch; deterministic), giving the
  *     phoneme timing of what the file says. The frames of a bilabial segment are
- *     those whose start time k T lies in it: the frames unitselect targets at the
- *     phoneme (th_timing_sample_frames samples at the frame start). The first and
+ *     those whose middle (k + 1/2) T lies in it: a frame is shown over its whole
+ *     interval, and a camera, or the synthetic speaker, records the mouth at its
+ *     middle (unitselect's targets and the database's labels both sample at
+ *     frame starts, which cancels out: what frame k shows is the mouth of its
+ *     middle). The first and
  *     the last frame of each segment are left out when the segment has three or
  *     more frames (--all-frames keeps them): a frame whose 40 ms straddle the
  *     closing or the opening movement shows the lips half way, in any rendering
@@ -56,229 +46,29 @@
  *     range; --closed-fraction), or an absolute number of mouth-image pixels with
  *     --closed-px. Passes when at least 90% of the frames are closed (--min-closed).
  *
- * Prints a table (or one JSON object with --json). Exit status: 0 when every check
- * passes, 1 when one fails, 2 on bad arguments or an unreadable file.
+ * --plot PNG draws the correlation curves (the file's, and the references' when
+ * given) against the lag. Prints a table (or one JSON object with --json). Exit
+ * status: 0 when every check passes, 1 when one fails, 2 on bad arguments or an
+ * unreadable file.
  */
 #include <glib.h>
+#include <glib/gstdio.h>
 #include <json-glib/json-glib.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "th-av-offset.h"
+#include "th-avcheck-mouth.h"
+#include "th-coarticulation.h"
 #include "th-db.h"
 #include "th-media-audio.h"
-#include "th-media-video.h"
-#include "th-metrics.h"
-#include "th-mouth-features.h"
-#include "th-mouth-track.h"
+#include "th-plot.h"
 #include "th-timing.h"
 #include "th-tts.h"
 
 #define AUDIO_RATE 16000
-#define ENVELOPE_FLOOR_DB -60.0
-#define BG_STEP 4   /* background matching on every 4th pixel in x and y */
-
-typedef enum { SOURCE_AUTO, SOURCE_TRACK, SOURCE_DATABASE } MouthSource;
-
-typedef struct {
-  /* options */
-  MouthSource source;
-  ThDb *db;
-  /* state */
-  gboolean started;
-  gboolean use_db;          /* the database source is in use */
-  guint width, height;
-  guint mouth_w, mouth_h;
-  ThMouthReference *ref;
-  ThMouthTracker *tracker;
-  guint lost;               /* frames where ECC did not converge */
-  GError *face_error;       /* why the face was not found (auto fell back) */
-  /* database matching: subsampled luma of each background frame, the mask */
-  guint n_bg, sw, sh;
-  guint8 *bg_luma;          /* n_bg * sw * sh */
-  guint8 *mask;             /* sw * sh: 1 = compare */
-  guint8 *frame_luma;
-  guint8 *bg_rgb;
-  GArray *bg_indices;
-  /* output */
-  guint8 *mouth;
-  GArray *opening;          /* float per frame */
-} VideoRun;
-
-static guint8
-luma (const guint8 *p)
-{
-  return (guint8) ((77 * p[0] + 150 * p[1] + 29 * p[2]) >> 8);
-}
-
-static void
-subsample_luma (const guint8 *rgb, guint width, guint sw, guint sh, guint8 *out)
-{
-  for (guint y = 0; y < sh; y++)
-    for (guint x = 0; x < sw; x++)
-      out[y * sw + x] = luma (rgb + ((gsize) (y * BG_STEP) * width + x * BG_STEP) * 3);
-}
-
-/* The background frames of the database, subsampled, and the mask that leaves out
- * every frame's mouth window (enlarged by half its size). */
-static gboolean
-prepare_database (VideoRun *r, GError **error)
-{
-  guint bw, bh;
-  th_db_background_size (r->db, &bw, &bh);
-  r->n_bg = th_db_n_background_frames (r->db);
-  if (r->n_bg == 0) {
-    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
-                 "the database has no background frames");
-    return FALSE;
-  }
-  if (bw != r->width || bh != r->height) {
-    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
-                 "the database's background is %ux%u, the video %ux%u", bw, bh, r->width,
-                 r->height);
-    return FALSE;
-  }
-  r->sw = bw / BG_STEP;
-  r->sh = bh / BG_STEP;
-  r->bg_luma = g_malloc ((gsize) r->n_bg * r->sw * r->sh);
-  r->mask = g_malloc ((gsize) r->sw * r->sh);
-  memset (r->mask, 1, (gsize) r->sw * r->sh);
-  r->frame_luma = g_malloc ((gsize) r->sw * r->sh);
-  r->bg_rgb = g_malloc ((gsize) bw * bh * 3);
-  for (guint i = 0; i < r->n_bg; i++) {
-    float p[6], x0 = G_MAXFLOAT, y0 = G_MAXFLOAT, x1 = -G_MAXFLOAT, y1 = -G_MAXFLOAT;
-    if (!th_db_background_frame (r->db, i, r->bg_rgb, p, error))
-      return FALSE;
-    subsample_luma (r->bg_rgb, bw, r->sw, r->sh, r->bg_luma + (gsize) i * r->sw * r->sh);
-    for (int c = 0; c < 4; c++) {
-      float u = (c & 1) ? r->mouth_w : 0, v = (c & 2) ? r->mouth_h : 0, px, py;
-      th_affine_apply (p, u, v, &px, &py);
-      x0 = MIN (x0, px); x1 = MAX (x1, px); y0 = MIN (y0, py); y1 = MAX (y1, py);
-    }
-    {
-      float mx = 0.5f * (x1 - x0), my = 0.5f * (y1 - y0);
-      int sx0 = (int) floorf ((x0 - mx) / BG_STEP), sx1 = (int) ceilf ((x1 + mx) / BG_STEP);
-      int sy0 = (int) floorf ((y0 - my) / BG_STEP), sy1 = (int) ceilf ((y1 + my) / BG_STEP);
-      for (int y = MAX (sy0, 0); y < MIN (sy1, (int) r->sh); y++)
-        for (int x = MAX (sx0, 0); x < MIN (sx1, (int) r->sw); x++)
-          r->mask[y * r->sw + x] = 0;
-    }
-  }
-  return TRUE;
-}
-
-static guint
-match_background (VideoRun *r, const guint8 *rgb)
-{
-  guint best = 0;
-  guint64 best_sad = G_MAXUINT64;
-  gsize n = (gsize) r->sw * r->sh;
-  subsample_luma (rgb, r->width, r->sw, r->sh, r->frame_luma);
-  for (guint i = 0; i < r->n_bg; i++) {
-    const guint8 *b = r->bg_luma + i * n;
-    guint64 sad = 0;
-    for (gsize j = 0; j < n; j++)
-      sad += r->mask[j] ? (guint64) ABS ((int) b[j] - (int) r->frame_luma[j]) : 0;
-    if (sad < best_sad) {
-      best_sad = sad;
-      best = i;
-    }
-  }
-  return best;
-}
-
-static gboolean
-start_tracking (VideoRun *r, const guint8 *rgb, GError **error)
-{
-  ThMouthTrackParams params;
-  ThRect face, mouth;
-
-  if (!th_mouth_find_face (rgb, r->width, r->height, NULL, &face, &mouth, error))
-    return FALSE;
-  th_mouth_track_params_init (&params);
-  params.mouth_width = r->mouth_w;
-  params.mouth_height = r->mouth_h;
-  r->ref = th_mouth_reference_new (&params, rgb, r->width, r->height, &face, &mouth, error);
-  if (r->ref == NULL)
-    return FALSE;
-  r->tracker = th_mouth_tracker_new (r->ref);
-  th_mouth_tracker_start (r->tracker, NULL);
-  return TRUE;
-}
-
-static gboolean
-on_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb, gpointer user_data,
-          GError **error)
-{
-  VideoRun *r = user_data;
-  ThMouthGeometry g;
-  float placement[6];
-
-  if (!r->started) {
-    r->started = TRUE;
-    r->width = info->width;
-    r->height = info->height;
-    if (r->source != SOURCE_DATABASE) {
-      GError *err = NULL;
-      if (!start_tracking (r, rgb, &err)) {
-        if (r->source == SOURCE_TRACK || r->db == NULL) {
-          g_propagate_prefixed_error (error, err, "mouth tracking: ");
-          return FALSE;
-        }
-        r->face_error = err;
-        r->use_db = TRUE;
-      }
-    } else {
-      r->use_db = TRUE;
-    }
-    if (r->use_db && !prepare_database (r, error))
-      return FALSE;
-  }
-
-  if (r->use_db) {
-    guint i = match_background (r, rgb);
-    g_array_append_val (r->bg_indices, i);
-    th_db_background_placement (r->db, i, placement);
-    if (!th_mouth_extract (rgb, r->width, r->height, placement, r->mouth_w, r->mouth_h,
-                           r->mouth, error))
-      return FALSE;
-  } else {
-    GError *err = NULL;
-    if (!th_mouth_tracker_process (r->tracker, rgb, r->width, r->height, NULL, placement,
-                                   r->mouth, NULL, &err)) {
-      if (err->domain == TH_MOUTH_TRACK_ERROR && err->code == TH_MOUTH_TRACK_ERROR_LOST) {
-        r->lost++;
-        g_clear_error (&err);
-      } else {
-        g_propagate_error (error, err);
-        return FALSE;
-      }
-    }
-  }
-  th_mouth_geometry_measure (r->mouth, r->mouth_w, r->mouth_h, NULL, &g);
-  g_array_append_val (r->opening, g.opening);
-  (void) index;
-  return TRUE;
-}
-
-static void
-video_run_clear (VideoRun *r)
-{
-  if (r->tracker)
-    th_mouth_tracker_free (r->tracker);
-  if (r->ref)
-    th_mouth_reference_unref (r->ref);
-  g_clear_error (&r->face_error);
-  g_free (r->bg_luma);
-  g_free (r->mask);
-  g_free (r->frame_luma);
-  g_free (r->bg_rgb);
-  g_free (r->mouth);
-  if (r->opening)
-    g_array_unref (r->opening);
-  if (r->bg_indices)
-    g_array_unref (r->bg_indices);
-}
 
 static int
 compare_float (gconstpointer a, gconstpointer b)
@@ -341,9 +131,11 @@ check_bilabials (const ThTiming *timing, const float *opening, guint n_frames, i
     if (!is_bilabial (seg->phoneme))
       continue;
     out->segments++;
-    /* the frames whose start time lies in [start, start + duration) */
+    /* the frames whose middle lies in [start, start + duration): a frame is shown
+     * over its whole interval, and what a camera (or the synthetic speaker,
+     * th_coarticulate_frame_time) records in it is the mouth at its middle */
     for (guint k = 0; k < n_frames; k++) {
-      gint64 t = th_frame_time (k, fps_n, fps_d);
+      gint64 t = th_coarticulate_frame_time (k, fps_n, fps_d);
       if (t >= seg->start + seg->duration)
         break;
       if (t >= seg->start) {
@@ -377,13 +169,164 @@ pass_str (gboolean ok)
   return ok ? "PASS" : "FAIL";
 }
 
+
+/* The offset of one file: its mouth signal against its audio (delayed by SHIFT_S). */
+static gboolean
+measure_offset (const char *path, ThMouthSource source, ThDb *db, guint mouth_w,
+                guint mouth_h, const ThAvOffsetParams *params, double shift_s,
+                ThMouthSignal *signal, float **samples, gsize *n_samples, ThAvOffset *offset,
+                GError **error)
+{
+  if (!th_mouth_signal_measure (path, source, db, mouth_w, mouth_h, signal, error))
+    return FALSE;
+  if (signal->info.fps_n <= 0 || signal->info.fps_d <= 0) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA, "the video has no frame rate");
+    return FALSE;
+  }
+  if (!th_media_audio_decode_float (path, AUDIO_RATE, samples, n_samples, error))
+    return FALSE;
+  return th_av_offset_estimate (signal->opening, signal->n_frames, signal->info.fps_n,
+                                signal->info.fps_d, *samples, *n_samples, AUDIO_RATE, shift_s,
+                                params, offset, error);
+}
+
+static int
+sort_paths (gconstpointer a, gconstpointer b)
+{
+  return g_strcmp0 (*(char *const *) a, *(char *const *) b);
+}
+
+static gboolean
+is_media_file (const char *name)
+{
+  static const char *ext[] = { ".mkv", ".mpg", ".mp4", ".webm", ".mov", ".avi", NULL };
+  for (int i = 0; ext[i]; i++)
+    if (g_str_has_suffix (name, ext[i]))
+      return TRUE;
+  return FALSE;
+}
+
+/* The files named by PATHS: files as given, folders as their media files, sorted. */
+static GPtrArray *
+reference_files (char **paths, guint max_files, GError **error)
+{
+  GPtrArray *files = g_ptr_array_new_with_free_func (g_free);
+  for (guint i = 0; paths && paths[i] && files->len < max_files; i++) {
+    if (g_file_test (paths[i], G_FILE_TEST_IS_DIR)) {
+      g_autoptr (GDir) dir = g_dir_open (paths[i], 0, error);
+      g_autoptr (GPtrArray) names = g_ptr_array_new_with_free_func (g_free);
+      const char *name;
+      if (dir == NULL) {
+        g_ptr_array_unref (files);
+        return NULL;
+      }
+      while ((name = g_dir_read_name (dir)) != NULL)
+        if (is_media_file (name))
+          g_ptr_array_add (names, g_build_filename (paths[i], name, NULL));
+      g_ptr_array_sort (names, sort_paths);
+      for (guint j = 0; j < names->len && files->len < max_files; j++)
+        g_ptr_array_add (files, g_strdup (g_ptr_array_index (names, j)));
+    } else if (g_file_test (paths[i], G_FILE_TEST_IS_REGULAR)) {
+      g_ptr_array_add (files, g_strdup (paths[i]));
+    } else {
+      g_set_error (error, G_FILE_ERROR, G_FILE_ERROR_NOENT, "--reference %s: no such file",
+                   paths[i]);
+      g_ptr_array_unref (files);
+      return NULL;
+    }
+  }
+  return files;
+}
+
+/* The speaker's own lag: the pooled curve of in-sync recordings. A recording that
+ * cannot be measured (no face, too short) is reported and left out. */
+static gboolean
+measure_references (GPtrArray *files, guint mouth_w, guint mouth_h,
+                    const ThAvOffsetParams *params, ThAvOffset *pooled, GError **error)
+{
+  gboolean tty = isatty (fileno (stderr));
+  for (guint i = 0; i < files->len; i++) {
+    const char *path = g_ptr_array_index (files, i);
+    ThMouthSignal signal;
+    g_autofree float *samples = NULL;
+    gsize n_samples = 0;
+    ThAvOffset offset = { 0 };
+    g_autoptr (GError) err = NULL;
+    if (tty)
+      fprintf (stderr, "\rreferences: %u/%u", i + 1, files->len);
+    if (!measure_offset (path, TH_MOUTH_SOURCE_TRACK, NULL, mouth_w, mouth_h, params, 0.0,
+                         &signal, &samples, &n_samples, &offset, &err)) {
+      fprintf (stderr, "%sth-avcheck: reference %s left out: %s\n", tty ? "\n" : "", path,
+               err->message);
+    } else if (!th_av_offset_pool (pooled, &offset, error)) {
+      th_av_offset_clear (&offset);
+      th_mouth_signal_clear (&signal);
+      return FALSE;
+    }
+    th_av_offset_clear (&offset);
+    th_mouth_signal_clear (&signal);
+  }
+  if (tty && files->len)
+    fprintf (stderr, "\n");
+  if (pooled->n_clips == 0) {
+    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
+                 "none of the %u reference recordings could be measured", files->len);
+    return FALSE;
+  }
+  return TRUE;
+}
+
+/* The correlation curves against the lag in frames: the file's red, the
+ * references' black, each peak marked. */
+static gboolean
+plot_curves (const char *path, const ThAvOffset *clip, const ThAvOffset *ref, const char *name,
+             GError **error)
+{
+  static const guint8 red[3] = { 200, 30, 30 }, black[3] = { 0, 0, 0 }, grey[3] = { 170, 170, 170 };
+  g_autoptr (ThCanvas) c = th_canvas_new (640, 400);
+  g_autofree double *x = g_new (double, clip->n_lags);
+  g_autofree char *title = g_strdup_printf ("A-V OFFSET %s", name);
+  ThPlotArea a = { 70, 40, 620, 340, 0, 0, 1e9, -1e9 };
+  int px0, py0, px1, py1;
+
+  a.xmin = clip->first_lag_s / clip->frame_s;
+  a.xmax = (clip->first_lag_s + (clip->n_lags - 1) * clip->step_s) / clip->frame_s;
+  for (guint i = 0; i < clip->n_lags; i++) {
+    x[i] = (clip->first_lag_s + i * clip->step_s) / clip->frame_s;
+    a.ymin = MIN (a.ymin, clip->curve[i]);
+    a.ymax = MAX (a.ymax, clip->curve[i]);
+    if (ref && ref->curve) {
+      a.ymin = MIN (a.ymin, ref->curve[i]);
+      a.ymax = MAX (a.ymax, ref->curve[i]);
+    }
+  }
+  th_plot_area_pad (&a, 0.05);
+  a.xmin = clip->first_lag_s / clip->frame_s;
+  a.xmax = -a.xmin;
+  th_plot_axes (c, &a, "LAG FRAMES  + VIDEO LATE", "CORRELATION", title);
+  th_plot_map (&a, 0, a.ymin, &px0, &py0);
+  th_plot_map (&a, 0, a.ymax, &px1, &py1);
+  th_canvas_line (c, px0, py0, px1, py1, grey);
+  if (ref && ref->curve) {
+    th_plot_polyline (c, &a, x, ref->curve, ref->n_lags, black);
+    th_plot_point (c, &a, ref->offset_s / ref->frame_s, ref->peak, 3, black);
+    th_canvas_text (c, 80, 360, 2, "BLACK  REFERENCE RECORDINGS", black);
+  }
+  th_plot_polyline (c, &a, x, clip->curve, clip->n_lags, red);
+  th_plot_point (c, &a, clip->offset_s / clip->frame_s, clip->peak, 3, red);
+  th_canvas_text (c, 80, 376, 2, "RED  THIS FILE", red);
+  return th_canvas_write_png (c, path, error);
+}
+
 int
 main (int argc, char **argv)
 {
   g_autofree char *text = NULL, *voice = NULL, *language = NULL, *database = NULL;
-  g_autofree char *source_s = NULL, *dump = NULL;
+  g_autofree char *source_s = NULL, *dump = NULL, *plot = NULL;
+  g_auto (GStrv) references = NULL;
   gboolean json = FALSE, all_frames = FALSE;
-  int rate = 175, pitch = 50, max_lag = 10;
+  int rate = 175, pitch = 50, max_lag = 10, max_references = 40;
+  double shift_audio_ms = 0.0, smooth_s = -1.0, detrend_s = -1.0;
   double closed_fraction = 0.15, closed_px = -1.0, min_closed = 0.9;
   GOptionEntry entries[] = {
     { "text", 't', 0, G_OPTION_ARG_STRING, &text,
@@ -399,6 +342,18 @@ main (int argc, char **argv)
     { "mouth-source", 0, 0, G_OPTION_ARG_STRING, &source_s,
       "Where the mouth images come from: auto (default), track, database", "SRC" },
     { "max-lag", 0, 0, G_OPTION_ARG_INT, &max_lag, "Offsets searched, +-frames (10)", "N" },
+    { "reference", 'r', 0, G_OPTION_ARG_FILENAME_ARRAY, &references,
+      "In-sync recordings of the speaker (files or folders; repeatable): the offset is read "
+      "against their own lag", "PATH" },
+    { "max-references", 0, 0, G_OPTION_ARG_INT, &max_references,
+      "Recordings used of --reference at most (40)", "N" },
+    { "smooth", 0, 0, G_OPTION_ARG_DOUBLE, &smooth_s,
+      "Moving average over both signals before correlating, seconds (0.12; 0: off)", "S" },
+    { "detrend", 0, 0, G_OPTION_ARG_DOUBLE, &detrend_s,
+      "Subtract a moving average of S seconds from both signals (default off)", "S" },
+    { "shift-audio", 0, 0, G_OPTION_ARG_DOUBLE, &shift_audio_ms,
+      "Delay the decoded audio by MS before measuring (negative: advance): checks that the "
+      "offset estimate follows a known shift", "MS" },
     { "closed-fraction", 0, 0, G_OPTION_ARG_DOUBLE, &closed_fraction,
       "Closed: opening <= lo + F (hi - lo) of the clip (0.15)", "F" },
     { "closed-px", 0, 0, G_OPTION_ARG_DOUBLE, &closed_px,
@@ -410,6 +365,8 @@ main (int argc, char **argv)
     { "json", 0, 0, G_OPTION_ARG_NONE, &json, "One JSON object on stdout", NULL },
     { "dump", 0, 0, G_OPTION_ARG_FILENAME, &dump,
       "Write the per-frame signals (frame, opening, envelope, phoneme) as CSV", "FILE" },
+    { "plot", 0, 0, G_OPTION_ARG_FILENAME, &plot,
+      "Draw the correlation against the lag (and the references') into a PNG", "PNG" },
     { NULL },
   };
   g_autoptr (GOptionContext) ctx = g_option_context_new ("OUT.mp4 - acceptance checks of a "
@@ -417,14 +374,17 @@ main (int argc, char **argv)
   g_autoptr (GError) error = NULL;
   g_autoptr (ThDb) db = NULL;
   g_autoptr (ThTiming) timing = NULL;
-  VideoRun r = { 0 };
-  ThMediaVideoInfo info = { 0 };
-  guint n_frames = 0;
+  g_autoptr (GPtrArray) ref_files = NULL;
+  ThMouthSource source = TH_MOUTH_SOURCE_AUTO;
+  ThMouthSignal sig = { 0 };
+  ThAvOffsetParams params;
+  ThAvOffset offset = { 0 }, ref = { 0 }, model = { 0 };
+  guint mouth_w = 64, mouth_h = 48, n_frames;
   g_autofree float *samples = NULL, *env = NULL;
   gsize n_samples = 0;
-  double video_s, audio_s, frame_s, diff_frames, peak = 0.0, frac_offset = 0.0;
+  double video_s, audio_s, frame_s, diff_frames, frac_offset, rel_offset;
   double curve[2 * 64 + 1];
-  int lag = 0, n_lags;
+  int lag, n_lags;
   gboolean dur_ok, off_ok, bil_ok = TRUE, all_ok;
   Bilabial bil = { 0 };
   float lo = 0, hi = 0, threshold = 0;
@@ -440,23 +400,23 @@ main (int argc, char **argv)
     return 2;
   }
   if (max_lag < 1 || max_lag > 64 || !(closed_fraction > 0 && closed_fraction < 1) ||
-      !(min_closed >= 0 && min_closed <= 1) || rate < 1 || pitch < 0 || pitch > 99) {
+      !(min_closed >= 0 && min_closed <= 1) || rate < 1 || pitch < 0 || pitch > 99 ||
+      max_references < 1 || fabs (shift_audio_ms) > 10000) {
     g_printerr ("th-avcheck: --max-lag 1..64, --closed-fraction in (0, 1), --min-closed in "
-                "[0, 1], --pitch 0..99\n");
+                "[0, 1], --pitch 0..99, --max-references >= 1, |--shift-audio| <= 10000\n");
     return 2;
   }
-  r.source = SOURCE_AUTO;
   if (source_s != NULL) {
     if (g_str_equal (source_s, "track"))
-      r.source = SOURCE_TRACK;
+      source = TH_MOUTH_SOURCE_TRACK;
     else if (g_str_equal (source_s, "database"))
-      r.source = SOURCE_DATABASE;
+      source = TH_MOUTH_SOURCE_DATABASE;
     else if (!g_str_equal (source_s, "auto")) {
       g_printerr ("th-avcheck: --mouth-source is auto, track or database\n");
       return 2;
     }
   }
-  if (r.source == SOURCE_DATABASE && database == NULL) {
+  if (source == TH_MOUTH_SOURCE_DATABASE && database == NULL) {
     g_printerr ("th-avcheck: --mouth-source=database needs --database\n");
     return 2;
   }
@@ -468,20 +428,22 @@ main (int argc, char **argv)
     g_printerr ("th-avcheck: %s: no such file\n", argv[1]);
     return 2;
   }
+  if (references != NULL &&
+      (ref_files = reference_files (references, (guint) max_references, &error)) == NULL) {
+    g_printerr ("th-avcheck: %s\n", error->message);
+    return 2;
+  }
   if (!th_media_audio_init (&error)) {
     g_printerr ("th-avcheck: %s\n", error->message);
     return 2;
   }
-  r.mouth_w = 64;
-  r.mouth_h = 48;
   if (database != NULL) {
     db = th_db_open (database, &error);
     if (db == NULL) {
       g_printerr ("th-avcheck: %s\n", error->message);
       return 2;
     }
-    th_db_mouth_size (db, &r.mouth_w, &r.mouth_h);
-    r.db = db;
+    th_db_mouth_size (db, &mouth_w, &mouth_h);
   }
   if (text != NULL) {
     ThTtsOptions opts = TH_TTS_OPTIONS_INIT;
@@ -497,80 +459,102 @@ main (int argc, char **argv)
     }
   }
 
-  /* (a) the video: frames, and the mouth opening of each */
-  r.opening = g_array_new (FALSE, FALSE, sizeof (float));
-  r.bg_indices = g_array_new (FALSE, FALSE, sizeof (guint));
-  r.mouth = g_malloc ((gsize) r.mouth_w * r.mouth_h * 3);
-  if (!th_media_video_foreach (argv[1], on_frame, &r, &info, &n_frames, &error)) {
+  /* (a) and (b): the mouth opening of each frame, the audio, the offset */
+  th_av_offset_params_init (&params);
+  if (!th_mouth_signal_measure (argv[1], source, db, mouth_w, mouth_h, &sig, &error) ||
+      !th_media_audio_decode_float (argv[1], AUDIO_RATE, &samples, &n_samples, &error)) {
     g_printerr ("th-avcheck: %s: %s\n", argv[1], error->message);
-    video_run_clear (&r);
+    th_mouth_signal_clear (&sig);
     return 2;
   }
-  if (!th_media_audio_decode_float (argv[1], AUDIO_RATE, &samples, &n_samples, &error)) {
-    g_printerr ("th-avcheck: %s: %s\n", argv[1], error->message);
-    video_run_clear (&r);
-    return 2;
-  }
-  if (info.fps_n <= 0 || info.fps_d <= 0) {
+  if (sig.info.fps_n <= 0 || sig.info.fps_d <= 0) {
     g_printerr ("th-avcheck: %s: the video has no frame rate\n", argv[1]);
-    video_run_clear (&r);
+    th_mouth_signal_clear (&sig);
     return 2;
   }
-  frame_s = (double) info.fps_d / info.fps_n;
+  n_frames = sig.n_frames;
+  frame_s = (double) sig.info.fps_d / sig.info.fps_n;
   video_s = n_frames * frame_s;
   audio_s = (double) n_samples / AUDIO_RATE;
   diff_frames = (audio_s - video_s) / frame_s;
   /* half a sample of rounding: a difference of exactly one frame passes */
   dur_ok = fabs (diff_frames) <= 1.0 + 1e-6;
 
-  /* (b) the audio envelope on the frame grid: log RMS of each frame's samples */
+  params.max_lag_s = max_lag * frame_s;
+  if (smooth_s >= 0)
+    params.smooth_s = smooth_s;
+  if (detrend_s >= 0)
+    params.detrend_s = detrend_s;
+  {
+    g_autoptr (GError) err = NULL;
+    if (!th_av_offset_estimate (sig.opening, n_frames, sig.info.fps_n, sig.info.fps_d, samples,
+                                n_samples, AUDIO_RATE, shift_audio_ms / 1000.0, &params,
+                                &offset, &err)) {
+      g_printerr ("th-avcheck: %s: %s\n", argv[1], err->message);
+      offset.peak = 0.0;
+    }
+  }
+  if (timing != NULL) {
+    /* the text's phonemes through the synthetic speaker's articulation, once a
+     * millisecond: the opening a speaker in sync with this audio would show. Fed as
+     * a 1 kHz "signal" to the same estimator (the RMS of a smooth positive signal
+     * over a frame is its mean), it gives a second, phoneme-based offset. */
+    guint64 n_ms = (guint64) ceil (video_s * 1000.0) + 1;
+    g_autofree ThArticulators *art = th_coarticulate_frames (timing, 1000, 1, n_ms);
+    g_autofree float *predicted = g_new (float, n_ms);
+    g_autoptr (GError) err = NULL;
+    for (guint64 i = 0; i < n_ms; i++)
+      predicted[i] = art[i].v[TH_ART_LIP_OPEN] + 0.5f * art[i].v[TH_ART_JAW];
+    if (!th_av_offset_estimate (sig.opening, n_frames, sig.info.fps_n, sig.info.fps_d, predicted,
+                                n_ms, 1000, shift_audio_ms / 1000.0, &params, &model, &err))
+      g_printerr ("th-avcheck: the phoneme-based offset: %s\n", err->message);
+  }
+  if (ref_files != NULL && !measure_references (ref_files, mouth_w, mouth_h, &params, &ref, &error)) {
+    g_printerr ("th-avcheck: %s\n", error->message);
+    th_av_offset_clear (&offset);
+    th_mouth_signal_clear (&sig);
+    return 2;
+  }
+  if (ref.curve != NULL && fabs (ref.frame_s - frame_s) > 1e-9) {
+    g_printerr ("th-avcheck: the references are at %.3f fps, the file at %.3f\n",
+                1.0 / ref.frame_s, 1.0 / frame_s);
+    th_av_offset_clear (&ref);
+    th_av_offset_clear (&offset);
+    th_mouth_signal_clear (&sig);
+    return 2;
+  }
+  frac_offset = offset.offset_s / frame_s;
+  lag = (int) lround (frac_offset);
+  rel_offset = frac_offset - (ref.curve ? ref.offset_s / frame_s : 0.0);
+  off_ok = offset.curve != NULL && offset.peak > 0.0 && fabs (rel_offset) <= 1.0 + 1e-9;
+  n_lags = MIN (max_lag, (int) n_frames / 2);
+  for (int l = -n_lags; l <= n_lags; l++) {
+    long i = offset.curve ? lround ((l * frame_s - offset.first_lag_s) / offset.step_s) : -1;
+    curve[l + n_lags] = i >= 0 && i < (long) offset.n_lags ? offset.curve[i] : 0.0;
+  }
+  /* the per-frame RMS envelope in dB, for --dump */
   env = g_new0 (float, n_frames);
-  {
-    double top = -INFINITY;
-    for (guint k = 0; k < n_frames; k++) {
-      gsize a = (gsize) llround ((double) k * frame_s * AUDIO_RATE);
-      gsize b = (gsize) llround ((double) (k + 1) * frame_s * AUDIO_RATE);
-      double sum = 0.0;
-      b = MIN (b, n_samples);
-      for (gsize i = a; i < b; i++)
-        sum += (double) samples[i] * samples[i];
-      env[k] = b > a ? (float) (10.0 * log10 (sum / (b - a) + 1e-12)) : -120.f;
-      top = MAX (top, env[k]);
-    }
-    for (guint k = 0; k < n_frames; k++)
-      env[k] = (float) MAX (env[k], top + ENVELOPE_FLOOR_DB);
+  for (guint k = 0; k < n_frames; k++) {
+    double t0 = k * frame_s - shift_audio_ms / 1000.0, t1 = t0 + frame_s;
+    gsize a = t0 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t0 * AUDIO_RATE));
+    gsize b = t1 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t1 * AUDIO_RATE));
+    double sum = 0.0;
+    for (gsize i = a; i < b; i++)
+      sum += (double) samples[i] * samples[i];
+    env[k] = b > a ? (float) (10.0 * log10 (sum / (b - a) + 1e-12)) : -120.f;
   }
-  {
-    const float *op = (const float *) r.opening->data;
-    n_lags = MIN (max_lag, (int) n_frames / 2);
-    peak = th_ncc (env, op, n_frames, (guint) max_lag, &lag);
-    /* the whole curve: the correlation of env[i] and op[i + l] */
-    for (int l = -n_lags; l <= n_lags; l++) {
-      guint off_a = l < 0 ? (guint) -l : 0, off_b = l > 0 ? (guint) l : 0;
-      curve[l + n_lags] = th_ncc (env + off_a, op + off_b, n_frames - (guint) abs (l), 0, NULL);
-    }
-    frac_offset = lag;
-    if (lag > -n_lags && lag < n_lags) {
-      double ym = curve[lag - 1 + n_lags], y0 = curve[lag + n_lags], yp = curve[lag + 1 + n_lags];
-      double den = ym - 2 * y0 + yp;
-      if (den < 0)
-        frac_offset = lag + 0.5 * (ym - yp) / den;
-    }
-  }
-  off_ok = n_frames >= 4 && abs (lag) <= 1 && peak > 0.0;
 
   /* (c) closed mouth on /p b m/ */
   if (n_frames > 0) {
-    const float *op = (const float *) r.opening->data;
-    lo = quantile (op, n_frames, 0.0);
-    hi = quantile (op, n_frames, 0.98);
+    lo = quantile (sig.opening, n_frames, 0.0);
+    hi = quantile (sig.opening, n_frames, 0.98);
     threshold = closed_px >= 0 ? (float) closed_px : lo + (float) closed_fraction * (hi - lo);
   }
   bil.lo = lo;
   bil.hi = hi;
   if (timing != NULL) {
-    if (!check_bilabials (timing, (const float *) r.opening->data, n_frames, info.fps_n,
-                          info.fps_d, threshold, all_frames, &bil))
+    if (!check_bilabials (timing, sig.opening, n_frames, sig.info.fps_n, sig.info.fps_d,
+                          threshold, all_frames, &bil))
       bil_ok = FALSE;   /* a text without /p b m/ cannot pass this check */
     else
       bil_ok = bil.share + 1e-9 >= min_closed;
@@ -578,17 +562,25 @@ main (int argc, char **argv)
   all_ok = dur_ok && off_ok && bil_ok;
   status = all_ok ? 0 : 1;
 
+  if (plot != NULL && offset.curve != NULL) {
+    g_autofree char *name = g_path_get_basename (argv[1]);
+    if (!plot_curves (plot, &offset, &ref, name, &error)) {
+      g_printerr ("th-avcheck: %s\n", error->message);
+      g_clear_error (&error);
+      status = 2;
+    }
+  }
   if (dump != NULL) {
     GString *csv = g_string_new ("frame,time_s,opening,envelope_db,background,phoneme\n");
-    g_autofree guint8 *ph = timing ? th_timing_sample_frames (timing, info.fps_n, info.fps_d,
-                                                             n_frames) : NULL;
+    g_autofree guint8 *ph = timing ? th_timing_sample_frames (timing, sig.info.fps_n,
+                                                             sig.info.fps_d, n_frames) : NULL;
     for (guint k = 0; k < n_frames; k++)
-      g_string_append_printf (csv, "%u,%.3f,%.2f,%.2f,%d,%s\n", k, k * frame_s,
-                              g_array_index (r.opening, float, k), env[k],
-                              r.use_db ? (int) g_array_index (r.bg_indices, guint, k) : -1,
+      g_string_append_printf (csv, "%u,%.3f,%.2f,%.2f,%d,%s\n", k, k * frame_s, sig.opening[k],
+                              env[k], sig.background ? (int) sig.background[k] : -1,
                               ph ? th_phoneme_name (ph[k]) : "");
     if (!g_file_set_contents (dump, csv->str, (gssize) csv->len, &error)) {
       g_printerr ("th-avcheck: %s\n", error->message);
+      g_clear_error (&error);
       status = 2;
     }
     g_string_free (csv, TRUE);
@@ -603,11 +595,11 @@ main (int argc, char **argv)
     json_builder_set_member_name (b, "file");
     json_builder_add_string_value (b, argv[1]);
     json_builder_set_member_name (b, "width");
-    json_builder_add_int_value (b, info.width);
+    json_builder_add_int_value (b, sig.info.width);
     json_builder_set_member_name (b, "height");
-    json_builder_add_int_value (b, info.height);
+    json_builder_add_int_value (b, sig.info.height);
     json_builder_set_member_name (b, "fps");
-    json_builder_add_double_value (b, (double) info.fps_n / info.fps_d);
+    json_builder_add_double_value (b, (double) sig.info.fps_n / sig.info.fps_d);
     json_builder_set_member_name (b, "video_frames");
     json_builder_add_int_value (b, n_frames);
     json_builder_set_member_name (b, "video_s");
@@ -619,9 +611,9 @@ main (int argc, char **argv)
     json_builder_set_member_name (b, "duration_ok");
     json_builder_add_boolean_value (b, dur_ok);
     json_builder_set_member_name (b, "mouth_source");
-    json_builder_add_string_value (b, r.use_db ? "database" : "track");
+    json_builder_add_string_value (b, sig.used_database ? "database" : "track");
     json_builder_set_member_name (b, "tracking_lost_frames");
-    json_builder_add_int_value (b, r.lost);
+    json_builder_add_int_value (b, sig.lost);
     json_builder_set_member_name (b, "offset_frames");
     json_builder_add_int_value (b, lag);
     json_builder_set_member_name (b, "offset_frames_fractional");
@@ -631,7 +623,25 @@ main (int argc, char **argv)
     json_builder_set_member_name (b, "offset_sign");
     json_builder_add_string_value (b, "positive: the video lags the audio");
     json_builder_set_member_name (b, "offset_correlation");
-    json_builder_add_double_value (b, peak);
+    json_builder_add_double_value (b, offset.peak);
+    json_builder_set_member_name (b, "offset_second_peak");
+    json_builder_add_double_value (b, offset.second);
+    json_builder_set_member_name (b, "reference_clips");
+    json_builder_add_int_value (b, ref.n_clips);
+    if (ref.curve != NULL) {
+      json_builder_set_member_name (b, "reference_offset_frames");
+      json_builder_add_double_value (b, ref.offset_s / frame_s);
+      json_builder_set_member_name (b, "reference_correlation");
+      json_builder_add_double_value (b, ref.peak);
+    }
+    json_builder_set_member_name (b, "offset_vs_reference_frames");
+    json_builder_add_double_value (b, rel_offset);
+    if (model.curve != NULL) {
+      json_builder_set_member_name (b, "phoneme_offset_frames");
+      json_builder_add_double_value (b, model.offset_s / frame_s);
+      json_builder_set_member_name (b, "phoneme_offset_correlation");
+      json_builder_add_double_value (b, model.peak);
+    }
     json_builder_set_member_name (b, "offset_ok");
     json_builder_add_boolean_value (b, off_ok);
     json_builder_set_member_name (b, "correlation_by_lag");
@@ -668,24 +678,39 @@ main (int argc, char **argv)
     out = json_generator_to_data (gen, NULL);
     printf ("%s\n", out);
   } else {
-    printf ("%s: %ux%u, %d/%d fps, %u frames\n", argv[1], info.width, info.height, info.fps_n,
-            info.fps_d, n_frames);
-    printf ("  mouth images      %s%s%s, %ux%u", r.use_db ? "database placement" : "tracked (Haar + ECC)",
-            r.face_error ? " (no face found: " : "", r.face_error ? r.face_error->message : "",
-            r.mouth_w, r.mouth_h);
-    if (r.face_error)
+    printf ("%s: %ux%u, %d/%d fps, %u frames\n", argv[1], sig.info.width, sig.info.height,
+            sig.info.fps_n, sig.info.fps_d, n_frames);
+    printf ("  mouth images      %s%s%s, %ux%u",
+            sig.used_database ? "database placement" : "tracked (Haar + ECC)",
+            sig.face_error ? " (no face found: " : "", sig.face_error ? sig.face_error : "",
+            mouth_w, mouth_h);
+    if (sig.face_error)
       printf (")");
-    if (!r.use_db)
-      printf (", %u frames not converged", r.lost);
+    if (!sig.used_database)
+      printf (", %u frames not converged", sig.lost);
     printf ("\n\n");
     printf ("  %-28s %-38s %-18s %s\n", "check", "measured", "acceptance", "result");
     printf ("  %-28s video %.3f s, audio %.3f s, %+.2f fr %-1s %-18s %s\n", "durations",
             video_s, audio_s, diff_frames, "", "|diff| <= 1 frame", pass_str (dur_ok));
     {
-      g_autofree char *m = g_strdup_printf ("%+d frames (%+.2f, %+.0f ms), r=%.2f", lag,
-                                            frac_offset, frac_offset * frame_s * 1000.0, peak);
-      printf ("  %-28s %-38s %-18s %s\n", "A/V offset (+ = video late)", m, "|offset| <= 1 fr",
-              pass_str (off_ok));
+      g_autofree char *m = g_strdup_printf ("%+.2f frames (%+.0f ms), r=%.2f", frac_offset,
+                                            frac_offset * frame_s * 1000.0, offset.peak);
+      printf ("  %-28s %-38s %-18s %s\n", "A/V offset (+ = video late)", m,
+              ref.curve ? "" : "|offset| <= 1 fr", ref.curve ? "" : pass_str (off_ok));
+      if (ref.curve) {
+        g_autofree char *rm = g_strdup_printf ("%+.2f frames (%u clips, r=%.2f)",
+                                               ref.offset_s / frame_s, ref.n_clips, ref.peak);
+        g_autofree char *om = g_strdup_printf ("%+.2f frames", rel_offset);
+        printf ("  %-28s %-38s\n", "  the recordings' own lag", rm);
+        printf ("  %-28s %-38s %-18s %s\n", "  offset against them", om, "|offset| <= 1 fr",
+                pass_str (off_ok));
+      }
+      if (model.curve) {
+        g_autofree char *pm = g_strdup_printf ("%+.2f frames (%+.0f ms), r=%.2f",
+                                               model.offset_s / frame_s, model.offset_s * 1000.0,
+                                               model.peak);
+        printf ("  %-28s %-38s %s\n", "  against the text's phonemes", pm, "(diagnostic)");
+      }
     }
     if (timing != NULL) {
       g_autofree char *m = g_strdup_printf ("%u/%u = %.1f%% (%u segments)", bil.closed,
@@ -694,7 +719,7 @@ main (int argc, char **argv)
       printf ("  %-28s %-38s %-18s %s\n", "closed mouth on /p b m/", m, a, pass_str (bil_ok));
       printf ("\n  closed: opening <= %.2f px (%s; clip opening lo %.2f, hi %.2f px)\n",
               threshold, closed_px >= 0 ? "--closed-px" : "lo + 15% of (hi - lo)", lo, hi);
-      printf ("  /p b m/ frames: start time in the segment, %s; all frames: %u/%u closed\n",
+      printf ("  /p b m/ frames: middle in the segment, %s; all frames: %u/%u closed\n",
               all_frames ? "first and last included" :
               "first and last of segments of >= 3 frames left out", bil.all_closed,
               bil.all_frames);
@@ -702,7 +727,7 @@ main (int argc, char **argv)
         printf ("  open /p b m/ frames:");
         for (guint i = 0; i < bil.open_frames->len; i++) {
           guint k = g_array_index (bil.open_frames, guint, i);
-          printf (" %u (%.1f px)", k, g_array_index (r.opening, float, k));
+          printf (" %u (%.1f px)", k, sig.opening[k]);
         }
         printf ("\n");
       }
@@ -714,6 +739,9 @@ main (int argc, char **argv)
   }
   if (bil.open_frames)
     g_array_unref (bil.open_frames);
-  video_run_clear (&r);
+  th_av_offset_clear (&offset);
+  th_av_offset_clear (&ref);
+  th_av_offset_clear (&model);
+  th_mouth_signal_clear (&sig);
   return status;
 }

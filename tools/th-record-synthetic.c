@@ -24,7 +24,7 @@
  * small enough to render in under two minutes on two cores. */
 #define DEFAULT_SENTENCES 40
 #define STAMP_NAME "complete.stamp"
-#define STAMP_VERSION "th-record-synthetic 1"
+#define STAMP_VERSION "th-record-synthetic model " G_STRINGIFY (TH_SYNTH_MODEL_VERSION)
 
 typedef struct {
   char *out;

@@ -1,5 +1,6 @@
 /* th-say-speaker.c: the default speaker's database in the cache. */
 #include "th-say-speaker.h"
+#include "th-synth-version.h"
 
 #include <gio/gio.h>
 #include <stdio.h>
@@ -56,7 +57,9 @@ char *
 th_say_default_speaker (GError **error)
 {
   g_autofree char *cache = th_say_cache_dir ();
-  g_autofree char *db = g_build_filename (cache, "default-speaker.thdb", NULL);
+  /* named by the model version: a newer renderer makes its own speaker */
+  g_autofree char *name = g_strdup_printf ("default-speaker-%d.thdb", TH_SYNTH_MODEL_VERSION);
+  g_autofree char *db = g_build_filename (cache, name, NULL);
   g_autofree char *recorder = NULL, *builder = NULL, *recordings = NULL;
 
   if (g_file_test (db, G_FILE_TEST_IS_REGULAR))

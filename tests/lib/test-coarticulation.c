@@ -76,7 +76,9 @@ START_TEST (test_frames)
   ck_assert_uint_eq (n, 23);
   for (guint64 i = 0; i < n; i++) {
     ThArticulators one;
-    th_coarticulate_at (t, th_frame_time (i, 25, 1), &one);
+    /* taken at the middle of the frame */
+    ck_assert_int_eq (th_coarticulate_frame_time (i, 25, 1), (gint64) i * 40000000 + 20000000);
+    th_coarticulate_at (t, th_coarticulate_frame_time (i, 25, 1), &one);
     for (int k = 0; k < TH_N_ARTICULATORS; k++) {
       ck_assert_float_eq_tol (f[i].v[k], one.v[k], 1e-6f);
       ck_assert (f[i].v[k] >= 0.f && f[i].v[k] <= 1.f);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "th-check.h"
+#include "th-coarticulation.h"
 #include "th-head-render.h"
 #include "th-synth-take.h"
 
@@ -61,7 +62,11 @@ correlation (const double *a, const double *b, guint n)
 START_TEST (test_pixels_follow_opening)
 {
   const guint w = 320, h = 240;
-  g_autoptr (ThSynthTake) take = make_take (SENTENCE, 7, 25, 1);
+  /* three sentences: over one, the correlation moves by +-0.03 with the phase at
+   * which the frames sample the articulation */
+  g_autoptr (ThSynthTake) take = make_take (SENTENCE " The quick brown fox jumps over the lazy "
+                                            "dog. Judy enjoyed a quiet lunch by the shore.",
+                                            7, 25, 1);
   g_autoptr (GError) error = NULL;
   g_autoptr (ThHeadRenderer) r = th_head_renderer_new (w, h, &error);
   g_autofree guint8 *frame = g_malloc (w * h * 4);
@@ -71,20 +76,29 @@ START_TEST (test_pixels_follow_opening)
   double c;
 
   ck_assert_msg (r != NULL, "%s", error ? error->message : "");
+  {
+    /* the reference: frame 0's face and pose with the mouth at rest (frame 0 is
+     * taken 20 ms in, where the first sound may already be anticipated) */
+    ThFaceState st;
+    ThHeadPose pose;
+    ThRenderTruth truth;
+    th_synth_take_frame (take, 0, &st, &pose);
+    th_coarticulate_at (take->timing, -TH_SECOND, &st.art);
+    th_head_renderer_draw (r, &st, &pose, frame, &truth);
+    mouth_patch (frame, w, h, &truth, rest);
+  }
   for (guint64 i = 0; i < take->n_frames; i++) {
     ThFaceState st;
     ThHeadPose pose;
     ThRenderTruth truth;
     th_synth_take_frame (take, i, &st, &pose);
     th_head_renderer_draw (r, &st, &pose, frame, &truth);
-    mouth_patch (frame, w, h, &truth, i == 0 ? rest : patch);
-    if (i == 0)
-      continue;
+    mouth_patch (frame, w, h, &truth, patch);
     for (int k = 0; k < PW * PH; k++)
       change[i] += fabsf (patch[k] - rest[k]) / (PW * PH);
     gap[i] = truth.face.lip_gap;
   }
-  c = correlation (change + 1, gap + 1, take->n_frames - 1);
+  c = correlation (change, gap, take->n_frames);
   ck_assert_msg (c >= 0.8, "correlation of mouth pixel change and lip gap %.3f", c);
 }
 END_TEST
