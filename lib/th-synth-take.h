@@ -29,7 +29,7 @@ typedef struct {
   gsize n_samples;
   ThTiming *timing;        /* true phonemes, a pause segment to the end */
   guint64 n_frames;
-  guint8 *frame_phonemes;  /* ThPhoneme at each frame's start */
+  guint8 *frame_phonemes;  /* ThPhoneme at each frame's middle (th_timing_sample_frames) */
   ThArticulators *art;     /* per frame */
   ThHeadMotion *motion;
 } ThSynthTake;

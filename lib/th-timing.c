@@ -399,7 +399,8 @@ th_timing_sample_frames (const ThTiming *timing, int fps_n, int fps_d, guint64 n
 
   frames = g_new0 (guint8, MAX (n_frames, 1));
   for (guint64 i = 0; i < n_frames; i++) {
-    gint64 t = th_frame_time (i, fps_n, fps_d);
+    gint64 start = th_frame_time (i, fps_n, fps_d);
+    gint64 t = start + (th_frame_time (i + 1, fps_n, fps_d) - start) / 2;
     const ThSegment *seg = NULL;
 
     /* frame times only grow: one pass over the segments */

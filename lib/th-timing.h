@@ -100,8 +100,10 @@ gint64 th_frame_time (guint64 frame, int fps_n, int fps_d);
 gboolean th_frame_rate_parse (const char *text, int *fps_n, int *fps_d);
 /* Number of frames that cover DURATION: ceil (duration * fps_n / fps_d). */
 guint64 th_frame_count (gint64 duration, int fps_n, int fps_d);
-/* The phoneme at each frame's start time; SIL in gaps and past the end.
- * Returns a newly allocated array of N_FRAMES ThPhoneme values as guint8. */
+/* The phoneme at each frame's middle, (k + 1/2) T: a frame is shown over its whole
+ * interval, and a camera records the mouth over it (unitselect targets frames
+ * there too). SIL in gaps and past the end. Returns a newly allocated array of
+ * N_FRAMES ThPhoneme values as guint8. */
 guint8 *th_timing_sample_frames (const ThTiming *timing, int fps_n, int fps_d,
                                  guint64 n_frames);
 

@@ -11,7 +11,9 @@
  * Interactive Services" (target cost eq. 1, concatenation cost eq. 2) with a
  * bounded lookahead: frame t is decided when the phonemes of frame
  * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived, so the element
- * adds that many frames of latency, which it reports in the LATENCY query.
+ * adds that many frames of latency, and half a frame, which it reports in the
+ * LATENCY query. Each frame is targeted with the phoneme at its middle, where the
+ * database's images were labelled: a frame is shown over its whole interval.
  *
  * The cost weights default to those trained into the database (th-train --store),
  * where it has them, for every property the application does not set. The output
@@ -94,6 +96,7 @@ struct _GstThUnitSelect {
   GstSegment segment;
   gboolean have_position;
   guint64 next_frame;     /* next frame to target, on the grid i * fps_d / fps_n s */
+  GstClockTime stream_end; /* the end of the last phoneme or gap received */
   gboolean in_utterance;
   guint64 utterance_start; /* first frame of the current utterance */
   guint64 pending_out;    /* next frame to push */
@@ -128,6 +131,17 @@ static guint64
 frame_at_or_after (GstThUnitSelect *self, GstClockTime t)
 {
   return gst_util_uint64_scale_ceil (t, self->fps_n, (guint64) self->fps_d * GST_SECOND);
+}
+
+/* Frames are targeted at their middle: frame k is shown over [k T, (k+1) T), and
+ * the database's images show the mouth at their frame's middle too (a camera's
+ * exposure, th_coarticulate_frame_time). Input times are moved half a frame earlier
+ * and then sampled at frame starts. */
+static GstClockTime
+target_time (GstThUnitSelect *self, GstClockTime t)
+{
+  GstClockTime half = frame_time (self, 1) / 2;
+  return t > half ? t - half : 0;
 }
 
 /* ---- output -------------------------------------------------------------- */
@@ -258,7 +272,7 @@ gst_th_unit_select_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   GstThUnitSelect *self = GST_TH_UNIT_SELECT (parent);
   GstFlowReturn ret = GST_FLOW_OK;
   ThPhonemeRecord rec = { 0 };
-  GstClockTime start, end;
+  GstClockTime start, end, raw_end;
   ThPhoneme ph;
 
   if (!GST_BUFFER_PTS_IS_VALID (buf) || gst_buffer_get_size (buf) != sizeof (rec)) {
@@ -275,14 +289,20 @@ gst_th_unit_select_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   end = start + (GST_BUFFER_DURATION_IS_VALID (buf) ? GST_BUFFER_DURATION (buf)
                                                     : frame_time (self, 1));
   ph = map_symbol (self, &rec);
+  raw_end = end;
+  start = target_time (self, start);
+  end = target_time (self, end);
 
   /* a jump back in time, or a flagged discontinuity, ends the utterance */
   if (self->have_position && (GST_BUFFER_IS_DISCONT (buf)
                               || start + frame_time (self, 1) < frame_time (self, self->next_frame))) {
     ret = end_utterance (self);
-    if (start < frame_time (self, self->next_frame))
+    if (start < frame_time (self, self->next_frame)) {
       self->next_frame = frame_at_or_after (self, start);
+      self->stream_end = raw_end;
+    }
   }
+  self->stream_end = MAX (self->stream_end, raw_end);
   if (!self->have_position) {
     self->next_frame = frame_at_or_after (self, start);
     self->have_position = TRUE;
@@ -377,6 +397,7 @@ reset_stream (GstThUnitSelect *self)
     th_search_reset (self->search);
   self->in_utterance = FALSE;
   self->have_position = FALSE;
+  self->stream_end = 0;
   self->last_unit = -1;
 }
 
@@ -405,6 +426,7 @@ gst_th_unit_select_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
       end_utterance (self);
       self->segment = *segment;
       self->have_position = FALSE;
+      self->stream_end = 0;
       break;
     }
     case GST_EVENT_GAP: {
@@ -412,16 +434,21 @@ gst_th_unit_select_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
       gst_event_parse_gap (event, &ts, &duration);
       end_utterance (self);
       if (!self->have_position) {
-        self->next_frame = frame_at_or_after (self, ts);
+        self->next_frame = frame_at_or_after (self, target_time (self, ts));
         self->have_position = TRUE;
       }
-      fill_rest (self, GST_CLOCK_TIME_IS_VALID (duration) ? ts + duration : ts);
+      ts += GST_CLOCK_TIME_IS_VALID (duration) ? duration : 0;
+      self->stream_end = MAX (self->stream_end, ts);
+      fill_rest (self, target_time (self, ts));
       gst_event_unref (event);
       return TRUE;
     }
     case GST_EVENT_EOS:
-      /* the frames still undecided go out before EOS */
+      /* the frames still undecided go out before EOS, and the last ones, whose
+       * middle lies after the last phoneme, at rest */
       end_utterance (self);
+      if (self->have_position)
+        fill_rest (self, self->stream_end);
       break;
     case GST_EVENT_FLUSH_STOP:
       reset_stream (self);
@@ -448,7 +475,8 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
     GST_OBJECT_LOCK (self);
     frames = self->lookahead + self->params.n;
     GST_OBJECT_UNLOCK (self);
-    own = frame_time (self, frames);
+    /* and half a frame: a frame is targeted at its middle */
+    own = frame_time (self, frames) + frame_time (self, 1) / 2;
     GST_DEBUG_OBJECT (self, "own latency %" GST_TIME_FORMAT " (%u frames)", GST_TIME_ARGS (own),
                       frames);
     gst_query_set_latency (query, live, min + own,

@@ -33,9 +33,8 @@
  *     phoneme timing of what the file says. The frames of a bilabial segment are
  *     those whose middle (k + 1/2) T lies in it: a frame is shown over its whole
  *     interval, and a camera, or the synthetic speaker, records the mouth at its
- *     middle (unitselect's targets and the database's labels both sample at
- *     frame starts, which cancels out: what frame k shows is the mouth of its
- *     middle). The first and
+ *     middle; the database's labels and unitselect's targets are taken there too
+ *     (th_timing_sample_frames). The first and
  *     the last frame of each segment are left out when the segment has three or
  *     more frames (--all-frames keeps them): a frame whose 40 ms straddle the
  *     closing or the opening movement shows the lips half way, in any rendering

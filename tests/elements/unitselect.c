@@ -131,14 +131,14 @@ GST_START_TEST (test_latency_query)
 
   gst_harness_set_upstream_latency (h, upstream);
   gst_harness_push (h, phoneme_buffer ("a", 0, 0, 100 * GST_MSECOND));
-  /* (lookahead + n) frames of 40 ms on top of upstream */
-  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 8 * 40 * GST_MSECOND);
+  /* (lookahead + n) frames of 40 ms and half a frame on top of upstream */
+  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 8 * 40 * GST_MSECOND + 20 * GST_MSECOND);
   {
     GstElement *e = gst_harness_find_element (h, "unitselect");
     g_object_set (e, "lookahead", 0, NULL);
     gst_object_unref (e);
   }
-  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 2 * 40 * GST_MSECOND);
+  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 2 * 40 * GST_MSECOND + 20 * GST_MSECOND);
   gst_harness_teardown (h);
 }
 GST_END_TEST;

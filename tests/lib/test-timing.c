@@ -460,8 +460,9 @@ START_TEST (test_sample_frames)
 {
   g_autoptr (ThTiming) t = th_timing_new (TH_TIMING_PHONEMES, TH_ALPHABET_ARPABET);
   static const ThPhoneme expected[] = {
-    /* 0 40 80 ms: P; 120 160: AA; 200 240 280: gap; 320: M; 360: S; 400 440: past the end */
-    TH_PH_P, TH_PH_P, TH_PH_P, TH_PH_AA, TH_PH_AA, TH_PH_SIL, TH_PH_SIL, TH_PH_SIL,
+    /* frame middles 20 60 ms: P; 100 140 180: AA; 220 260: gap; 300 340: M; 380: S;
+     * 420 460: past the end */
+    TH_PH_P, TH_PH_P, TH_PH_AA, TH_PH_AA, TH_PH_AA, TH_PH_SIL, TH_PH_SIL, TH_PH_M,
     TH_PH_M, TH_PH_S, TH_PH_SIL, TH_PH_SIL,
   };
   g_autofree guint8 *frames = NULL;
