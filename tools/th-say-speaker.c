@@ -3,6 +3,7 @@
 #include "th-synth-version.h"
 
 #include <gio/gio.h>
+#include <glib/gstdio.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -53,6 +54,20 @@ run_tool (char **argv, char **out, GError **error)
   return TRUE;
 }
 
+/* The default speakers of older model versions in CACHE: each is 16 MB. */
+static void
+remove_older_speakers (const char *cache, const char *current)
+{
+  g_autoptr (GDir) dir = g_dir_open (cache, 0, NULL);
+  const char *name;
+  while (dir && (name = g_dir_read_name (dir)) != NULL)
+    if (g_str_has_prefix (name, "default-speaker") && g_str_has_suffix (name, ".thdb") &&
+        !g_str_equal (name, current)) {
+      g_autofree char *path = g_build_filename (cache, name, NULL);
+      g_unlink (path);
+    }
+}
+
 char *
 th_say_default_speaker (GError **error)
 {
@@ -93,5 +108,6 @@ th_say_default_speaker (GError **error)
     if (!run_tool (argv, NULL, error))
       return NULL;
   }
+  remove_older_speakers (cache, name);
   return g_steal_pointer (&db);
 }
