@@ -146,6 +146,12 @@ if is_variable('th_media_audio_dep')
     dependencies : [th_dep, th_media_audio_dep, check_dep])
   test('align-grid', test_align_grid, env : test_env, suite : 'tools', timeout : 600)
 endif
+if is_variable('th_media_audio_dep') and is_variable('th_media_video_dep')
+  test_media = executable('test-media', 'tools/test-media.c',
+    include_directories : include_directories('lib'),
+    dependencies : [th_media_audio_dep, th_media_video_dep, gst_dep, check_dep])
+  test('media', test_media, env : test_env, suite : 'tools', timeout : 120)
+endif
 
 # The example pipelines (pipelines/*.sh, RTP on loopback) and th-say end to end, on a
 # random database each test makes itself; th-avcheck measures the outputs

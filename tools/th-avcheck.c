@@ -169,6 +169,21 @@ pass_str (gboolean ok)
 }
 
 
+/* Decodes PATH's audio; *START_S: where its first sample lies on the video's
+ * clock (0 when either stream has no timestamps). */
+static gboolean
+decode_audio (const char *path, const ThMouthSignal *signal, float **samples, gsize *n_samples,
+              double *start_s, GError **error)
+{
+  gint64 first = -1;
+  if (!th_media_audio_decode_timed (path, AUDIO_RATE, TH_MEDIA_AUDIO_F32, (gpointer *) samples,
+                                    n_samples, &first, error))
+    return FALSE;
+  *start_s = first >= 0 && signal->info.first_time >= 0
+                 ? (double) (first - signal->info.first_time) / 1e9 : 0.0;
+  return TRUE;
+}
+
 /* The offset of one file: its mouth signal against its audio (delayed by SHIFT_S). */
 static gboolean
 measure_offset (const char *path, ThMouthSource source, ThDb *db, guint mouth_w,
@@ -176,16 +191,19 @@ measure_offset (const char *path, ThMouthSource source, ThDb *db, guint mouth_w,
                 ThMouthSignal *signal, float **samples, gsize *n_samples, ThAvOffset *offset,
                 GError **error)
 {
+  double start_s;
+
   if (!th_mouth_signal_measure (path, source, db, mouth_w, mouth_h, signal, error))
     return FALSE;
   if (signal->info.fps_n <= 0 || signal->info.fps_d <= 0) {
     g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA, "the video has no frame rate");
     return FALSE;
   }
-  if (!th_media_audio_decode_float (path, AUDIO_RATE, samples, n_samples, error))
+  if (!decode_audio (path, signal, samples, n_samples, &start_s, error))
     return FALSE;
   return th_av_offset_estimate (signal->opening, signal->n_frames, signal->info.fps_n,
-                                signal->info.fps_d, *samples, *n_samples, AUDIO_RATE, shift_s,
+                                signal->info.fps_d, *samples, *n_samples, AUDIO_RATE,
+                                start_s + shift_s,
                                 params, offset, error);
 }
 
@@ -381,7 +399,7 @@ main (int argc, char **argv)
   guint mouth_w = 64, mouth_h = 48, n_frames;
   g_autofree float *samples = NULL, *env = NULL;
   gsize n_samples = 0;
-  double video_s, audio_s, frame_s, diff_frames, frac_offset, rel_offset;
+  double video_s, audio_s, frame_s, diff_frames, frac_offset, rel_offset, audio_start_s = 0.0;
   double curve[2 * 64 + 1];
   int lag, n_lags;
   gboolean dur_ok, off_ok, bil_ok = TRUE, all_ok;
@@ -461,7 +479,7 @@ main (int argc, char **argv)
   /* (a) and (b): the mouth opening of each frame, the audio, the offset */
   th_av_offset_params_init (&params);
   if (!th_mouth_signal_measure (argv[1], source, db, mouth_w, mouth_h, &sig, &error) ||
-      !th_media_audio_decode_float (argv[1], AUDIO_RATE, &samples, &n_samples, &error)) {
+      !decode_audio (argv[1], &sig, &samples, &n_samples, &audio_start_s, &error)) {
     g_printerr ("th-avcheck: %s: %s\n", argv[1], error->message);
     th_mouth_signal_clear (&sig);
     return 2;
@@ -487,8 +505,8 @@ main (int argc, char **argv)
   {
     g_autoptr (GError) err = NULL;
     if (!th_av_offset_estimate (sig.opening, n_frames, sig.info.fps_n, sig.info.fps_d, samples,
-                                n_samples, AUDIO_RATE, shift_audio_ms / 1000.0, &params,
-                                &offset, &err)) {
+                                n_samples, AUDIO_RATE, audio_start_s + shift_audio_ms / 1000.0,
+                                &params, &offset, &err)) {
       g_printerr ("th-avcheck: %s: %s\n", argv[1], err->message);
       offset.peak = 0.0;
     }
@@ -505,7 +523,8 @@ main (int argc, char **argv)
     for (guint64 i = 0; i < n_ms; i++)
       predicted[i] = art[i].v[TH_ART_LIP_OPEN] + 0.5f * art[i].v[TH_ART_JAW];
     if (!th_av_offset_estimate (sig.opening, n_frames, sig.info.fps_n, sig.info.fps_d, predicted,
-                                n_ms, 1000, shift_audio_ms / 1000.0, &params, &model, &err))
+                                n_ms, 1000, audio_start_s + shift_audio_ms / 1000.0, &params, &model,
+                                &err))
       g_printerr ("th-avcheck: the phoneme-based offset: %s\n", err->message);
   }
   if (ref_files != NULL && !measure_references (ref_files, mouth_w, mouth_h, &params, &ref, &error)) {
@@ -534,7 +553,7 @@ main (int argc, char **argv)
   /* the per-frame RMS envelope in dB, for --dump */
   env = g_new0 (float, n_frames);
   for (guint k = 0; k < n_frames; k++) {
-    double t0 = k * frame_s - shift_audio_ms / 1000.0, t1 = t0 + frame_s;
+    double t0 = k * frame_s - audio_start_s - shift_audio_ms / 1000.0, t1 = t0 + frame_s;
     gsize a = t0 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t0 * AUDIO_RATE));
     gsize b = t1 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t1 * AUDIO_RATE));
     double sum = 0.0;
@@ -605,6 +624,8 @@ main (int argc, char **argv)
     json_builder_add_double_value (b, video_s);
     json_builder_set_member_name (b, "audio_s");
     json_builder_add_double_value (b, audio_s);
+    json_builder_set_member_name (b, "audio_start_ms");
+    json_builder_add_double_value (b, audio_start_s * 1000.0);
     json_builder_set_member_name (b, "duration_diff_frames");
     json_builder_add_double_value (b, diff_frames);
     json_builder_set_member_name (b, "duration_ok");

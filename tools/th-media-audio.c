@@ -13,6 +13,7 @@ typedef struct {
   GstElement *convert;     /* the head of our audio branch */
   GByteArray *data;
   gboolean linked;
+  gint64 first_time;       /* stream time of the first sample, ns; -1 until known */
 } Decode;
 
 static void
@@ -65,6 +66,13 @@ new_sample (GstAppSink *sink, gpointer user_data)
   if (sample == NULL)
     return GST_FLOW_EOS;
   buf = gst_sample_get_buffer (sample);
+  if (buf && d->data->len == 0 && d->first_time < 0 && GST_BUFFER_PTS_IS_VALID (buf)) {
+    const GstSegment *seg = gst_sample_get_segment (sample);
+    guint64 t = seg ? gst_segment_to_stream_time (seg, GST_FORMAT_TIME, GST_BUFFER_PTS (buf))
+                    : GST_BUFFER_PTS (buf);
+    if (t != GST_CLOCK_TIME_NONE)
+      d->first_time = (gint64) t;
+  }
   if (buf && gst_buffer_map (buf, &map, GST_MAP_READ)) {
     g_byte_array_append (d->data, map.data, (guint) map.size);
     gst_buffer_unmap (buf, &map);
@@ -106,9 +114,17 @@ gboolean
 th_media_audio_decode (const char *location, guint rate, ThMediaAudioFormat format,
                        gpointer *samples, gsize *n_samples, GError **error)
 {
+  return th_media_audio_decode_timed (location, rate, format, samples, n_samples, NULL, error);
+}
+
+gboolean
+th_media_audio_decode_timed (const char *location, guint rate, ThMediaAudioFormat format,
+                             gpointer *samples, gsize *n_samples, gint64 *first_time,
+                             GError **error)
+{
   g_autofree char *uri = NULL;
   GError *local = NULL;
-  Decode d = { 0 };
+  Decode d = { .first_time = -1 };
   GstElement *src, *resample, *filter, *sink;
   g_autoptr (GstCaps) caps = NULL;
   g_autoptr (GstCaps) raw = NULL;
@@ -245,6 +261,8 @@ th_media_audio_decode (const char *location, guint rate, ThMediaAudioFormat form
   }
   *n_samples = d.data->len / width;
   *samples = g_byte_array_free (d.data, FALSE);
+  if (first_time != NULL)
+    *first_time = d.first_time;
   return TRUE;
 }
 

@@ -34,6 +34,13 @@ gboolean th_media_audio_init (GError **error);
 gboolean th_media_audio_decode (const char *location, guint rate, ThMediaAudioFormat format,
                                 gpointer *samples, gsize *n_samples, GError **error);
 
+/* The same, and *FIRST_TIME (may be NULL): the stream time (ns) of the first
+ * sample, -1 when the stream had no timestamps. A recording whose audio starts
+ * after its video says so here. */
+gboolean th_media_audio_decode_timed (const char *location, guint rate, ThMediaAudioFormat format,
+                                      gpointer *samples, gsize *n_samples, gint64 *first_time,
+                                      GError **error);
+
 /* The same, float. */
 gboolean th_media_audio_decode_float (const char *location, guint rate, float **samples,
                                       gsize *n_samples, GError **error);

@@ -103,7 +103,7 @@ th_media_video_foreach (const char *path, ThMediaVideoFrameFunc func, gpointer u
   GstElement *src, *decodebin, *capsfilter, *sink;
   GstCaps *caps;
   GstBus *bus;
-  ThMediaVideoInfo info = { 0, 0, 0, 1 };
+  ThMediaVideoInfo info = { 0, 0, 0, 1, -1 };
   guint n = 0;
   gboolean ok = TRUE, eos = FALSE;
   guint8 *packed = NULL;
@@ -212,6 +212,17 @@ th_media_video_foreach (const char *path, ThMediaVideoFrameFunc func, gpointer u
         break;
       }
       packed = g_malloc ((gsize) info.width * info.height * 3);
+      {
+        GstBuffer *first = gst_sample_get_buffer (sample);
+        const GstSegment *seg = gst_sample_get_segment (sample);
+        if (first != NULL && GST_BUFFER_PTS_IS_VALID (first)) {
+          guint64 t = seg ? gst_segment_to_stream_time (seg, GST_FORMAT_TIME,
+                                                        GST_BUFFER_PTS (first))
+                          : GST_BUFFER_PTS (first);
+          if (t != GST_CLOCK_TIME_NONE)
+            info.first_time = (gint64) t;
+        }
+      }
     }
 
     {

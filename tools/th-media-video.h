@@ -24,6 +24,7 @@ typedef enum {
 typedef struct {
   guint width, height;   /* pixels */
   int fps_n, fps_d;      /* frame rate from the caps; 0/1 when unknown */
+  gint64 first_time;     /* stream time (ns) of the first frame; -1 when unknown */
 } ThMediaVideoInfo;
 
 /* Called for each decoded frame, in order: RGB is width * height * 3 bytes, rows
