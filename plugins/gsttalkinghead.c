@@ -17,7 +17,7 @@
  * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
  * ]| Says one sentence in a window.
  * |[
- * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! avenc_aac ! mux.
+ * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
  * ]| To an MP4 file.
  */
 #ifdef HAVE_CONFIG_H

@@ -29,7 +29,9 @@ static const Container containers[] = {
    * AAC encoder's 1024-sample delay, so AAC audio would start 46 ms late */
   { "mp4", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
   { "m4v", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
-  { "mov", { "x264enc", "openh264enc", NULL }, { "avenc_aac", NULL }, "qtmux" },
+  /* MOV: qtmux has the same AAC delay and no Opus, so 16-bit PCM (identity: the raw
+   * samples go to the muxer as they are) */
+  { "mov", { "x264enc", "openh264enc", NULL }, { "identity", NULL }, "qtmux" },
   { "webm", { "vp8enc", NULL }, { "opusenc", "vorbisenc", NULL }, "webmmux" },
   { "mkv", { "x264enc", "vp8enc", NULL }, { "opusenc", "flacenc", NULL }, "matroskamux" },
 };
@@ -121,8 +123,8 @@ build_description (const char *database, const char *text, const char *voice, in
     return g_string_free (d, FALSE);
   }
   g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_SUPPORTED,
-               "Unknown output format \"%s\": use .mp4 (H.264 + AAC), .webm (VP8 + Opus), "
-               ".mkv or .mov", output);
+               "Unknown output format \"%s\": use .mp4 (H.264 + Opus), .webm (VP8 + Opus), "
+               ".mkv (H.264 + Opus) or .mov (H.264 + PCM)", output);
   g_string_free (d, TRUE);
   return NULL;
 }
@@ -218,7 +220,7 @@ main (int argc, char **argv)
   int rate = 0;
   GOptionEntry entries[] = {
     { "output", 'o', 0, G_OPTION_ARG_FILENAME, &output,
-      "Output file: .mp4 (H.264 + AAC), .webm (VP8 + Opus), .mkv, .mov", "FILE" },
+      "Output file: .mp4 (H.264 + Opus), .webm (VP8 + Opus), .mkv, .mov (H.264 + PCM)", "FILE" },
     { "play", 0, 0, G_OPTION_ARG_NONE, &play, "Show it in a window instead", NULL },
     { "database", 'd', 0, G_OPTION_ARG_FILENAME, &database,
       "Speaker database (default: the embedded synthetic speaker)", "DB" },

@@ -31,11 +31,9 @@ for s in "$pipelines"/*.sh; do
   esac
 done
 
-# file.sh: MP4, H.264 + AAC. The durations are not held to a frame here: AAC's
-# encoder delay (1024 samples, 1.16 frames at 22050 Hz) is not trimmed in MP4 by
-# GStreamer 1.22's mp4mux (see th-avcheck)
+# file.sh: MP4, H.264 + Opus (AAC's encoder delay, 1.16 frames, would stay in)
 bash "$pipelines/file.sh" "$text" "$dir/file.mp4"
-check_av "$dir/file.mp4" 25 no-duration
+check_av "$dir/file.mp4" 25
 
 # window.sh with fake sinks
 VIDEOSINK=fakesink AUDIOSINK=fakesink bash "$pipelines/window.sh" "$text"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# th-say end to end on a small random speaker database: MP4, WebM and Matroska
+# th-say end to end on a small random speaker database: MP4, WebM, Matroska and MOV
 # outputs with their durations checked by th-avcheck, and clear errors (message and
 # nonzero exit) on bad input: no database file, empty text, an unknown output
 # extension, caps that do not fit (gst-launch-1.0), a database of another frame rate.
@@ -36,7 +36,7 @@ durations () {
   echo "ok: $1: $frames frames, audio - video = $diff frames"
 }
 
-for ext in webm mkv mp4; do
+for ext in webm mkv mp4 mov; do
   out=$("$say" "$text" --database "$TH_DATABASE" -o "$dir/out.$ext")
   [[ $out == "$dir/out.$ext" ]] || fail "th-say printed “$out”, not the output file"
 done
@@ -44,6 +44,8 @@ durations "$dir/out.webm" 1
 durations "$dir/out.mkv" 1
 # MP4 carries Opus (mp4mux 1.22 would leave AAC's encoder delay in, 1.16 frames)
 durations "$dir/out.mp4" 1
+# MOV carries PCM (qtmux has the AAC delay too and no Opus)
+durations "$dir/out.mov" 1
 
 # a database at 30 fps: everything follows its rate
 python3 - "$TH_DATABASE" "$dir/random30.thdb" <<'EOF'
