@@ -150,7 +150,13 @@ if is_variable('th_media_audio_dep') and is_variable('th_media_video_dep')
   test_media = executable('test-media', 'tools/test-media.c',
     include_directories : include_directories('lib'),
     dependencies : [th_media_audio_dep, th_media_video_dep, gst_dep, check_dep])
-  test('media', test_media, env : test_env, suite : 'tools', timeout : 120)
+  # GStreamer's system plugins (vp8enc, opusenc) keep allocations LeakSanitizer
+  # reports: leaks off here, as for the element tests; ASan errors still abort
+  media_env = environment()
+  media_env.set('CK_DEFAULT_TIMEOUT', '120')
+  media_env.set('G_DEBUG', 'fatal-criticals')
+  media_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
+  test('media', test_media, env : media_env, suite : 'tools', timeout : 120)
 endif
 
 # The example pipelines (pipelines/*.sh, RTP on loopback) and th-say end to end, on a
