@@ -133,9 +133,26 @@ th_plot_map (const ThPlotArea *a, double x, double y, int *px, int *py)
 static void
 format_tick (char *buf, gsize size, double v, double step)
 {
-  int decimals = step >= 1 ? 0 : (int) ceil (-log10 (step) + 1e-9);
-  decimals = CLAMP (decimals, 0, 6);
+  /* enough decimals for the step: 0.25 needs two */
+  int decimals = 0;
+  while (decimals < 6 && fabs (step * pow (10, decimals) - round (step * pow (10, decimals))) > 1e-6)
+    decimals++;
+  if (fabs (v) < step * 1e-9)
+    v = 0.0;   /* no "-0.0" */
   g_snprintf (buf, size, "%.*f", decimals, v);
+}
+
+/* A round step (1, 2, 2.5 or 5 times a power of ten) giving three to five intervals
+ * over RANGE, so that the tick labels are the values where the lines are. */
+static double
+nice_step (double range)
+{
+  double raw = range / 5, mag, f;
+  if (!(raw > 0))
+    return 1.0;
+  mag = pow (10, floor (log10 (raw)));
+  f = raw / mag;
+  return (f <= 1 ? 1 : f <= 2 ? 2 : f <= 2.5 ? 2.5 : f <= 5 ? 5 : 10) * mag;
 }
 
 void
@@ -144,16 +161,20 @@ th_plot_axes (ThCanvas *c, const ThPlotArea *a, const char *xlabel, const char *
 {
   static const guint8 black[3] = { 0, 0, 0 }, grey[3] = { 200, 200, 200 };
   char buf[32];
+  double xs = nice_step (a->xmax - a->xmin), ys = nice_step (a->ymax - a->ymin);
 
-  for (int t = 0; t <= 4; t++) {
-    double fx = a->xmin + t * (a->xmax - a->xmin) / 4, fy = a->ymin + t * (a->ymax - a->ymin) / 4;
+  for (double fx = ceil (a->xmin / xs - 1e-9) * xs; fx <= a->xmax + xs * 1e-9; fx += xs) {
     int px, py;
-    th_plot_map (a, fx, fy, &px, &py);
+    th_plot_map (a, fx, a->ymin, &px, &py);
     th_canvas_line (c, px, a->y0, px, a->y1, grey);
-    th_canvas_line (c, a->x0, py, a->x1, py, grey);
-    format_tick (buf, sizeof buf, fx, (a->xmax - a->xmin) / 4);
+    format_tick (buf, sizeof buf, fx, xs);
     th_canvas_text (c, px - (int) th_canvas_text_width (buf, 1) / 2, a->y1 + 4, 1, buf, black);
-    format_tick (buf, sizeof buf, fy, (a->ymax - a->ymin) / 4);
+  }
+  for (double fy = ceil (a->ymin / ys - 1e-9) * ys; fy <= a->ymax + ys * 1e-9; fy += ys) {
+    int px, py;
+    th_plot_map (a, a->xmin, fy, &px, &py);
+    th_canvas_line (c, a->x0, py, a->x1, py, grey);
+    format_tick (buf, sizeof buf, fy, ys);
     th_canvas_text (c, a->x0 - 3 - (int) th_canvas_text_width (buf, 1), py - 2, 1, buf, black);
   }
   th_canvas_line (c, a->x0, a->y0, a->x1, a->y0, black);
