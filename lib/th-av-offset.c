@@ -6,6 +6,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "th-metrics.h"
+
 void
 th_av_offset_params_init (ThAvOffsetParams *params)
 {
@@ -53,27 +55,6 @@ filter_apply (Filter *f, double *x, guint n)
     moving_average (x, n, f->detrend_w, f->prefix, f->trend);
   for (guint i = 0; i < n; i++)
     x[i] = f->smooth[i] - (f->detrend_w > 1 ? f->trend[i] : 0.0);
-}
-
-static double
-pearson (const double *a, const double *b, guint n)
-{
-  double ma = 0, mb = 0, sab = 0, saa = 0, sbb = 0;
-  for (guint i = 0; i < n; i++) {
-    ma += a[i];
-    mb += b[i];
-  }
-  ma /= n;
-  mb /= n;
-  for (guint i = 0; i < n; i++) {
-    double da = a[i] - ma, db = b[i] - mb;
-    sab += da * db;
-    saa += da * da;
-    sbb += db * db;
-  }
-  if (saa <= 0 || sbb <= 0)
-    return 0.0;
-  return sab / sqrt (saa * sbb);
 }
 
 static gboolean
@@ -184,7 +165,7 @@ th_av_offset_estimate (const float *opening, guint n_frames, int fps_n, int fps_
     for (guint k = 0; k < n_frames; k++)
       env[k] = window_rms (prefix, n_samples, rate, audio_start_s, k * T - d, (k + 1) * T - d);
     filter_apply (&filter, env, n_frames);
-    out->curve[i] = pearson (env, video, n_frames);
+    out->curve[i] = th_pearson (env, video, n_frames);
   }
   find_peak (out);
   return TRUE;

@@ -100,6 +100,27 @@ th_ncc_multi (const float *a, const float *b, guint n, guint dims, guint max_lag
 }
 
 double
+th_pearson (const double *a, const double *b, guint n)
+{
+  double ma = 0, mb = 0, sab = 0, saa = 0, sbb = 0;
+  if (n == 0)
+    return 0.0;
+  for (guint i = 0; i < n; i++) {
+    ma += a[i];
+    mb += b[i];
+  }
+  ma /= n;
+  mb /= n;
+  for (guint i = 0; i < n; i++) {
+    double da = a[i] - ma, db = b[i] - mb;
+    sab += da * db;
+    saa += da * da;
+    sbb += db * db;
+  }
+  return saa > 0 && sbb > 0 ? sab / sqrt (saa * sbb) : 0.0;
+}
+
+double
 th_ncc (const float *a, const float *b, guint n, guint max_lag, int *lag)
 {
   return th_ncc_multi (a, b, n, 1, max_lag, lag);

@@ -23,6 +23,8 @@ guint th_metric_segments (const ThUnitTable *table, const guint32 *units, guint 
  * overlap keeps at least half the samples. A constant trajectory correlates 0.
  * The lag found goes to *LAG (may be NULL). */
 double th_ncc (const float *a, const float *b, guint n, guint max_lag, int *lag);
+/* The Pearson correlation of A and B (N doubles each); 0 when either is constant. */
+double th_pearson (const double *a, const double *b, guint n);
 
 /* The same over DIMS parameters at once (A and B row-major, N x DIMS): at each
  * lag the mean of the per-parameter correlations, the best lag's mean returned. */

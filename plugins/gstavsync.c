@@ -344,12 +344,9 @@ gst_th_av_sync_audio_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
       self->first_audio_rt = gst_segment_to_running_time (&self->asegment, GST_FORMAT_TIME, pts);
       measure_offset (self);
     }
-    if (!GST_CLOCK_TIME_IS_VALID (self->audio_start) && !start_audio (self, &buf, &ret)) {
-      g_mutex_unlock (&self->lock);
-      gst_buffer_unref (buf);
-      return GST_FLOW_OK;
-    }
-    if (ret != GST_FLOW_OK) {
+    /* the first buffer: dropped (ret OK) or the start pushed failed */
+    if (!GST_CLOCK_TIME_IS_VALID (self->audio_start) &&
+        (!start_audio (self, &buf, &ret) || ret != GST_FLOW_OK)) {
       g_mutex_unlock (&self->lock);
       gst_buffer_unref (buf);
       return ret;
@@ -385,12 +382,9 @@ gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
       self->first_video_rt = gst_segment_to_running_time (&self->vsegment, GST_FORMAT_TIME, pts);
       measure_offset (self);
     }
-    if (!GST_CLOCK_TIME_IS_VALID (self->video_start) && !start_video (self, &buf, &ret)) {
-      g_mutex_unlock (&self->lock);
-      gst_buffer_unref (buf);
-      return GST_FLOW_OK;
-    }
-    if (ret != GST_FLOW_OK) {
+    /* the first buffer: dropped (ret OK) or the start pushed failed */
+    if (!GST_CLOCK_TIME_IS_VALID (self->video_start) &&
+        (!start_video (self, &buf, &ret) || ret != GST_FLOW_OK)) {
       g_mutex_unlock (&self->lock);
       gst_buffer_unref (buf);
       return ret;

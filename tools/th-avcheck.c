@@ -168,7 +168,6 @@ pass_str (gboolean ok)
   return ok ? "PASS" : "FAIL";
 }
 
-
 /* Decodes PATH's audio; *START_S: where its first sample lies on the video's
  * clock (0 when either stream has no timestamps). */
 static gboolean
@@ -184,27 +183,27 @@ decode_audio (const char *path, const ThMouthSignal *signal, float **samples, gs
   return TRUE;
 }
 
-/* The offset of one file: its mouth signal against its audio (delayed by SHIFT_S). */
+/* The offset of one in-sync recording: its tracked mouth against its audio. (The
+ * video decoder refuses a stream without a fixed frame rate.) */
 static gboolean
-measure_offset (const char *path, ThMouthSource source, ThDb *db, guint mouth_w,
-                guint mouth_h, const ThAvOffsetParams *params, double shift_s,
-                ThMouthSignal *signal, float **samples, gsize *n_samples, ThAvOffset *offset,
-                GError **error)
+measure_reference (const char *path, guint mouth_w, guint mouth_h,
+                   const ThAvOffsetParams *params, ThAvOffset *offset, GError **error)
 {
+  ThMouthSignal signal;
+  g_autofree float *samples = NULL;
+  gsize n_samples = 0;
   double start_s;
+  gboolean ok;
 
-  if (!th_mouth_signal_measure (path, source, db, mouth_w, mouth_h, signal, error))
+  if (!th_mouth_signal_measure (path, TH_MOUTH_SOURCE_TRACK, NULL, mouth_w, mouth_h, &signal,
+                                error))
     return FALSE;
-  if (signal->info.fps_n <= 0 || signal->info.fps_d <= 0) {
-    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA, "the video has no frame rate");
-    return FALSE;
-  }
-  if (!decode_audio (path, signal, samples, n_samples, &start_s, error))
-    return FALSE;
-  return th_av_offset_estimate (signal->opening, signal->n_frames, signal->info.fps_n,
-                                signal->info.fps_d, *samples, *n_samples, AUDIO_RATE,
-                                start_s + shift_s,
-                                params, offset, error);
+  ok = decode_audio (path, &signal, &samples, &n_samples, &start_s, error) &&
+       th_av_offset_estimate (signal.opening, signal.n_frames, signal.info.fps_n,
+                              signal.info.fps_d, samples, n_samples, AUDIO_RATE, start_s, params,
+                              offset, error);
+  th_mouth_signal_clear (&signal);
+  return ok;
 }
 
 static int
@@ -264,24 +263,19 @@ measure_references (GPtrArray *files, guint mouth_w, guint mouth_h,
   gboolean tty = isatty (fileno (stderr));
   for (guint i = 0; i < files->len; i++) {
     const char *path = g_ptr_array_index (files, i);
-    ThMouthSignal signal;
-    g_autofree float *samples = NULL;
-    gsize n_samples = 0;
     ThAvOffset offset = { 0 };
     g_autoptr (GError) err = NULL;
+    gboolean pooled_ok = TRUE;
     if (tty)
       fprintf (stderr, "\rreferences: %u/%u", i + 1, files->len);
-    if (!measure_offset (path, TH_MOUTH_SOURCE_TRACK, NULL, mouth_w, mouth_h, params, 0.0,
-                         &signal, &samples, &n_samples, &offset, &err)) {
+    if (!measure_reference (path, mouth_w, mouth_h, params, &offset, &err))
       fprintf (stderr, "%sth-avcheck: reference %s left out: %s\n", tty ? "\n" : "", path,
                err->message);
-    } else if (!th_av_offset_pool (pooled, &offset, error)) {
-      th_av_offset_clear (&offset);
-      th_mouth_signal_clear (&signal);
-      return FALSE;
-    }
+    else
+      pooled_ok = th_av_offset_pool (pooled, &offset, error);
     th_av_offset_clear (&offset);
-    th_mouth_signal_clear (&signal);
+    if (!pooled_ok)
+      return FALSE;
   }
   if (tty && files->len)
     fprintf (stderr, "\n");
@@ -397,7 +391,7 @@ main (int argc, char **argv)
   ThAvOffsetParams params;
   ThAvOffset offset = { 0 }, ref = { 0 }, model = { 0 };
   guint mouth_w = 64, mouth_h = 48, n_frames;
-  g_autofree float *samples = NULL, *env = NULL;
+  g_autofree float *samples = NULL;
   gsize n_samples = 0;
   double video_s, audio_s, frame_s, diff_frames, frac_offset, rel_offset, audio_start_s = 0.0;
   double curve[2 * 64 + 1];
@@ -484,11 +478,6 @@ main (int argc, char **argv)
     th_mouth_signal_clear (&sig);
     return 2;
   }
-  if (sig.info.fps_n <= 0 || sig.info.fps_d <= 0) {
-    g_printerr ("th-avcheck: %s: the video has no frame rate\n", argv[1]);
-    th_mouth_signal_clear (&sig);
-    return 2;
-  }
   n_frames = sig.n_frames;
   frame_s = (double) sig.info.fps_d / sig.info.fps_n;
   video_s = n_frames * frame_s;
@@ -550,18 +539,6 @@ main (int argc, char **argv)
     long i = offset.curve ? lround ((l * frame_s - offset.first_lag_s) / offset.step_s) : -1;
     curve[l + n_lags] = i >= 0 && i < (long) offset.n_lags ? offset.curve[i] : 0.0;
   }
-  /* the per-frame RMS envelope in dB, for --dump */
-  env = g_new0 (float, n_frames);
-  for (guint k = 0; k < n_frames; k++) {
-    double t0 = k * frame_s - audio_start_s - shift_audio_ms / 1000.0, t1 = t0 + frame_s;
-    gsize a = t0 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t0 * AUDIO_RATE));
-    gsize b = t1 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t1 * AUDIO_RATE));
-    double sum = 0.0;
-    for (gsize i = a; i < b; i++)
-      sum += (double) samples[i] * samples[i];
-    env[k] = b > a ? (float) (10.0 * log10 (sum / (b - a) + 1e-12)) : -120.f;
-  }
-
   /* (c) closed mouth on /p b m/ */
   if (n_frames > 0) {
     lo = quantile (sig.opening, n_frames, 0.0);
@@ -592,10 +569,19 @@ main (int argc, char **argv)
     GString *csv = g_string_new ("frame,time_s,opening,envelope_db,background,phoneme\n");
     g_autofree guint8 *ph = timing ? th_timing_sample_frames (timing, sig.info.fps_n,
                                                              sig.info.fps_d, n_frames) : NULL;
-    for (guint k = 0; k < n_frames; k++)
+    for (guint k = 0; k < n_frames; k++) {
+      /* the RMS envelope of the frame's interval, in dB */
+      double t0 = k * frame_s - audio_start_s - shift_audio_ms / 1000.0, t1 = t0 + frame_s;
+      gsize a = t0 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t0 * AUDIO_RATE));
+      gsize b = t1 <= 0 ? 0 : MIN (n_samples, (gsize) llround (t1 * AUDIO_RATE));
+      double sum = 0.0;
+      for (gsize i = a; i < b; i++)
+        sum += (double) samples[i] * samples[i];
       g_string_append_printf (csv, "%u,%.3f,%.2f,%.2f,%d,%s\n", k, k * frame_s, sig.opening[k],
-                              env[k], sig.background ? (int) sig.background[k] : -1,
+                              b > a ? 10.0 * log10 (sum / (b - a) + 1e-12) : -120.0,
+                              sig.background ? (int) sig.background[k] : -1,
                               ph ? th_phoneme_name (ph[k]) : "");
+    }
     if (!g_file_set_contents (dump, csv->str, (gssize) csv->len, &error)) {
       g_printerr ("th-avcheck: %s\n", error->message);
       g_clear_error (&error);

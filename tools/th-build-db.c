@@ -39,6 +39,7 @@
 #include "th-db.h"
 #include "th-media-audio.h"
 #include "th-media-video.h"
+#include "th-metrics.h"
 #include "th-mouth-features.h"
 #include "th-mouth-track.h"
 #include "th-timing.h"
@@ -609,24 +610,6 @@ measure_clip (const Clip *ref_clip, const float ref_placement[6], const Clip *c,
   }
 }
 
-static double
-pearson (const double *x, const double *y, guint n)
-{
-  double mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
-  for (guint i = 0; i < n; i++) {
-    mx += x[i];
-    my += y[i];
-  }
-  mx /= n;
-  my /= n;
-  for (guint i = 0; i < n; i++) {
-    sxx += (x[i] - mx) * (x[i] - mx);
-    syy += (y[i] - my) * (y[i] - my);
-    sxy += (x[i] - mx) * (y[i] - my);
-  }
-  return sxx > 0 && syy > 0 ? sxy / sqrt (sxx * syy) : 0;
-}
-
 /* ---- writing ------------------------------------------------------------------ */
 
 typedef struct {
@@ -1159,7 +1142,7 @@ main (int argc, char **argv)
       g_print ("truth: mouth placement error mean %.3f px, 95%% %.3f px, max %.3f px over "
                "%u frames; opening correlation %.3f\n",
                m.err_sum / m.n_err, th_align_quantile (e, m.err_all->len, 0.95), m.err_max,
-               m.n_err, pearson ((double *) m.est->data, (double *) m.truth->data, m.est->len));
+               m.n_err, th_pearson ((double *) m.est->data, (double *) m.truth->data, m.est->len));
     }
     g_array_free (m.err_all, TRUE);
     g_array_free (m.est, TRUE);

@@ -68,6 +68,17 @@ START_TEST (test_ncc)
 }
 END_TEST
 
+START_TEST (test_pearson)
+{
+  const double a[] = { 1, 2, 3, 4 }, b[] = { 2, 4, 6, 8.5 }, c[] = { 4, 3, 2, 1 };
+  const double flat[] = { 5, 5, 5, 5 };
+  ck_assert_double_gt (th_pearson (a, b, 4), 0.99);
+  ck_assert_double_eq_tol (th_pearson (a, c, 4), -1.0, 1e-12);
+  ck_assert_double_eq (th_pearson (a, flat, 4), 0.0);
+  ck_assert_double_eq (th_pearson (a, b, 0), 0.0);
+}
+END_TEST
+
 START_TEST (test_ncc_multi)
 {
   float a[50 * 2], b[50 * 2];
@@ -95,6 +106,7 @@ metrics_suite (void)
   tcase_add_test (tc, test_tc_vc_avg);
   tcase_add_test (tc, test_ncc);
   tcase_add_test (tc, test_ncc_multi);
+  tcase_add_test (tc, test_pearson);
   suite_add_tcase (s, tc);
   return s;
 }

@@ -17,7 +17,7 @@ clip=$dir/rec/s001.mkv
 offset () { # FILE ARGS...: the fractional offset in frames
   local json
   json=$("$avcheck" "$@" --json || true)
-  json_value "$json" "${OFFSET_KEY:-offset_frames_fractional}"
+  json_value "$json" offset_frames_fractional
 }
 # within [lo, hi]
 within () { awk -v x="$1" -v lo="$2" -v hi="$3" 'BEGIN { exit !(x != "" && x >= lo && x <= hi) }'; }
