@@ -40,6 +40,9 @@ endif
 zlib_dep = dependency('zlib')
 lib_sources += files('th-db.c', 'th-db-access.c', 'th-db-writer.c', 'th-db-store.c', 'th-db-file.c',
   'th-db-image.c', 'th-db-random.c')
+
+# writing a file so that it is either complete or absent (temporary + rename)
+lib_sources += files('th-atomic-file.c')
 lib_deps += zlib_dep
 
 # mouth features of the analysis: PCA texture parameters, measured geometry

@@ -1,47 +1,39 @@
-/* th-db-file.c: writing a database file atomically (temporary file + rename). */
+/* th-db-file.c: writing a database file atomically (th-atomic-file), buffered. */
 #include "th-db-private.h"
 
+#include "th-atomic-file.h"
+
 #include <errno.h>
-#include <fcntl.h>
-#include <glib/gstdio.h>
-#ifdef G_OS_UNIX
 #include <unistd.h>
-#endif
 
 struct _ThDbOut {
-  char *path;
-  char *tmp_path;
-  FILE *file;
+  ThAtomicFile *file;
+  FILE *stream;    /* buffered, on a duplicate of the temporary's descriptor */
   int error_errno; /* first write error, 0 if none */
 };
 
 ThDbOut *
 th_db_out_open (const char *path, GError **error)
 {
+  g_autoptr (GError) local = NULL;
   ThDbOut *out = g_new0 (ThDbOut, 1);
   int fd;
 
-  out->path = g_strdup (path);
-  out->tmp_path = g_strconcat (path, ".tmp-XXXXXX", NULL);
-  fd = g_mkstemp_full (out->tmp_path, O_RDWR | O_CREAT | O_EXCL, 0666);
-  if (fd < 0) {
-    int e = errno;
-    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "Cannot create a temporary file for “%s”: %s",
-                 path, g_strerror (e));
-    g_free (out->path);
-    g_free (out->tmp_path);
+  out->file = th_atomic_file_new (path, &local);
+  if (out->file == NULL) {
+    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "%s", local->message);
     g_free (out);
     return NULL;
   }
-  out->file = fdopen (fd, "wb");
-  if (out->file == NULL) {
+  fd = dup (th_atomic_file_get_fd (out->file));
+  out->stream = fd < 0 ? NULL : fdopen (fd, "wb");
+  if (out->stream == NULL) {
     int e = errno;
-    g_close (fd, NULL);
-    g_unlink (out->tmp_path);
-    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "Cannot write “%s”: %s", out->tmp_path,
+    if (fd >= 0)
+      close (fd);
+    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "Cannot write “%s”: %s", path,
                  g_strerror (e));
-    g_free (out->path);
-    g_free (out->tmp_path);
+    th_atomic_file_abort (out->file);
     g_free (out);
     return NULL;
   }
@@ -51,7 +43,7 @@ th_db_out_open (const char *path, GError **error)
 void
 th_db_out_write (ThDbOut *out, const void *data, gsize len)
 {
-  if (out->error_errno == 0 && len > 0 && fwrite (data, 1, len, out->file) != len)
+  if (out->error_errno == 0 && len > 0 && fwrite (data, 1, len, out->stream) != len)
     out->error_errno = errno ? errno : EIO;
 }
 
@@ -66,40 +58,33 @@ th_db_out_zeros (ThDbOut *out, gsize len)
   }
 }
 
-static void
-out_free (ThDbOut *out)
-{
-  g_free (out->path);
-  g_free (out->tmp_path);
-  g_free (out);
-}
-
 gboolean
 th_db_out_commit (ThDbOut *out, GError **error)
 {
-  if (out->error_errno == 0 && fflush (out->file) != 0)
-    out->error_errno = errno;
-  if (out->error_errno == 0 && g_fsync (fileno (out->file)) != 0)
-    out->error_errno = errno;
-  if (fclose (out->file) != 0 && out->error_errno == 0)
-    out->error_errno = errno;
-  if (out->error_errno == 0 && g_rename (out->tmp_path, out->path) != 0)
-    out->error_errno = errno;
-  if (out->error_errno != 0) {
-    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "Cannot write “%s”: %s", out->path,
-                 g_strerror (out->error_errno));
-    g_unlink (out->tmp_path);
-    out_free (out);
+  g_autoptr (GError) local = NULL;
+  ThAtomicFile *file = out->file;
+  int e = out->error_errno;
+
+  if (fclose (out->stream) != 0 && e == 0)
+    e = errno;
+  g_free (out);
+  if (e != 0) {
+    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "Cannot write “%s”: %s",
+                 th_atomic_file_get_path (file), g_strerror (e));
+    th_atomic_file_abort (file);
     return FALSE;
   }
-  out_free (out);
+  if (!th_atomic_file_commit (file, &local)) {
+    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_IO, "%s", local->message);
+    return FALSE;
+  }
   return TRUE;
 }
 
 void
 th_db_out_abort (ThDbOut *out)
 {
-  fclose (out->file);
-  g_unlink (out->tmp_path);
-  out_free (out);
+  fclose (out->stream);
+  th_atomic_file_abort (out->file);
+  g_free (out);
 }

@@ -1,6 +1,8 @@
 /* th-image.c: PNG output, bitmap text and scaling for contact sheets. */
 #include "th-image.h"
 
+#include "th-atomic-file.h"
+
 #include <errno.h>
 #include <png.h>
 #include <stdio.h>
@@ -98,16 +100,20 @@ th_image_write_png (const char *path, const guint8 *bgra, guint width, guint hei
                     gsize stride, GError **error)
 {
   FILE *volatile f;  /* volatile: read after libpng longjmps */
+  ThAtomicFile *volatile file; /* written under a temporary name, renamed when whole */
   png_structp png;
   png_infop info;
   g_autofree guint8 *row = g_malloc ((gsize) width * 3);
+  g_autoptr (GError) local = NULL;
 
   g_return_val_if_fail (path != NULL && bgra != NULL, FALSE);
 
-  f = fopen (path, "wb");
+  file = th_atomic_file_new (path, &local);
+  f = file ? fopen (th_atomic_file_get_tmp_path (file), "wb") : NULL;
   if (f == NULL) {
     g_set_error (error, TH_IMAGE_ERROR, TH_IMAGE_ERROR_IO, "cannot write %s: %s", path,
-                 g_strerror (errno));
+                 local ? local->message : g_strerror (errno));
+    th_atomic_file_abort (file);
     return FALSE;
   }
   png = png_create_write_struct (PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
@@ -115,6 +121,7 @@ th_image_write_png (const char *path, const guint8 *bgra, guint width, guint hei
   if (info == NULL || setjmp (png_jmpbuf (png))) {
     png_destroy_write_struct (&png, info ? &info : NULL);
     fclose (f);
+    th_atomic_file_abort (file);
     g_set_error (error, TH_IMAGE_ERROR, TH_IMAGE_ERROR_IO, "libpng failed writing %s", path);
     return FALSE;
   }
@@ -136,6 +143,11 @@ th_image_write_png (const char *path, const guint8 *bgra, guint width, guint hei
   if (fclose (f) != 0) {
     g_set_error (error, TH_IMAGE_ERROR, TH_IMAGE_ERROR_IO, "cannot write %s: %s", path,
                  g_strerror (errno));
+    th_atomic_file_abort (file);
+    return FALSE;
+  }
+  if (!th_atomic_file_commit (file, &local)) {
+    g_set_error (error, TH_IMAGE_ERROR, TH_IMAGE_ERROR_IO, "%s", local->message);
     return FALSE;
   }
   return TRUE;

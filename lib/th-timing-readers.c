@@ -4,6 +4,7 @@
  * FFmpeg's filters are; this table is the only place that lists them all.
  */
 #include "th-timing.h"
+#include "th-atomic-file.h"
 
 #include <glib/gstdio.h>
 #include <string.h>
@@ -192,7 +193,7 @@ th_timing_write_file (const ThTiming *timing, const char *path, const char *form
                  name ? name : "(no extension)");
     return FALSE;
   }
-  if (!g_file_set_contents (path, text, -1, &local))
+  if (!th_atomic_file_set_contents (path, text, -1, &local))
     return set_io_error (error, path, "write", local->message);
   return TRUE;
 }

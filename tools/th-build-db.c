@@ -36,6 +36,7 @@
 #include <gst/gst.h>
 
 #include "th-align.h"
+#include "th-atomic-file.h"
 #include "th-db.h"
 #include "th-media-audio.h"
 #include "th-media-video.h"
@@ -1065,6 +1066,8 @@ main (int argc, char **argv)
           n_bg++;
         }
     }
+    /* SIGINT/SIGTERM while writing leave neither the output nor its temporary */
+    th_atomic_file_cleanup_on_signals ();
     if (status == 0 && !th_db_writer_write (writer, out, &error)) {
       g_printerr ("th-build-db: %s\n", error->message);
       status = 1;

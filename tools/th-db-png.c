@@ -1,6 +1,8 @@
 /* th-db-png.c: PNG output (libpng's simplified API) and a 3x5 bitmap font. */
 #include "th-db-png.h"
 
+#include "th-atomic-file.h"
+
 #include <png.h>
 #include <string.h>
 
@@ -8,18 +10,24 @@ gboolean
 th_db_png_write (const char *path, const guint8 *rgb, guint width, guint height, GError **error)
 {
   png_image image = { 0 };
+  png_alloc_size_t size = 0;
+  g_autofree guint8 *png = NULL;
 
   image.version = PNG_IMAGE_VERSION;
   image.width = width;
   image.height = height;
   image.format = PNG_FORMAT_RGB;
-  if (!png_image_write_to_file (&image, path, 0, rgb, (png_int_32) width * 3, NULL)) {
+  /* encoded in memory, then written atomically: an interrupted run leaves no half PNG */
+  if (png_image_write_get_memory_size (image, size, 0, rgb, (png_int_32) width * 3, NULL))
+    png = g_malloc (size);
+  if (png == NULL ||
+      !png_image_write_to_memory (&image, png, &size, 0, rgb, (png_int_32) width * 3, NULL)) {
     g_set_error (error, G_FILE_ERROR, G_FILE_ERROR_FAILED, "Cannot write “%s”: %s", path,
                  image.message);
     png_image_free (&image);
     return FALSE;
   }
-  return TRUE;
+  return th_atomic_file_set_contents (path, png, (gssize) size, error);
 }
 
 /* rows top to bottom, 3 pixels each */

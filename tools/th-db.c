@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "th-db.h"
+#include "th-atomic-file.h"
 #include "th-db-png.h"
 
 #define USAGE                                                                          \
@@ -389,6 +390,8 @@ main (int argc, char **argv)
   gboolean bad = FALSE;
 
   setlocale (LC_ALL, "");
+  /* an interrupted make-random, export or contact-sheet leaves no partial file */
+  th_atomic_file_cleanup_on_signals ();
   if (argc < 2)
     return usage_error ("no command given");
   cmd = argv[1];

@@ -1,11 +1,14 @@
 /* th-mkv-writer.c: appsrc ! avenc_ffv1 / flacenc ! matroskamux ! filesink. */
 #include "th-mkv-writer.h"
 
+#include "th-atomic-file.h"
+
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 #include <string.h>
 
 struct _ThMkvWriter {
+  ThAtomicFile *file; /* the muxer writes its temporary, renamed when the file is whole */
   GstElement *pipeline;
   GstAppSrc *video, *audio;
   guint width, height;
@@ -39,15 +42,21 @@ th_mkv_writer_new (const char *path, guint width, guint height, int fps_n, int f
       "caps=audio/x-raw,format=S16LE,layout=interleaved,rate=%u,channels=1 "
       "! queue ! flacenc ! queue ! mux.",
       width * height * 4 * 4, width, height, fps_n, fps_d, sample_rate);
-  ThMkvWriter *w = g_new0 (ThMkvWriter, 1);
+  ThAtomicFile *file = th_atomic_file_new (path, error);
+  ThMkvWriter *w;
   GstElement *sink;
 
+  if (file == NULL)
+    return NULL;
+  w = g_new0 (ThMkvWriter, 1);
+  w->file = file;
   w->pipeline = gst_parse_launch (desc, error);
   if (w->pipeline == NULL || (error && *error)) {
     g_prefix_error (error, "cannot build the encoding pipeline (gstreamer1.0-libav and "
                            "gstreamer1.0-plugins-good installed?): ");
     if (w->pipeline)
       gst_object_unref (w->pipeline);
+    th_atomic_file_abort (w->file);
     g_free (w);
     return NULL;
   }
@@ -55,7 +64,7 @@ th_mkv_writer_new (const char *path, guint width, guint height, int fps_n, int f
   w->audio = GST_APP_SRC (gst_bin_get_by_name (GST_BIN (w->pipeline), "a"));
   sink = gst_bin_get_by_name (GST_BIN (w->pipeline), "sink");
   /* set apart from the description: any character may be in the path */
-  g_object_set (sink, "location", path, NULL);
+  g_object_set (sink, "location", th_atomic_file_get_tmp_path (w->file), NULL);
   gst_object_unref (sink);
   w->width = width;
   w->height = height;
@@ -119,6 +128,12 @@ th_mkv_writer_finish (ThMkvWriter *w, GError **error)
     gst_message_parse_error (msg, error, NULL);
     ok = FALSE;
   }
+  /* stopped first: filesink has closed the temporary when it is renamed */
+  gst_element_set_state (w->pipeline, GST_STATE_NULL);
+  if (ok) {
+    ok = th_atomic_file_commit (w->file, error);
+    w->file = NULL;
+  }
   th_mkv_writer_free (w);
   return ok;
 }
@@ -129,6 +144,7 @@ th_mkv_writer_free (ThMkvWriter *w)
   if (w == NULL)
     return;
   gst_element_set_state (w->pipeline, GST_STATE_NULL);
+  th_atomic_file_abort (w->file); /* not finished: the target stays as it was */
   gst_object_unref (w->video);
   gst_object_unref (w->audio);
   gst_object_unref (w->pipeline);

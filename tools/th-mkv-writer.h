@@ -15,8 +15,10 @@ ThMkvWriter *th_mkv_writer_new (const char *path, guint width, guint height, int
 /* Frame I (BGRx, top-down, width * 4 stride) and the audio of its duration. */
 gboolean th_mkv_writer_push (ThMkvWriter *w, const guint8 *bgrx, const gint16 *samples,
                              gsize n_samples, GError **error);
-/* Ends the streams and waits until the file is complete; frees W. */
+/* Ends the streams, waits until the file is complete and only then gives it its name
+ * (until then it is PATH.tmp-XXXXXX); frees W. */
 gboolean th_mkv_writer_finish (ThMkvWriter *w, GError **error);
+/* Stops without finishing: PATH is left as it was. */
 void th_mkv_writer_free (ThMkvWriter *w);
 
 /* Decodes PATH and counts its video frames and audio samples (a check that a

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "th-corpus.h"
+#include "th-atomic-file.h"
 #include "th-head-render.h"
 #include "th-image.h"
 #include "th-mkv-writer.h"
@@ -117,7 +118,7 @@ record_one (Job *job, ThHeadRenderer *renderer, guint index, GError **error)
     return FALSE;
   json_path = g_strdup_printf ("%s/truth/%s.json", job->out, s->id);
   json = th_synth_take_truth_json (take, s->id, job->width, job->height, truths, vhash, ahash);
-  if (!g_file_set_contents (json_path, json, -1, error))
+  if (!th_atomic_file_set_contents (json_path, json, -1, error))
     return FALSE;
 
   g_mutex_lock (&job->lock);
@@ -159,7 +160,7 @@ write_transcripts (const Job *job, GError **error)
     const ThSentence *s = g_ptr_array_index (job->sentences, i);
     g_string_append_printf (tsv, "%s\t%s\n", s->id, s->text);
   }
-  return g_file_set_contents (path, tsv->str, tsv->len, error);
+  return th_atomic_file_set_contents (path, tsv->str, (gssize) tsv->len, error);
 }
 
 static gboolean
@@ -343,6 +344,8 @@ main (int argc, char **argv)
   g_option_context_add_main_entries (ctx, entries, NULL);
   if (!g_option_context_parse (ctx, &argc, &argv, &error))
     goto fail;
+  /* interrupted, it leaves every file whole or absent (a clip being written is removed) */
+  th_atomic_file_cleanup_on_signals ();
   job.fps_n = 25;
   job.fps_d = 1;
   if (fps && !th_frame_rate_parse (fps, &job.fps_n, &job.fps_d)) {
@@ -434,7 +437,7 @@ main (int argc, char **argv)
       if (!record_all (&job, threads, !quiet, &error))
         goto fail;
       /* last: a stamp means every file before it is complete */
-      if (!g_file_set_contents (stamp, want, -1, &error))
+      if (!th_atomic_file_set_contents (stamp, want, -1, &error))
         goto fail;
     }
     printf ("%s\n", dir);

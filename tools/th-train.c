@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "th-eval.h"
+#include "th-atomic-file.h"
 #include "th-timing.h"
 #include "th-pareto.h"
 #include "th-plot.h"
@@ -178,7 +179,7 @@ write_csv (const char *path, const ThPareto *p, const guint *front, guint n, gin
                             g_ascii_dtostr (buf[7], sizeof buf[7], pt->obj[3]),
                             (gint) front[i] == chosen);
   }
-  ok = g_file_set_contents (path, s->str, s->len, error);
+  ok = th_atomic_file_set_contents (path, s->str, (gssize) s->len, error);
   g_string_free (s, TRUE);
   return ok;
 }
@@ -415,6 +416,8 @@ main (int argc, char **argv)
   gint chosen;
 
   g_option_context_add_main_entries (octx, entries, NULL);
+  /* interrupted, --store leaves the database as it was and no temporary beside it */
+  th_atomic_file_cleanup_on_signals ();
   if (!g_option_context_parse (octx, &argc, &argv, &error)) {
     g_printerr ("th-train: %s\n", error->message);
     return 2;

@@ -41,4 +41,18 @@ cp "$dir/r.thdb" "$dir/flip.thdb"
 size=$(stat -c %s "$dir/flip.thdb")
 printf '\x5a' | dd of="$dir/flip.thdb" bs=1 seek=$((size - 100)) conv=notrunc status=none
 expect 1 "FAILED" "$db_tool" verify "$dir/flip.thdb"
+
+# never a partial file: a stale temporary of a killed run goes, a failed run keeps the old file
+printf 'killed mid-write' >"$dir/r.thdb.tmp-AbC123"
+"$db_tool" make-random "$dir/r.thdb" --units 300 --seed 5 --mouth 40x30 >/dev/null
+[[ ! -e $dir/r.thdb.tmp-AbC123 ]] || fail "make-random left a stale temporary"
+cp "$dir/u7.png" "$dir/keep.png"
+expect 2 "not a number" "$db_tool" export "$dir/r.thdb" 300 "$dir/u7.png"
+cmp -s "$dir/u7.png" "$dir/keep.png" || fail "a failed export changed the existing output"
+printf 'x' >"$dir/sheet.png.tmp-zzzzzz"
+"$db_tool" contact-sheet "$dir/r.thdb" "$dir/sheet.png" >/dev/null
+[[ ! -e $dir/sheet.png.tmp-zzzzzz ]] || fail "contact-sheet left a stale temporary"
+png_ok "$dir/sheet.png"
+expect 1 "folder" "$db_tool" export "$dir/r.thdb" 7 "$dir"
+ls "$dir" | grep -q '\.tmp-' && fail "temporaries left: $(ls "$dir")"
 echo "th-db: all checks passed"
