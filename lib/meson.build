@@ -18,6 +18,7 @@ lib_sources = files(
   'th-timing-festival.c',
   'th-timing-grid.c',
   'th-timing-json.c',
+  'th-timing-json-check.c',
   'th-timing-readers.c',
 )
 

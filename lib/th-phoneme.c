@@ -404,6 +404,9 @@ lookup_in (ThAlphabet alphabet, const char *symbol, ThPhoneme *phoneme)
   return FALSE;
 }
 
+/* The longest symbol of any alphabet with stress marks and modifiers is about 12 bytes. */
+#define MAX_SYMBOL_BYTES 32
+
 gboolean
 th_phoneme_lookup (ThAlphabet alphabet, const char *symbol, ThPhoneme *phoneme,
                    GError **error)
@@ -424,6 +427,16 @@ th_phoneme_lookup (ThAlphabet alphabet, const char *symbol, ThPhoneme *phoneme,
     return FALSE;
   }
   trimmed = g_strstrip (g_strdup (symbol));
+  /* no phoneme is longer; a longer label (100k digits in a hostile file) is unknown
+   * at once instead of being stripped and rehashed one trailing digit at a time */
+  if (strlen (trimmed) > MAX_SYMBOL_BYTES) {
+    const char *cut = g_utf8_offset_to_pointer (trimmed, MIN (12, g_utf8_strlen (trimmed, -1)));
+    g_set_error (error, TH_PHONEME_ERROR, TH_PHONEME_ERROR_UNKNOWN,
+                 "Phoneme symbol \"%.*s...\" of %" G_GSIZE_FORMAT " bytes is longer than any "
+                 "phoneme (%d bytes at most)", (int) (cut - trimmed), trimmed, strlen (trimmed),
+                 MAX_SYMBOL_BYTES);
+    return FALSE;
+  }
 
   if (alphabet == TH_ALPHABET_AUTO) {
     for (gsize i = 0; i < G_N_ELEMENTS (auto_order); i++)

@@ -73,6 +73,7 @@ grid_probe (const char *data, gsize len)
   g_auto (GStrv) lines = g_strsplit (head, "\n", 21);
   guint good = 0, n_lines = g_strv_length (lines);
   gint64 first = -1, last = 0;
+  double mean;
 
   if (len > 4096 || n_lines > 20)
     n_lines--;
@@ -94,7 +95,8 @@ grid_probe (const char *data, gsize len)
   if (good == 0)
     return 0;
   /* implausible for both: let the extension decide between HTK and GRID */
-  return (last - first) / good >= 1000 && (last - first) / good <= 50000 ? 65 : 40;
+  mean = ((double) last - (double) first) / good; /* no overflow, as in htk_probe */
+  return mean >= 1000 && mean <= 50000 ? 65 : 40;
 }
 
 const ThTimingReader th_timing_reader_grid = {

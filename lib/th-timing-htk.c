@@ -84,6 +84,7 @@ htk_probe (const char *data, gsize len)
   guint good = 0, n_lines = g_strv_length (lines);
   gboolean extra_columns = FALSE;
   gint64 first = -1, last = 0;
+  double mean;
 
   /* the last line of a cut head may be incomplete */
   if (len > 4096 || n_lines > 20)
@@ -106,7 +107,9 @@ htk_probe (const char *data, gsize len)
   }
   if (good == 0)
     return 0;
-  if ((last - first) / good >= 200000 && (last - first) / good <= 30000000)
+  /* in double: any two int64 times, however wild, have a difference there */
+  mean = ((double) last - (double) first) / good;
+  if (mean >= 200000 && mean <= 30000000)
     return extra_columns ? 80 : 70;
   return extra_columns ? 50 : 40;
 }

@@ -130,7 +130,8 @@ get_time (JsonObject *obj, const char *path, const char *name, gint64 *ns, GErro
     g_prefix_error (error, "%s.%s: ", path, name);
     return FALSE;
   }
-  if (has_ns && ABS (from_s - *ns) > TH_TIMING_TOLERANCE) {
+  /* |from_s| is bounded, *ns is any integer: compare without overflow */
+  if (has_ns && (*ns < from_s - TH_TIMING_TOLERANCE || *ns > from_s + TH_TIMING_TOLERANCE)) {
     g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_VALUE,
                  "%s: \"%s\" and \"%s\" disagree (edit both or remove one)", path, name,
                  ns_name);
@@ -350,7 +351,7 @@ json_read (const char *data, gsize len, GError **error)
 
   g_return_val_if_fail (data != NULL || len == 0, NULL);
 
-  if (!th_timing_check_utf8 (data, len, error))
+  if (!th_timing_check_utf8 (data, len, error) || !th_timing_check_json (data, len, 1, error))
     return NULL;
   if (!json_parser_load_from_data (parser, data, (gssize) len, &local)) {
     g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_PARSE, "%s", local->message);

@@ -97,7 +97,8 @@ read_mark (Marks *marks, JsonParser *parser, const char *line, guint lineno, GEr
   const char *type, *value;
   gint64 time;
 
-  if (!json_parser_load_from_data (parser, line, -1, error))
+  if (!th_timing_check_json (line, strlen (line), lineno, error)
+      || !json_parser_load_from_data (parser, line, -1, error))
     return FALSE;
   root = json_parser_get_root (parser);
   if (!root || !JSON_NODE_HOLDS_OBJECT (root)) {
@@ -189,7 +190,9 @@ read_lines (Marks *marks, char **lines, GError **error)
         g_clear_error (error);
         g_propagate_error (error, e);
       }
-      g_prefix_error (error, "Line %u: ", i + 1);
+      /* th_timing_check_json's messages name the line (and column) already */
+      if (!g_str_has_prefix ((*error)->message, "Line "))
+        g_prefix_error (error, "Line %u: ", i + 1);
       return FALSE;
     }
   }

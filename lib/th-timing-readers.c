@@ -6,8 +6,12 @@
 #include "th-timing.h"
 #include "th-atomic-file.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <glib/gstdio.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* Larger timing files are no timing files: refuse before reading them whole. */
 #define MAX_FILE_SIZE (G_GINT64_CONSTANT (256) * 1024 * 1024)
@@ -137,30 +141,64 @@ set_io_error (GError **error, const char *path, const char *what, const char *me
   return FALSE;
 }
 
+/* PATH's bytes, at most MAX_FILE_SIZE of them. The size is counted as it is read:
+ * stat says 0 for /dev/zero and /proc files, and a file may grow meanwhile. */
+static char *
+read_bounded (const char *path, gsize *len, GError **error)
+{
+  g_autoptr (GByteArray) buf = g_byte_array_new ();
+  int fd = g_open (path, O_RDONLY | O_CLOEXEC, 0);
+
+  if (fd < 0) {
+    int e = errno;
+    set_io_error (error, path, "read", g_strerror (e));
+    return NULL;
+  }
+  for (;;) {
+    guint8 chunk[65536];
+    gssize n = read (fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n < 0) {
+      int e = errno;
+      close (fd);
+      set_io_error (error, path, "read", g_strerror (e));
+      return NULL;
+    }
+    if (n == 0)
+      break;
+    if (buf->len + (gsize) n > MAX_FILE_SIZE) {
+      close (fd);
+      set_io_error (error, path, "read",
+                    "larger than 256 MiB, which no timing file is (is it the right file?)");
+      return NULL;
+    }
+    g_byte_array_append (buf, chunk, (guint) n);
+  }
+  close (fd);
+  *len = buf->len;
+  g_byte_array_append (buf, (const guint8 *) "", 1); /* NUL-terminated, as readers like */
+  return (char *) g_byte_array_free (g_steal_pointer (&buf), FALSE);
+}
+
 ThTiming *
 th_timing_read_file (const char *path, const char *format, GError **error)
 {
-  g_autoptr (GError) local = NULL;
   g_autofree char *data = NULL;
   ThTiming *timing;
   GStatBuf st;
-  gsize len;
+  gsize len = 0;
 
   g_return_val_if_fail (path != NULL, NULL);
   g_return_val_if_fail (error == NULL || *error == NULL, NULL);
 
-  if (g_stat (path, &st) == 0 && st.st_size > MAX_FILE_SIZE) {
-    set_io_error (error, path, "read", "larger than 256 MiB");
+  if (g_stat (path, &st) == 0 && S_ISDIR (st.st_mode)) {
+    set_io_error (error, path, "read", "it is a folder, not a timing file");
     return NULL;
   }
-  if (!g_file_get_contents (path, &data, &len, &local)) {
-    set_io_error (error, path, "read", local->message);
+  data = read_bounded (path, &len, error);
+  if (data == NULL)
     return NULL;
-  }
-  if (len > MAX_FILE_SIZE) {
-    set_io_error (error, path, "read", "larger than 256 MiB");
-    return NULL;
-  }
   timing = th_timing_read_data (data, len, format, path, error);
   if (!timing) {
     g_autofree char *name = g_filename_display_name (path);

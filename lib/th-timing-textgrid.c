@@ -107,6 +107,22 @@ lex_skip_until (Lexer *lx, char stop)
     lx->p++;
 }
 
+/* Whether WORD stands where the long form has a value: after '=' (and a sign), as
+ * "xmax = nan" or "xmin = -inf". Skipped as a label it would let the next token
+ * (a flag, a string) be reported as the unexpected one. */
+static gboolean
+follows_equals (const Lexer *lx, const char *word)
+{
+  const char *p = word;
+  while (p > lx->line_start && (p[-1] == ' ' || p[-1] == '\t'))
+    p--;
+  if (p > lx->line_start && (p[-1] == '-' || p[-1] == '+'))
+    p--;
+  while (p > lx->line_start && (p[-1] == ' ' || p[-1] == '\t'))
+    p--;
+  return p > lx->line_start && p[-1] == '=';
+}
+
 /* The next number, string or flag; labels, "[index]" and "!" comments are skipped. */
 static gboolean
 lexer_next (Lexer *lx, Token *tok, GError **error)
@@ -130,9 +146,17 @@ lexer_next (Lexer *lx, Token *tok, GError **error)
       return TRUE;
     }
     if (g_ascii_isalpha (c) || c == '_') {
+      const char *word = lx->p;
       /* a label: digits inside it are no numbers */
       while (lx->p < lx->end && (g_ascii_isalnum (*lx->p) || *lx->p == '_'))
         lx->p++;
+      if (follows_equals (lx, word)) {
+        g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_PARSE,
+                     "Line %u, column %u: “%.*s” is no value: expected a number, a \"string\" "
+                     "or a <flag> after '='", tok->line, tok->column,
+                     (int) MIN (lx->p - word, 40), word);
+        return FALSE;
+      }
       continue;
     }
     if (c == '!') {

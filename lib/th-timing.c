@@ -579,6 +579,18 @@ th_timing_format_seconds (gint64 ns)
                           digits);
 }
 
+/* ASCII text in UTF-16: in the first pairs of bytes one byte of each is NUL. */
+static gboolean
+looks_like_utf16 (const char *data, gsize len)
+{
+  guint pairs = 0, nul_even = 0, nul_odd = 0;
+  for (gsize i = 0; i + 1 < len && pairs < 32; i += 2, pairs++) {
+    nul_even += data[i] == '\0' && data[i + 1] != '\0';
+    nul_odd += data[i] != '\0' && data[i + 1] == '\0';
+  }
+  return pairs >= 2 && (nul_even == pairs || nul_odd == pairs);
+}
+
 gboolean
 th_timing_check_utf8 (const char *data, gsize len, GError **error)
 {
@@ -589,9 +601,18 @@ th_timing_check_utf8 (const char *data, gsize len, GError **error)
     return TRUE;
   for (const char *p = data; p < end; p++)
     line += *p == '\n';
-  g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_ENCODING,
-               "Line %u: %s at byte %" G_GSIZE_FORMAT, line,
-               *end == '\0' ? "NUL byte" : "invalid UTF-8", (gsize) (end - data));
+  if (looks_like_utf16 (data, len))
+    g_set_error_literal (error, TH_TIMING_ERROR, TH_TIMING_ERROR_ENCODING,
+                         "UTF-16 without a byte-order mark (a NUL byte by every character): "
+                         "save the file as UTF-8, or as UTF-16 with a BOM (TextGrids only)");
+  else if (*end == '\0')
+    g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_ENCODING,
+                 "Line %u: NUL byte at byte %" G_GSIZE_FORMAT " (binary data, not a text file)",
+                 line, (gsize) (end - data));
+  else
+    g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_ENCODING,
+                 "Line %u: invalid UTF-8 at byte %" G_GSIZE_FORMAT " (save the file as UTF-8)",
+                 line, (gsize) (end - data));
   return FALSE;
 }
 

@@ -168,6 +168,15 @@ char *th_timing_format_seconds (gint64 ns);
 /* TH_TIMING_ERROR_ENCODING unless the LEN bytes are UTF-8 without NUL bytes. */
 gboolean th_timing_check_utf8 (const char *data, gsize len, GError **error);
 
+/* JSON nested deeper than this is no timing file (the formats need 3 or 4 levels). */
+#define TH_TIMING_JSON_MAX_DEPTH 64
+/* TH_TIMING_ERROR_PARSE, "Line L, column C: what" (L counted from FIRST_LINE), unless
+ * the LEN bytes (valid UTF-8) are one strict JSON value (RFC 8259) nested at most
+ * TH_TIMING_JSON_MAX_DEPTH deep, without lone UTF-16 surrogates or \u0000 in strings.
+ * Every JSON reader calls it before json-glib, which recurses per level (a deep file
+ * overflows the stack), accepts what is checked here and reports errors cryptically. */
+gboolean th_timing_check_json (const char *data, gsize len, guint first_line, GError **error);
+
 /* A whitespace-separated field of a line; COLUMN counts from 1 (bytes). */
 typedef struct {
   const char *text;

@@ -20,6 +20,7 @@ lib_tests = {
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
   'atomic-file' : ['lib/test-atomic-file.c'],
+  'hostile' : ['lib/test-hostile.c'],
 }
 
 foreach name, srcs : lib_tests
