@@ -81,3 +81,6 @@ subdir('tools')
 if get_option('tests').allowed()
   subdir('tests')
 endif
+if get_option('fuzz').enabled()
+  subdir('fuzz')
+endif

@@ -8,6 +8,7 @@ lib_sources = files(
   'th-search.c',
   'th-metrics.c',
   'th-av-offset.c',
+  'th-stream.c',
   'th-units-random.c',
   'th-units-open.c',
   # timing sequences: core, one file per format, the reader table

@@ -82,7 +82,8 @@ parse_header (ThDb *db, GError **error)
     return CORRUPT ("Not a speaker database (no “THDB” magic)");
   if (db->size < TH_DB_HEADER_SIZE) {
     g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_TRUNCATED,
-                 "Truncated: %" G_GSIZE_FORMAT " bytes, shorter than the %u-byte header",
+                 "Truncated: %" G_GSIZE_FORMAT " bytes, shorter than the %u-byte header "
+                 "(an interrupted copy or write: copy or build the database again)",
                  db->size, TH_DB_HEADER_SIZE);
     return FALSE;
   }
@@ -105,7 +106,8 @@ parse_header (ThDb *db, GError **error)
   file_size = th_db_get_u64 (h + TH_DB_H_FILE_SIZE);
   if (db->size < file_size) {
     g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_TRUNCATED,
-                 "Truncated: %" G_GSIZE_FORMAT " bytes of %" G_GUINT64_FORMAT, db->size, file_size);
+                 "Truncated: %" G_GSIZE_FORMAT " of %" G_GUINT64_FORMAT " bytes (an interrupted "
+                 "copy or write: copy or build the database again)", db->size, file_size);
     return FALSE;
   }
   if (db->size > file_size)

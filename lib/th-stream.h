@@ -49,4 +49,22 @@ typedef struct {
 
 G_STATIC_ASSERT (sizeof (ThMouthUnitRecord) == 32);
 
+/* ---- reading payloads that came from elsewhere (the elements, th-fuzz) ---- */
+
+#define TH_STREAM_ERROR (th_stream_error_quark ())
+GQuark th_stream_error_quark (void);
+
+typedef enum {
+  TH_STREAM_ERROR_MALFORMED, /* wrong size, unterminated or non-UTF-8 symbol, bad index */
+} ThStreamError;
+
+/* The SIZE bytes at DATA as a phoneme record: exactly sizeof (ThPhonemeRecord), a
+ * symbol NUL-terminated in its field and UTF-8. */
+gboolean th_phoneme_record_read (const void *data, gsize size, ThPhonemeRecord *rec,
+                                 GError **error);
+/* The SIZE bytes at DATA as a mouth-unit record of a database of N_UNITS units: exactly
+ * sizeof (ThMouthUnitRecord), unit < N_UNITS or TH_UNIT_REST, a phoneme of the set. */
+gboolean th_mouth_unit_record_read (const void *data, gsize size, guint n_units,
+                                    ThMouthUnitRecord *rec, GError **error);
+
 G_END_DECLS

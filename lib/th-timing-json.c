@@ -124,6 +124,13 @@ get_time (JsonObject *obj, const char *path, const char *name, gint64 *ns, GErro
     return FALSE;
   if (!has_s && !has_ns)
     return type_error (error, path, name, "a time (seconds, or integer ns in \"_ns\")");
+  /* bounded here, so that differences of times (end - start) cannot overflow */
+  if (has_ns && (*ns < -TH_TIMING_MAX_TIME || *ns > TH_TIMING_MAX_TIME)) {
+    g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_VALUE,
+                 "%s.%s: %" G_GINT64_FORMAT " ns is out of range (the limit is 1000 hours)",
+                 path, ns_name, *ns);
+    return FALSE;
+  }
   if (!has_s)
     return TRUE;
   if (!th_timing_seconds_to_ns (seconds, &from_s, error)) {
@@ -395,6 +402,24 @@ json_safe_double (double v)
   }
 }
 
+/* OUT with a newline, and U+001F escaped: json-glib 1.6 escapes the control
+ * characters below U+001F but writes that one raw, which is no JSON (the fuzzer
+ * found it in a label). The byte 0x1F is no part of any other UTF-8 character and
+ * outside strings the generator writes none, so every one is a string's. */
+static char *
+escape_unit_separator (const char *out)
+{
+  GString *text = g_string_sized_new (strlen (out) + 2);
+  for (const char *p = out; *p; p++) {
+    if (*p == '\x1f')
+      g_string_append (text, "\\u001f");
+    else
+      g_string_append_c (text, *p);
+  }
+  g_string_append_c (text, '\n');
+  return g_string_free (text, FALSE);
+}
+
 static void
 add_time (JsonBuilder *b, const char *name, gint64 ns)
 {
@@ -495,7 +520,7 @@ th_timing_to_json (const ThTiming *timing)
   json_generator_set_indent (gen, 2);
   out = json_generator_to_data (gen, NULL);
   /* end with a newline, as text files do */
-  text = g_strconcat (out, "\n", NULL);
+  text = escape_unit_separator (out);
   g_free (out);
   return text;
 }

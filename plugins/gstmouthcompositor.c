@@ -993,16 +993,22 @@ choose_unit (GstThMouthCompositor *self, GstClockTime sample, gboolean timeout,
       gst_buffer_unref (ubuf);
       return UNIT_FOUND; /* a gap: the rest mouth */
     }
-    if (gst_buffer_get_size (ubuf) != sizeof (ThMouthUnitRecord)) {
-      GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed mouth-unit buffer"),
-                         ("need a %" G_GSIZE_FORMAT "-byte record, got %" G_GSIZE_FORMAT " bytes",
-                          sizeof (ThMouthUnitRecord), gst_buffer_get_size (ubuf)));
+    {
+      GstMapInfo map = GST_MAP_INFO_INIT;
+      GError *err = NULL;
+      gboolean ok = gst_buffer_map (ubuf, &map, GST_MAP_READ);
+      ok = ok && th_mouth_unit_record_read (map.data, map.size, self->n_units, &self->unit, &err);
+      if (map.memory != NULL)
+        gst_buffer_unmap (ubuf, &map);
       gst_buffer_unref (ubuf);
-      *error = GST_FLOW_ERROR;
-      return UNIT_FOUND;
+      if (!ok) {
+        GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed mouth-unit buffer: %s",
+                           err ? err->message : "cannot map it"), (NULL));
+        g_clear_error (&err);
+        *error = GST_FLOW_ERROR;
+        return UNIT_FOUND;
+      }
     }
-    gst_buffer_extract (ubuf, 0, &self->unit, sizeof (self->unit));
-    gst_buffer_unref (ubuf);
     self->held = 0;
     *record = &self->unit;
     return UNIT_FOUND;
@@ -1352,8 +1358,8 @@ gst_th_mouth_compositor_start (GstAggregator *agg)
   self->db = gst_th_database_open (database, &error);
   if (!self->db) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
-                       ("Could not open the speaker database \"%s\"", database ? database : "(none)"),
-                       ("%s", error->message));
+                       ("Could not open the speaker database: %s", error->message),
+                       ("database \"%s\"", database ? database : "(none)"));
     g_error_free (error);
     return FALSE;
   }

@@ -411,8 +411,8 @@ gst_th_speaker_src_start (GstBaseSrc *bsrc)
   self->db = gst_th_database_open (database, &error);
   if (!self->db) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
-                       ("Could not open the speaker database \"%s\"", database ? database : "(none)"),
-                       ("%s", error->message));
+                       ("Could not open the speaker database: %s", error->message),
+                       ("database \"%s\"", database ? database : "(none)"));
     g_error_free (error);
     return FALSE;
   }

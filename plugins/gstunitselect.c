@@ -275,15 +275,26 @@ gst_th_unit_select_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   GstClockTime start, end, raw_end;
   ThPhoneme ph;
 
-  if (!GST_BUFFER_PTS_IS_VALID (buf) || gst_buffer_get_size (buf) != sizeof (rec)) {
-    GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed phoneme buffer"),
-                       ("need a timestamp and a %" G_GSIZE_FORMAT "-byte record, got %" G_GSIZE_FORMAT
-                        " bytes", sizeof (rec), gst_buffer_get_size (buf)));
+  if (!GST_BUFFER_PTS_IS_VALID (buf)) {
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed phoneme buffer: no timestamp"), (NULL));
     gst_buffer_unref (buf);
     return GST_FLOW_ERROR;
   }
-  gst_buffer_extract (buf, 0, &rec, sizeof (rec));
-  rec.symbol[TH_PHONEME_SYMBOL_MAX] = '\0';
+  {
+    GstMapInfo map = GST_MAP_INFO_INIT;
+    GError *error = NULL;
+    gboolean ok = gst_buffer_map (buf, &map, GST_MAP_READ);
+    ok = ok && th_phoneme_record_read (map.data, map.size, &rec, &error);
+    if (map.memory != NULL)
+      gst_buffer_unmap (buf, &map);
+    if (!ok) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("Malformed phoneme buffer: %s",
+                         error ? error->message : "cannot map it"), (NULL));
+      g_clear_error (&error);
+      gst_buffer_unref (buf);
+      return GST_FLOW_ERROR;
+    }
+  }
   start = GST_BUFFER_PTS (buf);
   /* without a duration a phoneme lasts one frame */
   end = start + (GST_BUFFER_DURATION_IS_VALID (buf) ? GST_BUFFER_DURATION (buf)
@@ -547,8 +558,8 @@ open_database (GstThUnitSelect *self)
   }
   if (!self->table) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
-                       ("Could not open the speaker database \"%s\"", database ? database : "(none)"),
-                       ("%s", error->message));
+                       ("Could not open the speaker database: %s", error->message),
+                       ("database \"%s\"", database ? database : "(none)"));
     g_error_free (error);
     g_free (database);
     return FALSE;

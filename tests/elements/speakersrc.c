@@ -340,8 +340,9 @@ GST_START_TEST (test_seek)
 }
 GST_END_TEST;
 
+/* EXPECT in the error's message (what a user sees), or with IN_DEBUG in its debug text. */
 static void
-check_start_fails (const char *database, const char *expect_in_message)
+check_start_fails_full (const char *database, const char *expect_in_message, gboolean in_debug)
 {
   GstElement *src = gst_element_factory_make ("speakersrc", NULL);
   GstBus *bus = gst_bus_new ();
@@ -358,7 +359,7 @@ check_start_fails (const char *database, const char *expect_in_message)
   fail_unless (msg != NULL, "an error message");
   gst_message_parse_error (msg, &error, &debug);
   fail_unless (strstr (error->message, expect_in_message) != NULL
-               || (debug && strstr (debug, expect_in_message) != NULL),
+               || (in_debug && debug && strstr (debug, expect_in_message) != NULL),
                "\"%s\" / \"%s\" lacks \"%s\"", error->message, debug, expect_in_message);
   g_error_free (error);
   g_free (debug);
@@ -367,6 +368,12 @@ check_start_fails (const char *database, const char *expect_in_message)
   gst_element_set_bus (src, NULL);
   gst_object_unref (bus);
   gst_object_unref (src);
+}
+
+static void
+check_start_fails (const char *database, const char *expect_in_message)
+{
+  check_start_fails_full (database, expect_in_message, TRUE);
 }
 
 GST_START_TEST (test_bad_database)
@@ -381,6 +388,19 @@ GST_START_TEST (test_bad_database)
   check_start_fails ("/nonexistent/speaker.thdb", "speaker.thdb");
   check_start_fails (garbage, "Could not open");
   check_start_fails (empty, "no background frames");
+  /* the reason is in the message itself, not only in the debug text */
+  {
+    g_autofree char *whole = write_db (25, 1, 2, 8, 8), *data = NULL;
+    g_autofree char *want = NULL;
+    gsize len;
+    fail_unless (g_file_get_contents (whole, &data, &len, NULL));
+    fail_unless (g_file_set_contents (whole, data, len / 2, NULL));
+    want = g_strdup_printf ("Truncated: %" G_GSIZE_FORMAT " of %" G_GSIZE_FORMAT " bytes",
+                            len / 2, len);
+    check_start_fails_full (whole, want, FALSE);
+    check_start_fails_full (garbage, "no “THDB” magic", FALSE);
+    g_unlink (whole);
+  }
   g_unlink (garbage);
   g_unlink (empty);
 }

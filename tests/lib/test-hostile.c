@@ -32,8 +32,8 @@ static const struct {
 } fixtures[] = {
   { "htk-int64-min.lab", "htk", TH_TIMING_ERROR_VALUE, "Line 1, column 1: -9223372036854775807 is out of range" },
   { "grid-int64-min.align", "grid", TH_TIMING_ERROR_VALUE, "Line 1, column 1: -9223372036854775807 is out of range" },
-  { "json-start-ns-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0]: \"start\" and \"start_ns\" disagree" },
-  { "json-end-ns-int64-max.json", "json", TH_TIMING_ERROR_VALUE, "segments[0]: \"end\" and \"end_ns\" disagree" },
+  { "json-start-ns-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].start_ns: -9223372036854775808 ns is out of range" },
+  { "json-end-ns-int64-max.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].end_ns: 9223372036854775807 ns is out of range" },
   { "polly-lone-surrogate.marks", "polly", TH_TIMING_ERROR_PARSE, "Line 2, column 52: \\uD800 is half a UTF-16 surrogate pair" },
   { "json-lone-surrogate.json", "json", TH_TIMING_ERROR_PARSE, "Line 1, column 53: \\uDC00 is the second half" },
   { "json-nul-escape.json", "json", TH_TIMING_ERROR_PARSE, "Line 1, column 86: \\u0000 (NUL) is not allowed" },
@@ -41,6 +41,7 @@ static const struct {
   { "polly-syntax.marks", "polly", TH_TIMING_ERROR_PARSE, "Line 2, column 27: expected “,” or “}”, found “\"”" },
   { "textgrid-xmax-nan.TextGrid", "textgrid", TH_TIMING_ERROR_PARSE, "Line 5, column 8: “nan” is no value" },
   { "textgrid-utf16le-no-bom.TextGrid", "textgrid", TH_TIMING_ERROR_ENCODING, "UTF-16 without a byte-order mark" },
+  { "json-start-ns-only-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].start_ns: -9223372036854775808 ns is out of range" },
 };
 
 START_TEST (test_fixture)
@@ -56,6 +57,33 @@ START_TEST (test_fixture)
   assert_clear_message (forced, fixtures[_i].message);
   /* detection picks the same reader, so the same message */
   ck_assert_str_eq (detected->message, forced->message);
+}
+END_TEST
+
+/* What a reader accepts, both writers write so that it reads back. */
+START_TEST (test_written_reads_back)
+{
+  g_autofree char *path = fixture_path ("grid-unit-separator.align");
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) t = th_timing_read_file (path, NULL, &error);
+  g_autofree char *json = NULL, *grid = NULL;
+
+  ck_assert_msg (t != NULL, "%s", error ? error->message : "");
+  ck_assert_ptr_nonnull (strchr (g_array_index (t->segments, ThSegment, 0).symbol, '\x1f'));
+  json = th_timing_to_json (t);
+  grid = th_timing_to_textgrid (t);
+  {
+    g_autoptr (ThTiming) a = th_timing_read_data (json, strlen (json), NULL, NULL, &error);
+    ck_assert_msg (a != NULL, "JSON: %s", error ? error->message : "");
+    ck_assert_str_eq (g_array_index (a->segments, ThSegment, 0).symbol,
+                      g_array_index (t->segments, ThSegment, 0).symbol);
+  }
+  {
+    g_autoptr (ThTiming) b = th_timing_read_data (grid, strlen (grid), NULL, NULL, &error);
+    ck_assert_msg (b != NULL, "TextGrid: %s", error ? error->message : "");
+    ck_assert_str_eq (g_array_index (b->segments, ThSegment, 0).symbol,
+                      g_array_index (t->segments, ThSegment, 0).symbol);
+  }
 }
 END_TEST
 
@@ -168,6 +196,7 @@ hostile_suite (void)
   Suite *s = suite_create ("hostile");
   TCase *tc = tcase_create ("timing");
   tcase_add_loop_test (tc, test_fixture, 0, G_N_ELEMENTS (fixtures));
+  tcase_add_test (tc, test_written_reads_back);
   tcase_add_test (tc, test_deep_nesting);
   tcase_add_test (tc, test_long_label);
   tcase_add_test (tc, test_unbounded_device);
