@@ -25,8 +25,10 @@
  * the middle of the frame (so units and video may run at different rates),
  * decodes the unit's normalized mouth image from the #GstThMouthCompositor:database
  * (an LRU cache of #GstThMouthCompositor:cache-size decoded images), warps it with
- * the placement (bilinear) and blends it in under an elliptical mask inscribed in
- * the mouth image, with a soft edge #GstThMouthCompositor:feather pixels wide.
+ * the placement in one resampling (#GstThMouthCompositor:kernel, bicubic by
+ * default; a 1:1 placement at a whole-pixel offset copies the image exactly) and
+ * blends it in under an elliptical mask inscribed in the mouth image, with a soft
+ * edge #GstThMouthCompositor:feather pixels wide.
  * With #GstThMouthCompositor:color-match (the default) the patch is first
  * matched to the background, per colour channel of the frame's format: its
  * contrast is scaled by the ratio of the standard deviations of background and
@@ -34,15 +36,28 @@
  * bounded to 2/3 .. 3/2), then the difference that remains on the mask's edge is
  * interpolated into the patch as a smooth membrane (pull-push, as in seamless
  * cloning) and added: this matches the means, the shading and even a background
- * that changes along the edge, so no seam shows. Subsampled chroma is blended
- * with the mean mask and premultiplied patch colour of the pixels it covers.
+ * that changes along the edge, so no seam shows. With
+ * #GstThMouthCompositor:sharpness-match (the default) the patch's fine detail is
+ * then matched to the background's over the same ring (a bounded unsharp mask,
+ * never a blur), so the mouth is as sharp in the face as it was recorded.
+ * Subsampled chroma is blended with the mean mask and premultiplied patch colour
+ * of the pixels it covers. The pixel algorithms are plain C over planes in lib/
+ * (th-patch, th-warp, th-color-match, th-sharpness, th-blend); this element maps
+ * the frames.
  *
  * The decoded-image cache has its own lock; the database is immutable and
  * shared; everything else belongs to the aggregator's streaming thread.
  *
- * The rest unit (TH_UNIT_REST, silence and GAP events of the units stream) shows
- * the background unchanged: the background is taken to show the closed, neutral
- * mouth. Such frames pass through untouched.
+ * ## Rest
+ * Every frame without a speaking unit shows the database's rest mouth: rest
+ * units (TH_UNIT_REST, silence), GAP events, holes in the units stream, units
+ * too late, and the frames after the units' end with
+ * #GstThMouthCompositor:keep-background. The rest mouth is one unit of the
+ * database, a closed, neutral mouth recorded in silence (th_db_rest_unit in
+ * lib/th-rest-unit.h, the same for every run on the same file), composited like
+ * any other, so the background take's own mouth, which may be speaking, never
+ * shows. With #GstThMouthCompositor:rest-mouth=false those frames keep the
+ * background unchanged instead.
  *
  * ## Timing
  * Like cccombiner, the element waits for the unit of each frame. When none has
@@ -64,7 +79,8 @@
  * and ABGR, and the output's alpha channel is the blend mask: 0 (transparent) on
  * the background, 255 on the mouth patch, soft in between, so that the mouth
  * alone can be laid over another rendering of the face by a downstream
- * compositor. The colour channels are those of the normal output.
+ * compositor (the rest mouth too). The colour channels are those of the normal
+ * output.
  *
  * ## Errors
  * A missing or unreadable database fails the change to PAUSED. Units caps
@@ -72,7 +88,7 @@
  * #GstThMouthCompositor:alpha is set) fail negotiation; a unit that is not in the
  * database (unitselect and mouthcompositor were given different databases) is a
  * stream error; a damaged mouth image is a warning and that frame shows the rest
- * mouth.
+ * mouth (a damaged rest image: the background).
  *
  * ## Example launch lines
  * |[
@@ -100,8 +116,14 @@
 
 #include "gstthdatabase.h"
 #include "gstthplacementmeta.h"
+#include "th-blend.h"
+#include "th-color-match.h"
+#include "th-patch.h"
 #include "th-phoneme.h"
+#include "th-rest-unit.h"
+#include "th-sharpness.h"
 #include "th-stream.h"
+#include "th-warp.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
 #define GST_CAT_DEFAULT gst_th_mouth_compositor_debug
@@ -118,12 +140,12 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
 #define DEFAULT_DEBUG_OVERLAY FALSE
 #define DEFAULT_KEEP_BACKGROUND FALSE
 #define DEFAULT_CACHE_SIZE 256
+#define DEFAULT_KERNEL GST_TH_MOUTH_COMPOSITOR_KERNEL_BICUBIC
+#define DEFAULT_SHARPNESS_MATCH TRUE
+#define DEFAULT_REST_MOUTH TRUE
 
 /* frames a unit is held when the next one is late (live) */
 #define MAX_HOLD_FRAMES 2
-/* bounds of the contrast gain of the colour matching */
-#define MIN_GAIN (2.f / 3.f)
-#define MAX_GAIN 1.5f
 #define FALLBACK_FRAME_DURATION (40 * GST_MSECOND)
 
 enum {
@@ -140,6 +162,9 @@ enum {
   PROP_DEBUG_OVERLAY,
   PROP_KEEP_BACKGROUND,
   PROP_CACHE_SIZE,
+  PROP_KERNEL,
+  PROP_SHARPNESS_MATCH,
+  PROP_REST_MOUTH,
 };
 
 #define VIDEO_FORMATS \
@@ -164,23 +189,6 @@ typedef struct {
   GList link;   /* in lru, data = the entry */
 } CachedMouth;
 
-/* The colour space of the output: val = m * (R, G, B) + off. */
-typedef struct {
-  float m[3][3];
-  float off[3];
-} ColorTransform;
-
-/* The warped mouth of one frame, in frame pixels x0 .. x0+w-1, y0 .. y0+h-1. */
-typedef struct {
-  gint x0, y0, w, h;
-  float *val;     /* 3 per pixel: the output's colour components, 0 .. 255 */
-  float *alpha;   /* per pixel: the mask, 0 .. 1 */
-  float *dist;    /* per pixel inside the mask: distance to its edge, frame pixels */
-  float *corr;    /* 3 per pixel: the colour matching's correction (membrane) */
-  float *weight;  /* per pixel: where the correction is known (pull-push) */
-  gsize alloc;    /* pixels allocated */
-} Patch;
-
 typedef enum {
   UNIT_FOUND,     /* a unit (or the rest mouth) for the frame */
   UNIT_NEED_DATA, /* wait for the units pad */
@@ -199,6 +207,8 @@ struct _GstThMouthCompositor {
   double feather;                                     /* frame pixels */
   gboolean color_match, alpha, debug_overlay, keep_background;
   guint cache_size;                                   /* decoded images kept */
+  GstThMouthCompositorKernel kernel;                  /* of the warp */
+  gboolean sharpness_match, rest_mouth;
 
   /* from start () to stop (): the database (immutable, any thread) */
   ThDb *db;
@@ -214,15 +224,43 @@ struct _GstThMouthCompositor {
   GstVideoInfo info;          /* of the video pad, valid when have_info */
   gboolean have_info;
   gboolean alpha_out;         /* alpha latched at READY -> PAUSED */
-  ColorTransform color;
+  ThColorTransform color;     /* RGB -> the video's components */
+  float luma[3];              /* the video's luma from its components */
   gint units_fps_n, units_fps_d;
   ThMouthUnitRecord unit;     /* the unit of the frame being made */
   gboolean have_shown;        /* the last frame showed a unit (not the rest mouth) */
   ThMouthUnitRecord shown;    /* that unit */
   guint held;                 /* frames it was held since its end (units late) */
   guint8 *mouth_rgb;          /* the mouth image being drawn, 3 W H */
-  Patch patch;
+  ThPatch patch;
+  gboolean have_rest;         /* rest_unit chosen (on the first frame) */
+  guint rest_unit;            /* th_db_rest_unit of the database */
 };
+
+G_STATIC_ASSERT ((int) GST_TH_MOUTH_COMPOSITOR_KERNEL_BILINEAR == (int) TH_WARP_BILINEAR);
+G_STATIC_ASSERT ((int) GST_TH_MOUTH_COMPOSITOR_KERNEL_BICUBIC == (int) TH_WARP_BICUBIC);
+G_STATIC_ASSERT ((int) GST_TH_MOUTH_COMPOSITOR_KERNEL_LANCZOS3 == (int) TH_WARP_LANCZOS3);
+
+GType
+gst_th_mouth_compositor_kernel_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    { GST_TH_MOUTH_COMPOSITOR_KERNEL_BILINEAR,
+      "Bilinear: 2x2 taps, soft (a half-pixel shift halves the finest detail)", "bilinear" },
+    { GST_TH_MOUTH_COMPOSITOR_KERNEL_BICUBIC,
+      "Bicubic (Catmull-Rom, Keys a=-0.5): 4x4 taps, sharp", "bicubic" },
+    { GST_TH_MOUTH_COMPOSITOR_KERNEL_LANCZOS3,
+      "Lanczos-3: 6x6 taps, the sharpest, slowest", "lanczos3" },
+    { 0, NULL, NULL },
+  };
+
+  if (g_once_init_enter (&type)) {
+    GType t = g_enum_register_static ("GstThMouthCompositorKernel", values);
+    g_once_init_leave (&type, t);
+  }
+  return type;
+}
 
 #define gst_th_mouth_compositor_parent_class parent_class
 G_DEFINE_TYPE (GstThMouthCompositor, gst_th_mouth_compositor, GST_TYPE_AGGREGATOR);
@@ -354,34 +392,29 @@ frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6])
 
 /* ---- colour --------------------------------------------------------------- */
 
+/* The video's colour components from R'G'B' (its matrix and range), and its
+ * luma from its components (the sharpness matching measures on luma). */
 static void
-color_transform_init (ColorTransform *ct, const GstVideoInfo *info)
+color_transform_init (ThColorTransform *ct, float luma[3], const GstVideoInfo *info)
 {
-  gdouble kr, kb, kg;
+  gdouble kr, kb;
   gint offset[4], scale[4];
 
-  memset (ct, 0, sizeof (*ct));
-  if (!GST_VIDEO_INFO_IS_YUV (info)) {
-    ct->m[0][0] = ct->m[1][1] = ct->m[2][2] = 1.f;
-    return;
-  }
   if (!gst_video_color_matrix_get_Kr_Kb (info->colorimetry.matrix, &kr, &kb)) {
     kr = 0.299;
     kb = 0.114;
   }
-  kg = 1.0 - kr - kb;
+  if (!GST_VIDEO_INFO_IS_YUV (info)) {
+    th_color_transform_identity (ct);
+    luma[0] = (float) kr;
+    luma[1] = (float) (1.0 - kr - kb);
+    luma[2] = (float) kb;
+    return;
+  }
   gst_video_color_range_offsets (info->colorimetry.range, info->finfo, offset, scale);
-  ct->m[0][0] = (float) (scale[0] * kr / 255.0);
-  ct->m[0][1] = (float) (scale[0] * kg / 255.0);
-  ct->m[0][2] = (float) (scale[0] * kb / 255.0);
-  ct->m[1][0] = (float) (scale[1] * -kr / (2.0 * (1.0 - kb)) / 255.0);
-  ct->m[1][1] = (float) (scale[1] * -kg / (2.0 * (1.0 - kb)) / 255.0);
-  ct->m[1][2] = (float) (scale[1] * 0.5 / 255.0);
-  ct->m[2][0] = (float) (scale[2] * 0.5 / 255.0);
-  ct->m[2][1] = (float) (scale[2] * -kg / (2.0 * (1.0 - kr)) / 255.0);
-  ct->m[2][2] = (float) (scale[2] * -kb / (2.0 * (1.0 - kr)) / 255.0);
-  for (guint c = 0; c < 3; c++)
-    ct->off[c] = offset[c];
+  th_color_transform_ycbcr (ct, kr, kb, offset, scale);
+  luma[0] = 1.f;
+  luma[1] = luma[2] = 0.f;
 }
 
 /* ---- compositing ---------------------------------------------------------- */
@@ -397,339 +430,20 @@ comp_pixel (GstVideoFrame *frame, guint c, gint x, gint y)
          + (gsize) (x >> ws) * GST_VIDEO_FRAME_COMP_PSTRIDE (frame, c);
 }
 
-static inline guint8
-to_u8 (float v)
-{
-  return (guint8) CLAMP ((gint) (v + 0.5f), 0, 255);
-}
-
-static inline float
-smoothstep (float t)
-{
-  return t * t * (3.f - 2.f * t);
-}
-
-/* Warps the mouth image MOUTH (mw x mh RGB) with AFFINE into the patch: its
- * colour in the output's colour space and the feathered elliptical mask.
- * ALIGN: the patch's edges are multiples of it (chroma subsampling). Returns
- * FALSE when nothing of the mouth lies in the frame. */
-static gboolean
-build_patch (GstThMouthCompositor *self, const float affine[6], const guint8 *mouth, guint mw,
-             guint mh, float feather, gint align)
-{
-  Patch *p = &self->patch;
-  const ColorTransform *ct = &self->color;
-  gint W = GST_VIDEO_INFO_WIDTH (&self->info), H = GST_VIDEO_INFO_HEIGHT (&self->info);
-  double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
-  float i0, i1, i3, i4, s, rx, ry, r2_inner;
-  float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
-  gint x0, x1, y0, y1;
-  gsize n;
-
-  if (fabs (det) < 1e-6)
-    return FALSE;
-  for (guint k = 0; k < 4; k++) {
-    float u = (k & 1) ? mw : 0, v = (k & 2) ? mh : 0;
-    float X = affine[0] * u + affine[1] * v + affine[2];
-    float Y = affine[3] * u + affine[4] * v + affine[5];
-    min_x = MIN (min_x, X); max_x = MAX (max_x, X);
-    min_y = MIN (min_y, Y); max_y = MAX (max_y, Y);
-  }
-  if (max_x <= 0 || max_y <= 0 || min_x >= W || min_y >= H)
-    return FALSE;
-  x0 = MAX (0, (gint) floorf (min_x));
-  y0 = MAX (0, (gint) floorf (min_y));
-  x1 = MIN (W, (gint) ceilf (max_x));
-  y1 = MIN (H, (gint) ceilf (max_y));
-  x0 -= x0 % align;
-  y0 -= y0 % align;
-  x1 = MIN (W, (x1 + align - 1) / align * align);
-  y1 = MIN (H, (y1 + align - 1) / align * align);
-  if (x1 <= x0 || y1 <= y0)
-    return FALSE;
-
-  p->x0 = x0;
-  p->y0 = y0;
-  p->w = x1 - x0;
-  p->h = y1 - y0;
-  n = (gsize) p->w * p->h;
-  if (n > p->alloc) {
-    p->val = g_renew (float, p->val, n * 3);
-    p->alpha = g_renew (float, p->alpha, n);
-    p->dist = g_renew (float, p->dist, n);
-    p->corr = g_renew (float, p->corr, n * 3);
-    p->weight = g_renew (float, p->weight, n);
-    p->alloc = n;
-  }
-
-  i0 = (float) (affine[4] / det);
-  i1 = (float) (-affine[1] / det);
-  i3 = (float) (-affine[3] / det);
-  i4 = (float) (affine[0] / det);
-  s = (float) sqrt (fabs (det)); /* frame pixels per mouth pixel */
-  rx = mw / 2.f;
-  ry = mh / 2.f;
-  /* inside this the pixel is farther from the edge than the feather and the
-   * colour matching's ring (|grad r| <= 1 / min (rx, ry)): no square roots */
-  {
-    float inner = 1.f - (MAX (feather, 2.f) + 2.f) / (MIN (rx, ry) * s);
-    r2_inner = inner > 0.f ? inner * inner : 0.f;
-  }
-
-  for (gint j = 0; j < p->h; j++) {
-    float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
-    float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
-    gsize row = (gsize) j * p->w;
-    for (gint i = 0; i < p->w; i++, u += i0, v += i3) {
-      gsize k = row + i;
-      float dx = (u - rx) / rx, dy = (v - ry) / ry, r2 = dx * dx + dy * dy;
-      float d, a, fx, fy, ax, ay, rgb[3];
-      gint ix, iy, ix1, iy1;
-      const guint8 *p00, *p01, *p10, *p11;
-
-      if (r2 >= 1.f) {
-        p->alpha[k] = 0.f;
-        p->dist[k] = -1.f;
-        continue;
-      }
-      /* distance to the ellipse, first order, in frame pixels */
-      if (r2 < r2_inner) {
-        d = G_MAXFLOAT;
-      } else if (r2 > 1e-8f) {
-        float r = sqrtf (r2);
-        float g = sqrtf ((dx / rx) * (dx / rx) + (dy / ry) * (dy / ry)) / r;
-        d = (1.f - r) / g * s;
-      } else {
-        d = G_MAXFLOAT;
-      }
-      if (feather > 0.f)
-        a = smoothstep (MIN (d / feather, 1.f));
-      else
-        a = MIN (d + 0.5f, 1.f);
-      p->alpha[k] = a;
-      p->dist[k] = d;
-
-      /* bilinear, pixel centres at +0.5 */
-      fx = CLAMP (u - 0.5f, 0.f, (float) (mw - 1));
-      fy = CLAMP (v - 0.5f, 0.f, (float) (mh - 1));
-      ix = (gint) fx;
-      iy = (gint) fy;
-      ix1 = MIN (ix + 1, (gint) mw - 1);
-      iy1 = MIN (iy + 1, (gint) mh - 1);
-      ax = fx - ix;
-      ay = fy - iy;
-      p00 = mouth + ((gsize) iy * mw + ix) * 3;
-      p01 = mouth + ((gsize) iy * mw + ix1) * 3;
-      p10 = mouth + ((gsize) iy1 * mw + ix) * 3;
-      p11 = mouth + ((gsize) iy1 * mw + ix1) * 3;
-      for (guint c = 0; c < 3; c++) {
-        float top = p00[c] + ax * (p01[c] - p00[c]);
-        float bottom = p10[c] + ax * (p11[c] - p10[c]);
-        rgb[c] = top + ay * (bottom - top);
-      }
-      for (guint c = 0; c < 3; c++)
-        p->val[k * 3 + c] = ct->m[c][0] * rgb[0] + ct->m[c][1] * rgb[1] + ct->m[c][2] * rgb[2]
-                            + ct->off[c];
-    }
-  }
-  return TRUE;
-}
-
-/* Pull-push (Gortler et al., "The Lumigraph"): fills the 3-channel field D
- * (W x H) where WT < 1 from where it is known (WT = 1), smoothly, through a
- * pyramid of 2x2 weighted means; a membrane that interpolates the colour
- * difference on the mask's edge into the patch. */
+/* The frame's components as planes of the lib (N of them: 3, or 4 with alpha). */
 static void
-pull_push (float *d, float *wt, gint w, gint h)
-{
-  gint cw = (w + 1) / 2, ch = (h + 1) / 2;
-  float *cd, *cwt;
-
-  if (w <= 1 && h <= 1)
-    return;
-  cd = g_new0 (float, (gsize) cw * ch * 3);
-  cwt = g_new0 (float, (gsize) cw * ch);
-  for (gint j = 0; j < h; j++)
-    for (gint i = 0; i < w; i++) {
-      gsize k = (gsize) j * w + i, ck = (gsize) (j / 2) * cw + i / 2;
-      if (wt[k] <= 0.f)
-        continue;
-      cwt[ck] += wt[k];
-      for (guint c = 0; c < 3; c++)
-        cd[ck * 3 + c] += wt[k] * d[k * 3 + c];
-    }
-  for (gsize ck = 0; ck < (gsize) cw * ch; ck++)
-    if (cwt[ck] > 0.f) {
-      for (guint c = 0; c < 3; c++)
-        cd[ck * 3 + c] /= cwt[ck];
-      cwt[ck] = MIN (cwt[ck], 1.f);
-    }
-  pull_push (cd, cwt, cw, ch);
-  /* push: bilinear from the coarse level where the fine one is not known */
-  for (gint j = 0; j < h; j++) {
-    float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
-    gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
-    float ay = fy - y0;
-    for (gint i = 0; i < w; i++) {
-      gsize k = (gsize) j * w + i;
-      float fx = CLAMP ((i + 0.5f) / 2.f - 0.5f, 0.f, (float) (cw - 1));
-      gint x0 = (gint) fx, x1 = MIN (x0 + 1, cw - 1);
-      float ax = fx - x0, keep = MIN (wt[k], 1.f);
-      if (keep >= 1.f)
-        continue;
-      for (guint c = 0; c < 3; c++) {
-        float top = cd[((gsize) y0 * cw + x0) * 3 + c] * (1 - ax)
-                    + cd[((gsize) y0 * cw + x1) * 3 + c] * ax;
-        float bottom = cd[((gsize) y1 * cw + x0) * 3 + c] * (1 - ax)
-                       + cd[((gsize) y1 * cw + x1) * 3 + c] * ax;
-        float coarse = top * (1 - ay) + bottom * ay;
-        d[k * 3 + c] = keep > 0.f ? keep * d[k * 3 + c] + (1 - keep) * coarse : coarse;
-      }
-      wt[k] = 1.f;
-    }
-  }
-  g_free (cd);
-  g_free (cwt);
-}
-
-/* Matches the patch to the background, per channel: first the contrast, by the
- * ratio of the standard deviations of patch and background over the border ring
- * (the outer FEATHER + 3 pixels of the mask; bounded to MIN_GAIN .. MAX_GAIN),
- * then the remaining difference on the mask's edge, interpolated into the patch
- * as a smooth membrane (its mean is the difference of the means; on a face it
- * is the shading the mouth image lacks). */
-static void
-color_match (GstThMouthCompositor *self, GstVideoFrame *frame, float feather)
-{
-  Patch *p = &self->patch;
-  gsize n = (gsize) p->w * p->h;
-  float ring = MAX (feather, 2.f) + 1.f, gain[3], mean_v[3];
-  guint known = 0;
-
-  for (guint c = 0; c < 3; c++) {
-    double sv = 0, svv = 0, sb = 0, sbb = 0, cnt = 0, var_v, var_b;
-    for (gint j = 0; j < p->h; j++)
-      for (gint i = 0; i < p->w; i++) {
-        gsize k = (gsize) j * p->w + i;
-        float v, b;
-        if (p->alpha[k] <= 0.f || p->dist[k] > ring)
-          continue;
-        v = p->val[k * 3 + c];
-        b = *comp_pixel (frame, c, p->x0 + i, p->y0 + j);
-        sv += v; svv += (double) v * v;
-        sb += b; sbb += (double) b * b;
-        cnt++;
-      }
-    if (cnt < 8)
-      return;
-    mean_v[c] = (float) (sv / cnt);
-    var_v = svv / cnt - (sv / cnt) * (sv / cnt);
-    var_b = sbb / cnt - (sb / cnt) * (sb / cnt);
-    gain[c] = var_v > 0.25 ? (float) sqrt (MAX (var_b, 0.0) / var_v) : 1.f;
-    gain[c] = CLAMP (gain[c], MIN_GAIN, MAX_GAIN);
-  }
-
-  /* the difference on the edge (the outer 1.5 pixels of the mask) */
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++) {
-      gsize k = (gsize) j * p->w + i;
-      for (guint c = 0; c < 3; c++)
-        p->val[k * 3 + c] = (p->val[k * 3 + c] - mean_v[c]) * gain[c] + mean_v[c];
-      if (p->alpha[k] > 0.f && p->dist[k] <= 1.5f) {
-        for (guint c = 0; c < 3; c++)
-          p->corr[k * 3 + c] = *comp_pixel (frame, c, p->x0 + i, p->y0 + j) - p->val[k * 3 + c];
-        p->weight[k] = 1.f;
-        known++;
-      } else {
-        p->weight[k] = 0.f;
-      }
-    }
-  if (known == 0)
-    return;
-  pull_push (p->corr, p->weight, p->w, p->h);
-  for (gsize k = 0; k < n; k++)
-    if (p->alpha[k] > 0.f)
-      for (guint c = 0; c < 3; c++)
-        p->val[k * 3 + c] += p->corr[k * 3 + c];
-}
-
-/* Blends the patch into the frame, each colour component on its own grid. */
-static void
-blend_patch (GstThMouthCompositor *self, GstVideoFrame *frame)
+frame_planes (GstVideoFrame *frame, ThPlane planes[4], guint n)
 {
   const GstVideoFormatInfo *finfo = frame->info.finfo;
-  Patch *p = &self->patch;
 
-  for (guint c = 0; c < 3; c++) {
-    gint ws = GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c), hs = GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c);
-    gint bw = 1 << ws, bh = 1 << hs;
-    gint cw = GST_VIDEO_FRAME_COMP_WIDTH (frame, c), chh = GST_VIDEO_FRAME_COMP_HEIGHT (frame, c);
-    gint cx0 = p->x0 >> ws, cy0 = p->y0 >> hs;
-    gint cx1 = MIN (cw, (p->x0 + p->w + bw - 1) >> ws);
-    gint cy1 = MIN (chh, (p->y0 + p->h + bh - 1) >> hs);
-    gint pstride = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, c);
-    float inv_n = 1.f / (bw * bh);
-
-    if (ws == 0 && hs == 0) {
-      /* full resolution: one patch pixel per component pixel */
-      for (gint j = 0; j < p->h; j++) {
-        guint8 *dst = comp_pixel (frame, c, p->x0, p->y0 + j);
-        const float *a = p->alpha + (gsize) j * p->w, *v = p->val + (gsize) j * p->w * 3 + c;
-        for (gint i = 0; i < p->w; i++, dst += pstride, a++, v += 3)
-          if (*a > 0.f)
-            *dst = to_u8 (*dst + *a * (*v - *dst));
-      }
-      continue;
-    }
-    for (gint cy = cy0; cy < cy1; cy++) {
-      guint8 *row = (guint8 *) GST_VIDEO_FRAME_COMP_DATA (frame, c)
-                    + (gsize) cy * GST_VIDEO_FRAME_COMP_STRIDE (frame, c);
-      for (gint cx = cx0; cx < cx1; cx++) {
-        float sa = 0.f, sap = 0.f, a;
-        guint8 *dst;
-        for (gint y = (cy << hs) - p->y0; y < ((cy + 1) << hs) - p->y0; y++) {
-          if (y < 0 || y >= p->h)
-            continue;
-          for (gint x = (cx << ws) - p->x0; x < ((cx + 1) << ws) - p->x0; x++) {
-            gsize k;
-            if (x < 0 || x >= p->w)
-              continue;
-            k = (gsize) y * p->w + x;
-            if (p->alpha[k] > 0.f) {
-              sa += p->alpha[k];
-              sap += p->alpha[k] * p->val[k * 3 + c];
-            }
-          }
-        }
-        if (sa <= 0.f)
-          continue;
-        a = sa * inv_n;
-        dst = row + (gsize) cx * pstride;
-        *dst = to_u8 (*dst * (1.f - a) + sap * inv_n);
-      }
-    }
-  }
-}
-
-/* Alpha output: the mask in the alpha channel, transparent elsewhere. */
-static void
-write_alpha (GstThMouthCompositor *self, GstVideoFrame *frame, gboolean have_patch)
-{
-  Patch *p = &self->patch;
-  gint W = GST_VIDEO_FRAME_WIDTH (frame), H = GST_VIDEO_FRAME_HEIGHT (frame);
-  gint pstride = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, 3);
-
-  for (gint y = 0; y < H; y++) {
-    guint8 *a = comp_pixel (frame, 3, 0, y);
-    for (gint x = 0; x < W; x++, a += pstride)
-      *a = 0;
-  }
-  if (!have_patch)
-    return;
-  for (gint j = 0; j < p->h; j++) {
-    guint8 *a = comp_pixel (frame, 3, p->x0, p->y0 + j);
-    for (gint i = 0; i < p->w; i++, a += pstride)
-      *a = to_u8 (p->alpha[(gsize) j * p->w + i] * 255.f);
+  for (guint c = 0; c < n; c++) {
+    planes[c].data = GST_VIDEO_FRAME_COMP_DATA (frame, c);
+    planes[c].stride = GST_VIDEO_FRAME_COMP_STRIDE (frame, c);
+    planes[c].pstride = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, c);
+    planes[c].width = GST_VIDEO_FRAME_COMP_WIDTH (frame, c);
+    planes[c].height = GST_VIDEO_FRAME_COMP_HEIGHT (frame, c);
+    planes[c].ws = GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c);
+    planes[c].hs = GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c);
   }
 }
 
@@ -831,16 +545,21 @@ draw_text (GstVideoFrame *frame, gint x, gint y, gint scale, const char *text)
     }
 }
 
+/* SHOWN: the unit drawn (the rest unit on rest frames), or G_MAXUINT for none. */
 static void
 draw_overlay (GstThMouthCompositor *self, GstVideoFrame *frame, const ThMouthUnitRecord *r,
-              gboolean have_patch)
+              guint shown, gboolean have_patch)
 {
   gint scale = MAX (1, GST_VIDEO_FRAME_HEIGHT (frame) / 240);
   gint line = 10 * scale, x = 2 * scale, y = 2 * scale;
   char text[64];
 
-  if (!r || r->unit == TH_UNIT_REST) {
-    draw_text (frame, x, y, scale, "REST");
+  if (!r || r->unit == TH_UNIT_REST || (r->flags & TH_MOUTH_UNIT_REST)) {
+    if (shown != G_MAXUINT)
+      g_snprintf (text, sizeof (text), "REST U %u", shown);
+    else
+      g_strlcpy (text, "REST", sizeof (text));
+    draw_text (frame, x, y, scale, text);
   } else {
     g_snprintf (text, sizeof (text), "U %u S %u F %u", r->unit, r->sequence, r->frame);
     draw_text (frame, x, y, scale, text);
@@ -854,7 +573,7 @@ draw_overlay (GstThMouthCompositor *self, GstVideoFrame *frame, const ThMouthUni
   }
   if (have_patch) {
     /* the patch's bounding box */
-    Patch *p = &self->patch;
+    ThPatch *p = &self->patch;
     for (gint i = 0; i < p->w; i++) {
       put_pixel (frame, p->x0 + i, p->y0, TRUE);
       put_pixel (frame, p->x0 + i, p->y0 + p->h - 1, TRUE);
@@ -866,38 +585,73 @@ draw_overlay (GstThMouthCompositor *self, GstVideoFrame *frame, const ThMouthUni
   }
 }
 
+/* The mouth image of the frame into self->mouth_rgb: unit R's, or the rest
+ * unit's for R NULL or a rest record (when rest-mouth is on). Returns the unit,
+ * G_MAXUINT for none (the background stays), or G_MAXUINT - 1 on an error
+ * already posted. */
+static guint
+frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean rest_mouth)
+{
+  gboolean rest = !r || r->unit == TH_UNIT_REST || (r->flags & TH_MOUTH_UNIT_REST);
+  GError *error = NULL;
+  guint u;
+
+  if (rest && !rest_mouth)
+    return G_MAXUINT;
+  if (rest) {
+    if (!self->have_rest) {
+      self->rest_unit = th_db_rest_unit (self->db);
+      self->have_rest = TRUE;
+      GST_INFO_OBJECT (self, "rest mouth: unit %u", self->rest_unit);
+    }
+    u = self->rest_unit;
+  } else {
+    u = r->unit;
+    if (u >= self->n_units) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT,
+                         ("Unit %u is not in the speaker database (%u units)", u, self->n_units),
+                         ("unitselect and mouthcompositor need the same database"));
+      return G_MAXUINT - 1;
+    }
+  }
+  if (!get_mouth (self, u, self->mouth_rgb, &error)) {
+    GST_ELEMENT_WARNING (self, STREAM, DECODE, ("Damaged mouth image of unit %u", u),
+                         ("%s; the frame shows %s", error->message,
+                          rest ? "the background" : "the rest mouth"));
+    g_clear_error (&error);
+    return rest ? G_MAXUINT : frame_mouth (self, NULL, rest_mouth);
+  }
+  return u;
+}
+
 /* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
  * (BUF itself, made writable when something is drawn), or NULL on an error
  * already posted. */
 static GstBuffer *
 composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *r)
 {
-  gboolean mouth = r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST);
-  gboolean overlay, match, have_patch = FALSE;
+  gboolean overlay, match, sharpen, rest_mouth, have_patch = FALSE;
+  ThWarpKernel kernel;
   float feather, affine[6];
   GstVideoFrame frame;
-  GError *error = NULL;
+  ThPlane planes[4];
+  guint shown;
 
   GST_OBJECT_LOCK (self);
   overlay = self->debug_overlay;
   match = self->color_match;
+  sharpen = self->sharpness_match;
+  rest_mouth = self->rest_mouth;
   feather = (float) self->feather;
+  kernel = (ThWarpKernel) self->kernel;
   GST_OBJECT_UNLOCK (self);
 
-  if (mouth && r->unit >= self->n_units) {
-    GST_ELEMENT_ERROR (self, STREAM, FORMAT,
-                       ("Unit %u is not in the speaker database (%u units)", r->unit, self->n_units),
-                       ("unitselect and mouthcompositor need the same database"));
+  shown = frame_mouth (self, r, rest_mouth);
+  if (shown == G_MAXUINT - 1) {
     gst_buffer_unref (buf);
     return NULL;
   }
-  if (mouth && !get_mouth (self, r->unit, self->mouth_rgb, &error)) {
-    GST_ELEMENT_WARNING (self, STREAM, DECODE, ("Damaged mouth image of unit %u", r->unit),
-                         ("%s; the frame shows the rest mouth", error->message));
-    g_clear_error (&error);
-    mouth = FALSE;
-  }
-  if (!mouth && !overlay && !self->alpha_out)
+  if (shown == G_MAXUINT && !overlay && !self->alpha_out)
     return buf; /* the background unchanged */
 
   buf = gst_buffer_make_writable (buf);
@@ -906,25 +660,29 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     gst_buffer_unref (buf);
     return NULL;
   }
-  if (mouth) {
-    const GstVideoFormatInfo *finfo = self->info.finfo;
+  frame_planes (&frame, planes, self->alpha_out ? 4 : 3);
+  if (shown != G_MAXUINT) {
     gint align = 1;
     for (guint c = 0; c < 3; c++)
-      align = MAX (align, 1 << MAX (GST_VIDEO_FORMAT_INFO_W_SUB (finfo, c),
-                                    GST_VIDEO_FORMAT_INFO_H_SUB (finfo, c)));
+      align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
     frame_placement (self, buf, affine);
-    have_patch = build_patch (self, affine, self->mouth_rgb, self->mouth_w, self->mouth_h,
-                              feather, align);
+    have_patch = th_patch_place (&self->patch, affine, self->mouth_w, self->mouth_h,
+                                 GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame),
+                                 feather, align)
+                 && th_warp_patch (&self->patch, self->mouth_rgb, self->mouth_w, self->mouth_h,
+                                   affine, kernel, &self->color);
     if (have_patch) {
       if (match)
-        color_match (self, &frame, feather);
-      blend_patch (self, &frame);
+        th_color_match (&self->patch, planes, feather);
+      if (sharpen)
+        th_sharpness_match (&self->patch, planes, feather, self->luma, TH_SHARPNESS_MAX_AMOUNT);
+      th_blend_patch (&self->patch, planes);
     }
   }
   if (self->alpha_out)
-    write_alpha (self, &frame, have_patch);
+    th_blend_write_alpha (have_patch ? &self->patch : NULL, &planes[3]);
   if (overlay)
-    draw_overlay (self, &frame, r, have_patch);
+    draw_overlay (self, &frame, r, shown, have_patch);
   gst_video_frame_unmap (&frame);
   return buf;
 }
@@ -1140,7 +898,7 @@ set_video_caps (GstThMouthCompositor *self, GstCaps *caps)
                 || info.fps_d != self->info.fps_d;
   self->info = info;
   self->have_info = TRUE;
-  color_transform_init (&self->color, &info);
+  color_transform_init (&self->color, self->luma, &info);
   if (fps_changed) {
     /* the units of a frame may come up to a frame after it (cccombiner does the same) */
     GstClockTime frame = info.fps_n > 0 && info.fps_d > 0
@@ -1381,12 +1139,8 @@ gst_th_mouth_compositor_stop (GstAggregator *agg)
 
   cache_clear (self);
   g_clear_pointer (&self->mouth_rgb, g_free);
-  g_clear_pointer (&self->patch.val, g_free);
-  g_clear_pointer (&self->patch.alpha, g_free);
-  g_clear_pointer (&self->patch.dist, g_free);
-  g_clear_pointer (&self->patch.corr, g_free);
-  g_clear_pointer (&self->patch.weight, g_free);
-  self->patch.alloc = 0;
+  th_patch_clear (&self->patch);
+  self->have_rest = FALSE;
   g_clear_pointer (&self->db, th_db_unref);
   self->have_info = FALSE;
   reset_units (self);
@@ -1418,6 +1172,9 @@ gst_th_mouth_compositor_set_property (GObject *object, guint prop_id, const GVal
     case PROP_DEBUG_OVERLAY: self->debug_overlay = g_value_get_boolean (value); break;
     case PROP_KEEP_BACKGROUND: self->keep_background = g_value_get_boolean (value); break;
     case PROP_CACHE_SIZE: self->cache_size = g_value_get_uint (value); break;
+    case PROP_KERNEL: self->kernel = g_value_get_enum (value); break;
+    case PROP_SHARPNESS_MATCH: self->sharpness_match = g_value_get_boolean (value); break;
+    case PROP_REST_MOUTH: self->rest_mouth = g_value_get_boolean (value); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1445,6 +1202,9 @@ gst_th_mouth_compositor_get_property (GObject *object, guint prop_id, GValue *va
     case PROP_DEBUG_OVERLAY: g_value_set_boolean (value, self->debug_overlay); break;
     case PROP_KEEP_BACKGROUND: g_value_set_boolean (value, self->keep_background); break;
     case PROP_CACHE_SIZE: g_value_set_uint (value, self->cache_size); break;
+    case PROP_KERNEL: g_value_set_enum (value, self->kernel); break;
+    case PROP_SHARPNESS_MATCH: g_value_set_boolean (value, self->sharpness_match); break;
+    case PROP_REST_MOUTH: g_value_set_boolean (value, self->rest_mouth); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1461,11 +1221,7 @@ gst_th_mouth_compositor_finalize (GObject *object)
   g_hash_table_unref (self->cache);
   g_mutex_clear (&self->cache_lock);
   g_free (self->mouth_rgb);
-  g_free (self->patch.val);
-  g_free (self->patch.alpha);
-  g_free (self->patch.dist);
-  g_free (self->patch.corr);
-  g_free (self->patch.weight);
+  th_patch_clear (&self->patch);
   g_clear_pointer (&self->db, th_db_unref);
   g_free (self->database);
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -1596,12 +1352,51 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
   /**
    * GstThMouthCompositor:keep-background:
    *
-   * After the units' EOS, go on passing the background (rest mouth) until the
-   * video ends, instead of ending with the units.
+   * After the units' EOS, go on with the background video, showing the rest
+   * mouth (see #GstThMouthCompositor:rest-mouth), until the video ends, instead
+   * of ending with the units.
    */
   install_boolean (gobject_class, PROP_KEEP_BACKGROUND, "keep-background", "Keep background",
-      "After the units end, pass the background on until the video ends (default: end "
-      "with the units)", DEFAULT_KEEP_BACKGROUND, GST_PARAM_MUTABLE_PLAYING);
+      "After the units end, go on with the background and the rest mouth until the video "
+      "ends (default: end with the units)", DEFAULT_KEEP_BACKGROUND, GST_PARAM_MUTABLE_PLAYING);
+  /**
+   * GstThMouthCompositor:rest-mouth:
+   *
+   * In silence (rest units, GAP events, holes in the units, late units, after
+   * the units' end with #GstThMouthCompositor:keep-background) composite the
+   * database's rest unit: a closed, neutral mouth chosen from its silence
+   * frames (lib/th-rest-unit.h), so the background's own mouth, which may be
+   * speaking, never shows. FALSE leaves those frames' background unchanged
+   * (for a background that itself shows the mouth at rest).
+   */
+  install_boolean (gobject_class, PROP_REST_MOUTH, "rest-mouth", "Rest mouth",
+      "Composite the database's rest unit (closed, neutral mouth) in silence, gaps and after "
+      "the units end; FALSE: leave the background unchanged there",
+      DEFAULT_REST_MOUTH, GST_PARAM_MUTABLE_PLAYING);
+  /**
+   * GstThMouthCompositor:kernel:
+   *
+   * The interpolation kernel of the warp from the mouth image into the frame
+   * (one resampling; widened when the placement shrinks the image). Bicubic
+   * keeps the detail of the recording that bilinear blurs.
+   */
+  g_object_class_install_property (gobject_class, PROP_KERNEL,
+      g_param_spec_enum ("kernel", "Kernel",
+          "Interpolation kernel of the warp from the mouth image into the frame",
+          GST_TYPE_TH_MOUTH_COMPOSITOR_KERNEL, DEFAULT_KERNEL,
+          G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING));
+  /**
+   * GstThMouthCompositor:sharpness-match:
+   *
+   * Match the patch's fine detail to the background's: an unsharp mask whose
+   * amount makes the Laplacian energy of the patch's luma over the border ring
+   * (the skin around the mouth) equal to the background's there, never
+   * blurring and at most 2.5 times the detail; it restores what resampling
+   * lost so the mouth is as sharp, relative to the face, as recorded.
+   */
+  install_boolean (gobject_class, PROP_SHARPNESS_MATCH, "sharpness-match", "Sharpness match",
+      "Sharpen the mouth patch until its fine detail in the border ring matches the "
+      "background's (never blurs; bounded)", DEFAULT_SHARPNESS_MATCH, GST_PARAM_MUTABLE_PLAYING);
   /**
    * GstThMouthCompositor:cache-size:
    *
@@ -1613,6 +1408,7 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
           0, 1000000, DEFAULT_CACHE_SIZE,
           G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING));
 
+  gst_type_mark_as_plugin_api (GST_TYPE_TH_MOUTH_COMPOSITOR_KERNEL, 0);
   gst_element_class_add_static_pad_template_with_gtype (element_class, &video_template,
                                                         GST_TYPE_AGGREGATOR_PAD);
   gst_element_class_add_static_pad_template_with_gtype (element_class, &units_template,
@@ -1665,6 +1461,10 @@ gst_th_mouth_compositor_init (GstThMouthCompositor *self)
   self->debug_overlay = DEFAULT_DEBUG_OVERLAY;
   self->keep_background = DEFAULT_KEEP_BACKGROUND;
   self->cache_size = DEFAULT_CACHE_SIZE;
+  self->kernel = DEFAULT_KERNEL;
+  self->sharpness_match = DEFAULT_SHARPNESS_MATCH;
+  self->rest_mouth = DEFAULT_REST_MOUTH;
+  th_patch_init (&self->patch);
   g_mutex_init (&self->cache_lock);
   self->cache = g_hash_table_new_full (g_direct_hash, g_direct_equal, NULL, cached_mouth_free);
   g_queue_init (&self->lru);

@@ -7,6 +7,16 @@
 
 G_BEGIN_DECLS
 
+/* The interpolation kernel of the warp (the values of lib/th-warp.h's ThWarpKernel). */
+typedef enum {
+  GST_TH_MOUTH_COMPOSITOR_KERNEL_BILINEAR,
+  GST_TH_MOUTH_COMPOSITOR_KERNEL_BICUBIC,
+  GST_TH_MOUTH_COMPOSITOR_KERNEL_LANCZOS3,
+} GstThMouthCompositorKernel;
+
+#define GST_TYPE_TH_MOUTH_COMPOSITOR_KERNEL (gst_th_mouth_compositor_kernel_get_type ())
+GType gst_th_mouth_compositor_kernel_get_type (void);
+
 #define GST_TYPE_TH_MOUTH_COMPOSITOR (gst_th_mouth_compositor_get_type ())
 G_DECLARE_FINAL_TYPE (GstThMouthCompositor, gst_th_mouth_compositor, GST, TH_MOUTH_COMPOSITOR,
                       GstAggregator)

@@ -19,6 +19,11 @@ lib_tests = {
   'db' : ['lib/test-db.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
+  # the compositor's pixel path and its rest mouth
+  'warp' : ['lib/test-warp.c'],
+  'blend' : ['lib/test-blend.c'],
+  'color-match' : ['lib/test-color-match.c'],
+  'rest-unit' : ['lib/test-rest-unit.c'],
 }
 
 foreach name, srcs : lib_tests

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "th-db.h"
+#include "th-rest-unit.h"
 #include "th-stream.h"
 /* the struct only: the API type is registered by the plugin */
 #include "../../plugins/gstthplacementmeta.h"
@@ -183,6 +184,53 @@ buffers_equal (GstBuffer *a, GstBuffer *b)
 #define PLACE_1TO1 \
   "mouth-x=160 mouth-y=120 mouth-width=64 mouth-height=48 feather=0 color-match=false"
 
+/* BACKGROUND (a frame of CAPS_STR at PTS 0) with the database's rest unit
+ * composited as an ordinary unit by an element with PROPS: what every rest
+ * frame must look like. */
+static GstBuffer *
+rest_composite (const char *props, const char *caps_str, GstBuffer *background)
+{
+  GstBuffer *in = gst_buffer_copy_deep (background), *out;
+  Comp c;
+
+  GST_BUFFER_PTS (in) = 0;
+  comp_new (&c, props, caps_str);
+  gst_harness_push (c.u, unit_buffer (th_db_rest_unit (db), 0));
+  gst_harness_push (c.v, in);
+  out = gst_harness_pull (c.v);
+  comp_free (&c);
+  fail_if (buffers_equal (background, out), "the rest mouth changes the background");
+  return out;
+}
+
+/* Catmull-Rom (Keys a = -0.5), the default kernel */
+static double
+catmull_rom (double x)
+{
+  x = fabs (x);
+  if (x < 1)
+    return (1.5 * x - 2.5) * x * x + 1;
+  if (x < 2)
+    return ((-0.5 * x + 2.5) * x - 4) * x + 2;
+  return 0;
+}
+
+/* Component K of the RGB image IMG (mw x mh) sampled bicubically at (U, V),
+ * image coordinates (pixel centres at + 0.5), edges repeated. */
+static double
+bicubic_at (const guint8 *img, double u, double v, guint k)
+{
+  double fx = u - 0.5, fy = v - 0.5, sum = 0;
+  gint ix = (gint) floor (fx), iy = (gint) floor (fy);
+
+  for (gint j = iy - 1; j <= iy + 2; j++)
+    for (gint i = ix - 1; i <= ix + 2; i++) {
+      gint x = CLAMP (i, 0, (gint) mw - 1), y = CLAMP (j, 0, (gint) mh - 1);
+      sum += catmull_rom (i - fx) * catmull_rom (j - fy) * img[((gsize) y * mw + x) * 3 + k];
+    }
+  return sum;
+}
+
 /* ---- negotiation and pixels --------------------------------------------- */
 
 GST_START_TEST (test_formats_negotiate)
@@ -305,13 +353,10 @@ GST_START_TEST (test_placement_meta)
   gst_harness_push (c.u, unit_buffer (9, 0));
   gst_harness_push (c.v, in);
   out = gst_harness_pull (c.v);
-  /* frame pixel (85, 79), centre (85.5, 79.5), is mouth (32.75, 24.75): between
-   * the mouth pixels 32, 33 and 24, 25 (centres at + 0.5) */
-  for (guint k = 0; k < 3; k++) {
-    const guint8 *p00 = all + ((gsize) 24 * mw + 32) * 3, *p10 = p00 + mw * 3;
-    double top = 0.75 * p00[k] + 0.25 * p00[3 + k], bottom = 0.75 * p10[k] + 0.25 * p10[3 + k];
-    mouth[k] = (guint8) lrint (0.75 * top + 0.25 * bottom);
-  }
+  /* frame pixel (85, 79), centre (85.5, 79.5), is mouth (32.75, 24.75): a
+   * quarter pixel past the centres of mouth pixels 32 and 24, sampled bicubically */
+  for (guint k = 0; k < 3; k++)
+    mouth[k] = (guint8) CLAMP (lrint (bicubic_at (all, 32.75, 24.75, k)), 0, 255);
   gst_buffer_map (out, &map, GST_MAP_READ);
   {
     const guint8 *p = map.data + (gsize) (30 + 49) * GST_VIDEO_INFO_PLANE_STRIDE (&info, 0)
@@ -375,22 +420,28 @@ GST_END_TEST;
 
 /* ---- rest, gaps, holes, EOS ---------------------------------------------- */
 
-GST_START_TEST (test_rest_untouched)
+/* Rest units and GAP events show the rest mouth: exactly the rest unit
+ * composited; with rest-mouth=false the background stays as it is. */
+GST_START_TEST (test_rest_mouth)
 {
   const char *caps_str = "video/x-raw, format=I420, width=320, height=240, framerate=25/1";
   static const guint8 color[3] = { 100, 110, 140 };
   GstVideoInfo info;
-  GstBuffer *in, *out;
+  GstBuffer *in, *out, *rest;
   Comp c;
 
-  comp_new (&c, NULL, caps_str);
   info_from_string (&info, caps_str);
+  in = solid_frame (&info, 0, color);
+  rest = rest_composite (NULL, caps_str, in);
+  gst_buffer_unref (in);
+
+  comp_new (&c, NULL, caps_str);
   /* a rest unit */
   in = solid_frame (&info, 0, color);
   gst_harness_push (c.u, unit_buffer (TH_UNIT_REST, 0));
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
-  fail_unless (buffers_equal (in, out));
+  fail_unless (buffers_equal (rest, out), "a rest unit shows the rest mouth");
   gst_buffer_unref (out);
   gst_buffer_unref (in);
   /* a GAP event */
@@ -398,19 +449,39 @@ GST_START_TEST (test_rest_untouched)
   fail_unless (gst_harness_push_event (c.u, gst_event_new_gap (FRAME, FRAME)));
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
-  fail_unless (buffers_equal (in, out));
+  fail_unless (buffers_equal (rest, out), "a gap shows the rest mouth");
   fail_unless_equals_uint64 (GST_BUFFER_PTS (out), FRAME);
   gst_buffer_unref (out);
   gst_buffer_unref (in);
-  /* and a real unit does change it */
+  /* and a speaking unit shows another mouth */
   in = solid_frame (&info, 2, color);
-  gst_harness_push (c.u, unit_buffer (3, 2));
+  gst_harness_push (c.u, unit_buffer (th_db_rest_unit (db) == 3 ? 4 : 3, 2));
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
   fail_if (buffers_equal (in, out));
+  fail_if (buffers_equal (rest, out));
   gst_buffer_unref (out);
   gst_buffer_unref (in);
   comp_free (&c);
+
+  /* rest-mouth=false: rest frames pass through untouched */
+  comp_new (&c, "rest-mouth=false", caps_str);
+  in = solid_frame (&info, 0, color);
+  gst_harness_push (c.u, unit_buffer (TH_UNIT_REST, 0));
+  gst_harness_push (c.v, gst_buffer_ref (in));
+  out = gst_harness_pull (c.v);
+  fail_unless (buffers_equal (in, out));
+  gst_buffer_unref (out);
+  gst_buffer_unref (in);
+  in = solid_frame (&info, 1, color);
+  fail_unless (gst_harness_push_event (c.u, gst_event_new_gap (FRAME, FRAME)));
+  gst_harness_push (c.v, gst_buffer_ref (in));
+  out = gst_harness_pull (c.v);
+  fail_unless (buffers_equal (in, out));
+  gst_buffer_unref (out);
+  gst_buffer_unref (in);
+  comp_free (&c);
+  gst_buffer_unref (rest);
 }
 GST_END_TEST;
 
@@ -421,7 +492,7 @@ GST_START_TEST (test_hole_and_rates)
   const char *caps_str = "video/x-raw, format=RGBA, width=320, height=240, framerate=50/1";
   static const guint8 color[3] = { 100, 110, 140 };
   GstVideoInfo info;
-  GstBuffer *in[6], *out[6];
+  GstBuffer *in[6], *out[6], *rest;
   Comp c;
 
   /* (a cache of one image: every new unit evicts the last) */
@@ -432,6 +503,7 @@ GST_START_TEST (test_hole_and_rates)
     GST_BUFFER_PTS (in[i]) = i * FRAME / 2;
     GST_BUFFER_DURATION (in[i]) = FRAME / 2;
   }
+  rest = rest_composite (NULL, caps_str, in[0]);
   /* units 0 (0-40 ms) and 2 (80-120 ms) at 25 fps: video frames 0, 1 | 2, 3 | 4, 5 */
   gst_harness_push (c.u, unit_buffer (5, 0));
   for (guint i = 0; i < 6; i++) {
@@ -443,8 +515,9 @@ GST_START_TEST (test_hole_and_rates)
   }
   fail_if (buffers_equal (in[0], out[0]));
   fail_unless (buffers_equal (out[0], out[1]), "one unit for two frames");
-  fail_unless (buffers_equal (in[2], out[2]), "the hole shows the background");
-  fail_unless (buffers_equal (in[3], out[3]), "the hole shows the background");
+  fail_unless (buffers_equal (rest, out[2]), "the hole shows the rest mouth");
+  fail_unless (buffers_equal (rest, out[3]), "the hole shows the rest mouth");
+  gst_buffer_unref (rest);
   fail_if (buffers_equal (in[4], out[4]));
   fail_unless (buffers_equal (out[4], out[5]));
   fail_if (buffers_equal (out[0], out[4]), "another unit, another mouth");
@@ -499,7 +572,18 @@ GST_START_TEST (test_units_eos)
   in = solid_frame (&info, 1, color);
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
-  fail_unless (buffers_equal (in, out), "the rest mouth after the units' end");
+  {
+    GstBuffer *rest = rest_composite (NULL, caps_str, in);
+    fail_unless (buffers_equal (rest, out), "the rest mouth after the units' end");
+    gst_buffer_unref (rest);
+  }
+  gst_buffer_unref (in);
+  gst_buffer_unref (out);
+  /* frames after that too */
+  in = solid_frame (&info, 2, color);
+  gst_harness_push (c.v, gst_buffer_ref (in));
+  out = gst_harness_pull (c.v);
+  fail_if (buffers_equal (in, out), "the rest mouth, not the background");
   gst_buffer_unref (in);
   gst_buffer_unref (out);
   fail_unless (gst_harness_push_event (c.v, gst_event_new_eos ()));
@@ -564,7 +648,11 @@ GST_START_TEST (test_live_late_units)
   }
   fail_unless (buffers_equal (out[0], out[1]), "held");
   fail_unless (buffers_equal (out[0], out[2]), "held");
-  fail_unless (buffers_equal (in, out[3]), "then the rest mouth");
+  {
+    GstBuffer *rest = rest_composite (NULL, caps_str, in);
+    fail_unless (buffers_equal (rest, out[3]), "then the rest mouth");
+    gst_buffer_unref (rest);
+  }
   for (guint i = 0; i < 4; i++)
     gst_buffer_unref (out[i]);
   gst_buffer_unref (in);
@@ -647,7 +735,11 @@ GST_START_TEST (test_flush)
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
   fail_unless_equals_uint64 (GST_BUFFER_PTS (out), 0);
-  fail_unless (buffers_equal (in, out));
+  {
+    GstBuffer *rest = rest_composite (NULL, caps_str, in);
+    fail_unless (buffers_equal (rest, out), "the rest mouth, not unit 7");
+    gst_buffer_unref (rest);
+  }
   gst_buffer_unref (in);
   gst_buffer_unref (out);
   comp_free (&c);
@@ -678,9 +770,20 @@ GST_START_TEST (test_alpha)
   fail_unless_equals_int (map.data[120 * stride + 160 * 4 + 3], 255);   /* mouth */
   gst_buffer_unmap (out, &map);
   gst_buffer_unref (out);
-  /* rest: transparent everywhere */
+  /* rest: the rest mouth is opaque too */
   gst_harness_push (c.u, unit_buffer (TH_UNIT_REST, 1));
   gst_harness_push (c.v, solid_frame (&info, 1, color));
+  out = gst_harness_pull (c.v);
+  gst_buffer_map (out, &map, GST_MAP_READ);
+  fail_unless_equals_int (map.data[5 * stride + 5 * 4 + 3], 0);
+  fail_unless_equals_int (map.data[120 * stride + 160 * 4 + 3], 255);
+  gst_buffer_unmap (out, &map);
+  gst_buffer_unref (out);
+  comp_free (&c);
+  /* without the rest mouth: transparent everywhere */
+  comp_new (&c, "alpha=true rest-mouth=false " PLACE_1TO1, caps_str);
+  gst_harness_push (c.u, unit_buffer (TH_UNIT_REST, 0));
+  gst_harness_push (c.v, solid_frame (&info, 0, color));
   out = gst_harness_pull (c.v);
   gst_buffer_map (out, &map, GST_MAP_READ);
   fail_unless_equals_int (map.data[120 * stride + 160 * 4 + 3], 0);
@@ -1103,7 +1206,7 @@ mouthcompositor_suite (void)
   tcase_add_test (tc, test_mouth_at_placement);
   tcase_add_test (tc, test_placement_meta);
   tcase_add_test (tc, test_rotation);
-  tcase_add_test (tc, test_rest_untouched);
+  tcase_add_test (tc, test_rest_mouth);
   tcase_add_test (tc, test_hole_and_rates);
   tcase_add_test (tc, test_units_eos);
   tcase_add_test (tc, test_video_eos);

@@ -1,0 +1,121 @@
+/* th-patch.c: the patch's box in the frame and its elliptical, feathered mask. */
+#include "th-patch.h"
+
+#include <math.h>
+#include <string.h>
+
+void
+th_patch_init (ThPatch *patch)
+{
+  memset (patch, 0, sizeof (*patch));
+}
+
+void
+th_patch_clear (ThPatch *patch)
+{
+  g_free (patch->val);
+  g_free (patch->alpha);
+  g_free (patch->dist);
+  g_free (patch->corr);
+  g_free (patch->weight);
+  th_patch_init (patch);
+}
+
+static void
+patch_reserve (ThPatch *p, gsize n)
+{
+  if (n <= p->alloc)
+    return;
+  p->val = g_renew (float, p->val, n * 3);
+  p->alpha = g_renew (float, p->alpha, n);
+  p->dist = g_renew (float, p->dist, n);
+  p->corr = g_renew (float, p->corr, n * 3);
+  p->weight = g_renew (float, p->weight, n);
+  p->alloc = n;
+}
+
+static inline float
+smoothstep (float t)
+{
+  return t * t * (3.f - 2.f * t);
+}
+
+gboolean
+th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
+                gint frame_h, float feather, gint align)
+{
+  double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
+  float i0, i1, i3, i4, s, rx, ry, r2_inner;
+  float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
+  gint x0, x1, y0, y1;
+
+  g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
+  if (fabs (det) < 1e-6 || frame_w <= 0 || frame_h <= 0)
+    return FALSE;
+  for (guint k = 0; k < 4; k++) {
+    float u = (k & 1) ? mw : 0, v = (k & 2) ? mh : 0;
+    float X = affine[0] * u + affine[1] * v + affine[2];
+    float Y = affine[3] * u + affine[4] * v + affine[5];
+    min_x = MIN (min_x, X); max_x = MAX (max_x, X);
+    min_y = MIN (min_y, Y); max_y = MAX (max_y, Y);
+  }
+  if (!(max_x > 0 && max_y > 0 && min_x < frame_w && min_y < frame_h))
+    return FALSE; /* (NaN placements too) */
+  x0 = MAX (0, (gint) floorf (min_x));
+  y0 = MAX (0, (gint) floorf (min_y));
+  x1 = MIN (frame_w, (gint) ceilf (MIN (max_x, (float) frame_w)));
+  y1 = MIN (frame_h, (gint) ceilf (MIN (max_y, (float) frame_h)));
+  x0 -= x0 % align;
+  y0 -= y0 % align;
+  x1 = MIN (frame_w, (x1 + align - 1) / align * align);
+  y1 = MIN (frame_h, (y1 + align - 1) / align * align);
+  if (x1 <= x0 || y1 <= y0)
+    return FALSE;
+
+  p->x0 = x0;
+  p->y0 = y0;
+  p->w = x1 - x0;
+  p->h = y1 - y0;
+  patch_reserve (p, (gsize) p->w * p->h);
+
+  i0 = (float) (affine[4] / det);
+  i1 = (float) (-affine[1] / det);
+  i3 = (float) (-affine[3] / det);
+  i4 = (float) (affine[0] / det);
+  s = (float) sqrt (fabs (det)); /* frame pixels per mouth pixel */
+  rx = mw / 2.f;
+  ry = mh / 2.f;
+  /* inside this the pixel is farther from the edge than the feather and the
+   * matching's ring (|grad r| <= 1 / min (rx, ry)): no square roots there */
+  {
+    float inner = 1.f - (th_patch_ring_width (feather) + 1.f) / (MIN (rx, ry) * s);
+    r2_inner = inner > 0.f ? inner * inner : 0.f;
+  }
+
+  for (gint j = 0; j < p->h; j++) {
+    float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
+    float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
+    gsize row = (gsize) j * p->w;
+    for (gint i = 0; i < p->w; i++, u += i0, v += i3) {
+      gsize k = row + i;
+      float dx = (u - rx) / rx, dy = (v - ry) / ry, r2 = dx * dx + dy * dy, d;
+
+      if (r2 >= 1.f) {
+        p->alpha[k] = 0.f;
+        p->dist[k] = -1.f;
+        continue;
+      }
+      /* distance to the ellipse, first order, in frame pixels */
+      if (r2 < r2_inner || r2 <= 1e-8f) {
+        d = G_MAXFLOAT;
+      } else {
+        float r = sqrtf (r2);
+        float g = sqrtf ((dx / rx) * (dx / rx) + (dy / ry) * (dy / ry)) / r;
+        d = (1.f - r) / g * s;
+      }
+      p->alpha[k] = feather > 0.f ? smoothstep (MIN (d / feather, 1.f)) : MIN (d + 0.5f, 1.f);
+      p->dist[k] = d;
+    }
+  }
+  return TRUE;
+}

@@ -1,0 +1,80 @@
+/* th-patch.h: the mouth patch of one video frame, and the planes it goes into.
+ *
+ * The compositor's pixel path is plain C over planes (the element only maps its
+ * frames into ThPlanes), one step per file:
+ *
+ *   th_patch_place      (here) the patch's box in the frame and its elliptical,
+ *                       feathered mask
+ *   th_warp_patch       (th-warp.h) the mouth image resampled into the patch, in
+ *                       the frame's colour space, in one step
+ *   th_color_match      (th-color-match.h) contrast and a membrane matched to the
+ *                       background under the mask's edge
+ *   th_sharpness_match  (th-sharpness.h) the patch's fine detail matched to the
+ *                       background's in the border ring
+ *   th_blend_patch      (th-blend.h) the patch blended into the planes, each
+ *                       component on its own (subsampled) grid
+ *
+ * Coordinates: frame pixel (x, y) covers [x, x+1) x [y, y+1), its centre is at
+ * (x + 0.5, y + 0.5); mouth image pixels likewise. An affine placement maps
+ * mouth image coordinates into the frame: x' = a0 u + a1 v + a2, y' = a3 u + a4 v + a5.
+ */
+#pragma once
+
+#include <glib.h>
+
+G_BEGIN_DECLS
+
+/* One 8-bit component of a frame (a plane, or one byte of packed pixels). */
+typedef struct {
+  guint8 *data;        /* sample (0, 0) */
+  gsize stride;        /* bytes from one row of samples to the next */
+  guint pstride;       /* bytes from one sample to the next in a row */
+  gint width, height;  /* samples */
+  guint ws, hs;        /* log2 subsampling: sample (sx, sy) covers frame pixels
+                        * [sx << ws, (sx + 1) << ws) x [sy << hs, (sy + 1) << hs) */
+} ThPlane;
+
+/* The sample of PLANE that covers frame pixel (X, Y). */
+static inline guint8 *
+th_plane_at (const ThPlane *plane, gint x, gint y)
+{
+  return plane->data + (gsize) (y >> plane->hs) * plane->stride
+         + (gsize) (x >> plane->ws) * plane->pstride;
+}
+
+/* The warped mouth of one frame, frame pixels x0 .. x0+w-1, y0 .. y0+h-1,
+ * row-major. Buffers grow as needed and are kept for the next frame. */
+typedef struct {
+  gint x0, y0, w, h;
+  float *val;     /* 3 per pixel: the output's colour components, 0 .. 255 */
+  float *alpha;   /* per pixel: the mask, 0 .. 1 */
+  float *dist;    /* per pixel: distance to the mask's edge, frame pixels; < 0
+                   * outside, G_MAXFLOAT deeper than the feather and its ring */
+  float *corr;    /* 3 per pixel: scratch of the colour matching (membrane) */
+  float *weight;  /* per pixel: scratch (where the membrane is known; detail) */
+  gsize alloc;    /* pixels allocated */
+} ThPatch;
+
+/* An empty patch (all zero), and freeing its buffers (it stays usable). */
+void th_patch_init (ThPatch *patch);
+void th_patch_clear (ThPatch *patch);
+
+/* Sets the patch to the bounding box of the MW x MH mouth image placed by
+ * AFFINE in a FRAME_W x FRAME_H frame, its edges on multiples of ALIGN (the
+ * chroma subsampling, so that every chroma sample is wholly in or out), and
+ * fills alpha and dist: the ellipse inscribed in the mouth image, its edge
+ * softened by a smoothstep FEATHER frame pixels wide (0: a hard edge,
+ * antialiased over one pixel). val is not touched. Returns FALSE when AFFINE is
+ * singular or nothing of the mouth lies in the frame. */
+gboolean th_patch_place (ThPatch *patch, const float affine[6], guint mw, guint mh,
+                         gint frame_w, gint frame_h, float feather, gint align);
+
+/* The width of the border ring the matching steps measure on: the pixels of
+ * the mask within this distance of its edge, frame pixels. */
+static inline float
+th_patch_ring_width (float feather)
+{
+  return MAX (feather, 2.f) + 1.f;
+}
+
+G_END_DECLS

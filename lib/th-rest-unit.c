@@ -1,0 +1,159 @@
+/* th-rest-unit.c: the database's mouth at rest. */
+#include "th-rest-unit.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+/* frames of silence wanted on either side of a rest candidate */
+#define QUIET_SIDE 2
+
+static int
+cmp_float (const void *a, const void *b)
+{
+  float x = *(const float *) a, y = *(const float *) b;
+  return (x > y) - (x < y);
+}
+
+/* Median of the N finite values of V (reordered); NaN when none. */
+static float
+median_finite (float *v, guint n)
+{
+  guint m = 0;
+  for (guint i = 0; i < n; i++)
+    if (isfinite (v[i]))
+      v[m++] = v[i];
+  if (m == 0)
+    return NAN;
+  qsort (v, m, sizeof (float), cmp_float);
+  return m % 2 ? v[m / 2] : 0.5f * (v[m / 2 - 1] + v[m / 2]);
+}
+
+/* Median and robust spread (1.4826 MAD, at least a small epsilon) of VALUES at
+ * the N units IDX; SCRATCH has room for N. */
+static void
+robust_stats (const float *values, guint stride, const guint *idx, guint n, float *scratch,
+              float *median, float *spread)
+{
+  float med, mad;
+
+  for (guint i = 0; i < n; i++)
+    scratch[i] = values[(gsize) idx[i] * stride];
+  med = median_finite (scratch, n);
+  for (guint i = 0; i < n; i++)
+    scratch[i] = fabsf (values[(gsize) idx[i] * stride] - med);
+  mad = median_finite (scratch, n);
+  *median = med;
+  *spread = isfinite (mad) ? MAX (1.4826f * mad, 1e-3f) : NAN;
+}
+
+/* Is unit U silence with QUIET_SIDE silence frames of its sequence on each side? */
+static gboolean
+quiet (const ThDb *db, const ThDbUnit *units, guint n, guint u)
+{
+  for (gint d = -QUIET_SIDE; d <= QUIET_SIDE; d++) {
+    gint v = (gint) u + d;
+    if (v < 0 || v >= (gint) n || units[v].sequence != units[u].sequence
+        || (gint) units[v].frame - (gint) units[u].frame != d || units[v].phoneme != TH_PH_SIL)
+      return FALSE;
+  }
+  return TRUE;
+}
+
+guint
+th_db_rest_unit (const ThDb *db)
+{
+  guint n = th_db_n_selectable_units (db), dim = th_db_dim (db), n_cand = 0, n_closed = 0;
+  guint best = 0;
+  ThDbUnit *units;
+  guint *cand;
+  float *geometry, *features, *scratch, q25 = NAN, w_med, w_spread, best_score = G_MAXFLOAT;
+  float *f_med, *f_spread;
+
+  g_return_val_if_fail (db != NULL, 0);
+  if (n == 0)
+    n = th_db_n_units (db);
+  if (n <= 1)
+    return 0;
+
+  units = g_new (ThDbUnit, n);
+  geometry = g_new (float, (gsize) n * TH_DB_N_GEOMETRY);
+  features = g_new (float, (gsize) n * MAX (dim, 1));
+  cand = g_new (guint, n);
+  scratch = g_new (float, n);
+  f_med = g_new0 (float, MAX (dim, 1));
+  f_spread = g_new0 (float, MAX (dim, 1));
+  for (guint u = 0; u < n; u++) {
+    th_db_get_unit (db, u, &units[u]);
+    th_db_unit_geometry (db, u, geometry + (gsize) u * TH_DB_N_GEOMETRY);
+    if (dim > 0)
+      th_db_unit_features (db, u, features + (gsize) u * dim);
+  }
+
+  /* silence away from speech, else any silence, else every unit */
+  for (guint u = 0; u < n; u++)
+    if (quiet (db, units, n, u))
+      cand[n_cand++] = u;
+  if (n_cand == 0)
+    for (guint u = 0; u < n; u++)
+      if (units[u].phoneme == TH_PH_SIL)
+        cand[n_cand++] = u;
+  if (n_cand == 0)
+    for (guint u = 0; u < n; u++)
+      cand[n_cand++] = u;
+
+  /* closed: opening at most the lower quartile */
+  for (guint i = 0; i < n_cand; i++)
+    scratch[i] = geometry[(gsize) cand[i] * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
+  {
+    guint m = 0;
+    for (guint i = 0; i < n_cand; i++)
+      if (isfinite (scratch[i]))
+        scratch[m++] = scratch[i];
+    if (m > 0) {
+      qsort (scratch, m, sizeof (float), cmp_float);
+      q25 = scratch[(m - 1) / 4];
+    }
+  }
+  for (guint i = 0; i < n_cand; i++) {
+    float o = geometry[(gsize) cand[i] * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
+    if (!isfinite (q25) || (isfinite (o) && o <= q25))
+      cand[n_closed++] = cand[i];
+  }
+  if (n_closed == 0)
+    n_closed = n_cand; /* (no finite opening among them) */
+
+  /* the most typical closed mouth */
+  robust_stats (geometry + TH_DB_GEOMETRY_WIDTH, TH_DB_N_GEOMETRY, cand, n_closed, scratch,
+                &w_med, &w_spread);
+  for (guint d = 0; d < dim; d++)
+    robust_stats (features + d, dim, cand, n_closed, scratch, &f_med[d], &f_spread[d]);
+  for (guint i = 0; i < n_closed; i++) {
+    guint u = cand[i];
+    float w = geometry[(gsize) u * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_WIDTH], score = 0.f, fz = 0.f;
+    guint nf = 0;
+    if (isfinite (w) && isfinite (w_med) && isfinite (w_spread))
+      score += ((w - w_med) / w_spread) * ((w - w_med) / w_spread);
+    for (guint d = 0; d < dim; d++) {
+      float x = features[(gsize) u * dim + d];
+      if (!isfinite (x) || !isfinite (f_med[d]) || !isfinite (f_spread[d]))
+        continue;
+      fz += ((x - f_med[d]) / f_spread[d]) * ((x - f_med[d]) / f_spread[d]);
+      nf++;
+    }
+    if (nf > 0)
+      score += fz / nf;
+    if (score < best_score) {
+      best_score = score;
+      best = u;
+    }
+  }
+
+  g_free (units);
+  g_free (geometry);
+  g_free (features);
+  g_free (cand);
+  g_free (scratch);
+  g_free (f_med);
+  g_free (f_spread);
+  return best;
+}

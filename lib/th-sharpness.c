@@ -1,0 +1,128 @@
+/* th-sharpness.c: detail matching in the border ring; the Laplacian focus measure. */
+#include "th-sharpness.h"
+
+#include <math.h>
+
+static inline gboolean
+inside (const ThPatch *p, gint i, gint j)
+{
+  return i >= 0 && j >= 0 && i < p->w && j < p->h && p->alpha[(gsize) j * p->w + i] > 0.f;
+}
+
+/* luma of the patch (val, or the detail layer in corr) at (i, j) */
+static inline float
+luma_at (const float *v3, const ThPatch *p, gint i, gint j, const float luma[3])
+{
+  const float *v = v3 + ((gsize) j * p->w + i) * 3;
+  return luma[0] * v[0] + luma[1] * v[1] + luma[2] * v[2];
+}
+
+static inline float
+background_luma (const ThPlane planes[3], gint x, gint y, const float luma[3])
+{
+  float l = 0.f;
+  for (guint c = 0; c < 3; c++)
+    if (luma[c] != 0.f)
+      l += luma[c] * *th_plane_at (&planes[c], x, y);
+  return l;
+}
+
+float
+th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const float luma[3],
+                    float max_amount)
+{
+  float ring = th_patch_ring_width (feather);
+  double a = 0, b = 0, c = 0, e = 0, k;
+  guint n = 0;
+
+  /* the detail layer: val minus its binomial blur over the mask's pixels */
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++) {
+      gsize q = (gsize) j * p->w + i;
+      float sum[3] = { 0.f, 0.f, 0.f }, wsum = 0.f;
+      if (p->alpha[q] <= 0.f)
+        continue;
+      for (gint dj = -1; dj <= 1; dj++)
+        for (gint di = -1; di <= 1; di++) {
+          float w = (di == 0 ? 2.f : 1.f) * (dj == 0 ? 2.f : 1.f);
+          const float *v;
+          if (!inside (p, i + di, j + dj))
+            continue;
+          v = p->val + ((gsize) (j + dj) * p->w + i + di) * 3;
+          sum[0] += w * v[0];
+          sum[1] += w * v[1];
+          sum[2] += w * v[2];
+          wsum += w;
+        }
+      for (guint ch = 0; ch < 3; ch++)
+        p->corr[q * 3 + ch] = p->val[q * 3 + ch] - sum[ch] / wsum;
+    }
+
+  /* Laplacian energies over the ring: of val (a), of the detail (c), their
+   * cross term (b) and of the background (e); the sharpened patch's is
+   * a + 2 k b + k^2 c */
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++) {
+      gsize q = (gsize) j * p->w + i;
+      float lv, lh, lb;
+      gint x = p->x0 + i, y = p->y0 + j;
+      if (p->alpha[q] <= 0.f || p->dist[q] > ring || !inside (p, i - 1, j)
+          || !inside (p, i + 1, j) || !inside (p, i, j - 1) || !inside (p, i, j + 1)
+          || x < 1 || y < 1 || x + 1 >= planes[0].width << planes[0].ws
+          || y + 1 >= planes[0].height << planes[0].hs)
+        continue;
+      lv = luma_at (p->val, p, i - 1, j, luma) + luma_at (p->val, p, i + 1, j, luma)
+           + luma_at (p->val, p, i, j - 1, luma) + luma_at (p->val, p, i, j + 1, luma)
+           - 4.f * luma_at (p->val, p, i, j, luma);
+      lh = luma_at (p->corr, p, i - 1, j, luma) + luma_at (p->corr, p, i + 1, j, luma)
+           + luma_at (p->corr, p, i, j - 1, luma) + luma_at (p->corr, p, i, j + 1, luma)
+           - 4.f * luma_at (p->corr, p, i, j, luma);
+      lb = background_luma (planes, x - 1, y, luma) + background_luma (planes, x + 1, y, luma)
+           + background_luma (planes, x, y - 1, luma) + background_luma (planes, x, y + 1, luma)
+           - 4.f * background_luma (planes, x, y, luma);
+      a += (double) lv * lv;
+      b += (double) lv * lh;
+      c += (double) lh * lh;
+      e += (double) lb * lb;
+      n++;
+    }
+  if (n < 8 || e <= a || c <= 0)
+    return 0.f;
+  /* the root k >= 0 of c k^2 + 2 b k + (a - e) = 0 (a - e < 0: one of each sign) */
+  k = (-b + sqrt (b * b - c * (a - e))) / c;
+  k = CLAMP (k, 0.0, (double) max_amount);
+  if (k <= 0)
+    return 0.f;
+  for (gsize q = 0; q < (gsize) p->w * p->h; q++)
+    if (p->alpha[q] > 0.f)
+      for (guint ch = 0; ch < 3; ch++)
+        p->val[q * 3 + ch] += (float) k * p->corr[q * 3 + ch];
+  return (float) k;
+}
+
+double
+th_laplacian_variance (const ThPlane *plane, const guint8 *mask, gsize mask_stride, guint *n_out)
+{
+  double s = 0, ss = 0;
+  guint n = 0;
+
+  for (gint y = 1; y + 1 < plane->height; y++) {
+    const guint8 *row = plane->data + (gsize) y * plane->stride;
+    for (gint x = 1; x + 1 < plane->width; x++) {
+      const guint8 *q = row + (gsize) x * plane->pstride;
+      double l;
+      if (mask && !mask[(gsize) y * mask_stride + x])
+        continue;
+      l = (double) q[-(gssize) plane->pstride] + q[plane->pstride] + q[-(gssize) plane->stride]
+          + q[plane->stride] - 4.0 * q[0];
+      s += l;
+      ss += l * l;
+      n++;
+    }
+  }
+  if (n_out)
+    *n_out = n;
+  if (n == 0)
+    return 0;
+  return MAX (ss / n - (s / n) * (s / n), 0.0);
+}

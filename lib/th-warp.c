@@ -1,0 +1,288 @@
+/* th-warp.c: the mouth image resampled into the patch, in one step.
+ *
+ * Two loops compute the same resampling: axis-aligned placements (no rotation,
+ * the common case of a placement from the properties) filter rows, then
+ * columns, so that each output pixel costs 2 x taps instead of taps^2; any
+ * other placement samples each pixel with the full 2-D tensor kernel. */
+#include "th-warp.h"
+
+#include <math.h>
+
+/* the widest shrink the kernel follows, and so the most taps per axis */
+#define MAX_STRETCH 8.f
+#define MAX_TAPS 48
+/* Lanczos-3 table: samples per source pixel */
+#define LANCZOS_RES 1024
+
+const char *
+th_warp_kernel_name (ThWarpKernel kernel)
+{
+  switch (kernel) {
+    case TH_WARP_BILINEAR: return "bilinear";
+    case TH_WARP_BICUBIC: return "bicubic";
+    case TH_WARP_LANCZOS3: return "lanczos3";
+  }
+  return "?";
+}
+
+static float
+kernel_radius (ThWarpKernel kernel)
+{
+  switch (kernel) {
+    case TH_WARP_BILINEAR: return 1.f;
+    case TH_WARP_BICUBIC: return 2.f;
+    case TH_WARP_LANCZOS3: return 3.f;
+  }
+  return 1.f;
+}
+
+static double
+sinc (double x)
+{
+  return x == 0.0 ? 1.0 : sin (G_PI * x) / (G_PI * x);
+}
+
+/* sinc (x) sinc (x / 3) on [0, 3], exactly 0 at whole numbers but 0 */
+static const float *
+lanczos_table (void)
+{
+  static float table[3 * LANCZOS_RES + 2];
+  static gsize done = 0;
+
+  if (g_once_init_enter (&done)) {
+    for (guint i = 0; i <= 3 * LANCZOS_RES + 1; i++) {
+      double x = (double) i / LANCZOS_RES;
+      table[i] = i % LANCZOS_RES == 0 && i > 0 ? 0.f
+                 : x >= 3.0 ? 0.f : (float) (sinc (x) * sinc (x / 3.0));
+    }
+    g_once_init_leave (&done, 1);
+  }
+  return table;
+}
+
+static inline float
+weight (ThWarpKernel kernel, const float *lanczos, float x)
+{
+  x = fabsf (x);
+  switch (kernel) {
+    case TH_WARP_BILINEAR:
+      return x < 1.f ? 1.f - x : 0.f;
+    case TH_WARP_BICUBIC:
+      if (x < 1.f)
+        return (1.5f * x - 2.5f) * x * x + 1.f;
+      if (x < 2.f)
+        return ((-0.5f * x + 2.5f) * x - 4.f) * x + 2.f;
+      return 0.f;
+    case TH_WARP_LANCZOS3: {
+      float t = x * LANCZOS_RES;
+      gint i = (gint) t;
+      if (i >= 3 * LANCZOS_RES)
+        return 0.f;
+      t -= i;
+      return lanczos[i] + t * (lanczos[i + 1] - lanczos[i]);
+    }
+  }
+  return 0.f;
+}
+
+float
+th_warp_kernel_weight (ThWarpKernel kernel, float x)
+{
+  return weight (kernel, kernel == TH_WARP_LANCZOS3 ? lanczos_table () : NULL, x);
+}
+
+/* The taps of one axis: source samples FIRST .. FIRST + N - 1 (not yet clamped
+ * to the image) with their normalized weights. */
+typedef struct {
+  gint first;
+  guint n;
+  float w[MAX_TAPS];
+} Taps;
+
+/* The kernel at source position POS (in sample indices: pixel centre i is at
+ * i), stretched by STRETCH >= 1. */
+static void
+taps_at (ThWarpKernel kernel, const float *lanczos, float radius, float stretch, float pos,
+         Taps *t)
+{
+  float reach = radius * stretch, sum = 0.f;
+
+  t->first = (gint) floorf (pos - reach) + 1;
+  t->n = MIN ((guint) (2.f * ceilf (reach)), MAX_TAPS);
+  for (guint k = 0; k < t->n; k++) {
+    t->w[k] = weight (kernel, lanczos, (t->first + (gint) k - pos) / stretch);
+    sum += t->w[k];
+  }
+  if (sum != 0.f && sum != 1.f)
+    for (guint k = 0; k < t->n; k++)
+      t->w[k] /= sum;
+}
+
+static inline gint
+clampi (gint v, gint hi)
+{
+  return v < 0 ? 0 : v > hi ? hi : v;
+}
+
+static inline float
+stretch_of (double scale)
+{
+  /* scale: frame pixels per mouth pixel; a shrink widens the kernel */
+  double f = scale > 0 && scale < 1.0 ? 1.0 / scale : 1.0;
+  return (float) MIN (f, MAX_STRETCH);
+}
+
+/* Each pixel on its own: any affine placement. */
+static void
+warp_general (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
+              const double inv[4], ThWarpKernel kernel, const ThColorTransform *ct)
+{
+  const float *lanczos = kernel == TH_WARP_LANCZOS3 ? lanczos_table () : NULL;
+  float radius = kernel_radius (kernel);
+  float stretch = stretch_of (sqrt (fabs ((double) affine[0] * affine[4]
+                                          - (double) affine[1] * affine[3])));
+  Taps tx, ty;
+
+  for (gint j = 0; j < p->h; j++) {
+    double Y = p->y0 + j + 0.5 - affine[5];
+    for (gint i = 0; i < p->w; i++) {
+      gsize k = (gsize) j * p->w + i;
+      double X = p->x0 + i + 0.5 - affine[2];
+      float acc[3] = { 0.f, 0.f, 0.f };
+
+      if (p->alpha[k] <= 0.f)
+        continue;
+      /* pixel centres of the image at integer + 0.5 */
+      taps_at (kernel, lanczos, radius, stretch, (float) (inv[0] * X + inv[1] * Y) - 0.5f, &tx);
+      taps_at (kernel, lanczos, radius, stretch, (float) (inv[2] * X + inv[3] * Y) - 0.5f, &ty);
+      for (guint r = 0; r < ty.n; r++) {
+        const guint8 *row;
+        float h[3] = { 0.f, 0.f, 0.f };
+        if (ty.w[r] == 0.f)
+          continue;
+        row = rgb + (gsize) clampi (ty.first + (gint) r, (gint) mh - 1) * mw * 3;
+        for (guint c = 0; c < tx.n; c++) {
+          const guint8 *s;
+          if (tx.w[c] == 0.f)
+            continue;
+          s = row + (gsize) clampi (tx.first + (gint) c, (gint) mw - 1) * 3;
+          h[0] += tx.w[c] * s[0];
+          h[1] += tx.w[c] * s[1];
+          h[2] += tx.w[c] * s[2];
+        }
+        acc[0] += ty.w[r] * h[0];
+        acc[1] += ty.w[r] * h[1];
+        acc[2] += ty.w[r] * h[2];
+      }
+      th_color_transform_apply (ct, acc, p->val + k * 3);
+    }
+  }
+}
+
+/* No rotation: the same kernel applied to rows, then columns. */
+static void
+warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
+                ThWarpKernel kernel, const ThColorTransform *ct)
+{
+  const float *lanczos = kernel == TH_WARP_LANCZOS3 ? lanczos_table () : NULL;
+  float radius = kernel_radius (kernel);
+  Taps *cols = g_new (Taps, p->w), *rows = g_new (Taps, p->h);
+  gint r_min = G_MAXINT, r_max = -1, n_rows;
+  float *hor;
+
+  for (gint i = 0; i < p->w; i++)
+    taps_at (kernel, lanczos, radius, stretch_of (fabs (affine[0])),
+             (float) ((p->x0 + i + 0.5 - affine[2]) / affine[0]) - 0.5f, &cols[i]);
+  for (gint j = 0; j < p->h; j++) {
+    Taps *t = &rows[j];
+    gboolean any = FALSE;
+    taps_at (kernel, lanczos, radius, stretch_of (fabs (affine[4])),
+             (float) ((p->y0 + j + 0.5 - affine[5]) / affine[4]) - 0.5f, t);
+    for (gint i = 0; i < p->w && !any; i++)
+      any = p->alpha[(gsize) j * p->w + i] > 0.f;
+    if (!any) {
+      t->n = 0; /* no pixel of this row is drawn */
+      continue;
+    }
+    for (guint r = 0; r < t->n; r++) {
+      gint y = clampi (t->first + (gint) r, (gint) mh - 1);
+      r_min = MIN (r_min, y);
+      r_max = MAX (r_max, y);
+    }
+  }
+  if (r_max < 0) {
+    g_free (cols);
+    g_free (rows);
+    return;
+  }
+
+  /* the rows of the image the columns need, filtered horizontally */
+  n_rows = r_max - r_min + 1;
+  hor = g_new (float, (gsize) n_rows * p->w * 3);
+  for (gint y = r_min; y <= r_max; y++) {
+    const guint8 *row = rgb + (gsize) y * mw * 3;
+    float *out = hor + (gsize) (y - r_min) * p->w * 3;
+    for (gint i = 0; i < p->w; i++, out += 3) {
+      const Taps *t = &cols[i];
+      float h[3] = { 0.f, 0.f, 0.f };
+      for (guint c = 0; c < t->n; c++) {
+        const guint8 *s;
+        if (t->w[c] == 0.f)
+          continue;
+        s = row + (gsize) clampi (t->first + (gint) c, (gint) mw - 1) * 3;
+        h[0] += t->w[c] * s[0];
+        h[1] += t->w[c] * s[1];
+        h[2] += t->w[c] * s[2];
+      }
+      out[0] = h[0];
+      out[1] = h[1];
+      out[2] = h[2];
+    }
+  }
+  for (gint j = 0; j < p->h; j++) {
+    const Taps *t = &rows[j];
+    for (gint i = 0; i < p->w; i++) {
+      gsize k = (gsize) j * p->w + i;
+      float acc[3] = { 0.f, 0.f, 0.f };
+      if (p->alpha[k] <= 0.f)
+        continue;
+      for (guint r = 0; r < t->n; r++) {
+        const float *h;
+        if (t->w[r] == 0.f)
+          continue;
+        h = hor + ((gsize) (clampi (t->first + (gint) r, (gint) mh - 1) - r_min) * p->w + i) * 3;
+        acc[0] += t->w[r] * h[0];
+        acc[1] += t->w[r] * h[1];
+        acc[2] += t->w[r] * h[2];
+      }
+      th_color_transform_apply (ct, acc, p->val + k * 3);
+    }
+  }
+  g_free (hor);
+  g_free (cols);
+  g_free (rows);
+}
+
+gboolean
+th_warp_patch (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
+               ThWarpKernel kernel, const ThColorTransform *ct)
+{
+  double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
+  double inv[4];
+
+  g_return_val_if_fail (p != NULL && rgb != NULL && mw > 0 && mh > 0 && ct != NULL, FALSE);
+  if (!(fabs (det) >= 1e-6))
+    return FALSE;
+  if (p->w <= 0 || p->h <= 0)
+    return TRUE;
+  if (affine[1] == 0.f && affine[3] == 0.f) {
+    warp_separable (p, rgb, mw, mh, affine, kernel, ct);
+    return TRUE;
+  }
+  inv[0] = affine[4] / det;
+  inv[1] = -affine[1] / det;
+  inv[2] = -affine[3] / det;
+  inv[3] = affine[0] / det;
+  warp_general (p, rgb, mw, mh, affine, inv, kernel, ct);
+  return TRUE;
+}

@@ -1,0 +1,181 @@
+/* Tests of th_db_rest_unit: the closed, typical silence frame away from speech,
+ * never a held-out unit, fallbacks without silence, random databases. */
+#include <glib/gstdio.h>
+#include <math.h>
+#include <string.h>
+
+#include "th-check.h"
+#include "th-rest-unit.h"
+
+#define MW 8
+#define MH 6
+
+typedef struct {
+  ThPhoneme phoneme;
+  float opening, width, f0, f1;
+} Frame;
+
+/* Writes sequences of frames (N_SEQ of them, N frames each; the last one held
+ * out when HELD_LAST) into a temporary file and opens it. */
+static ThDb *
+db_of (const Frame *const *seqs, const guint *n, guint n_seq, gboolean held_last)
+{
+  static const guint groups[] = { 2 };
+  g_autoptr (ThDbWriter) writer = th_db_writer_new (25, 1, MW, MH, 1, groups);
+  g_autofree char *path = NULL;
+  guint8 rgb[MW * MH * 3];
+  GError *error = NULL;
+  ThDb *db;
+  int fd;
+
+  for (guint s = 0; s < n_seq; s++) {
+    g_autofree char *name = g_strdup_printf ("seq%u", s);
+    guint seq = th_db_writer_add_sequence (writer, name, held_last && s == n_seq - 1);
+    for (guint f = 0; f < n[s]; f++) {
+      const Frame *fr = &seqs[s][f];
+      const float x[2] = { fr->f0, fr->f1 };
+      const float geometry[TH_DB_N_GEOMETRY] = { fr->opening, fr->width, 0.f, 0.f };
+      memset (rgb, (guint8) (s * 40 + f), sizeof (rgb));
+      ck_assert_msg (th_db_writer_add_unit (writer, seq, f, fr->phoneme, x, geometry, rgb,
+                                            &error), "%s", error ? error->message : "");
+    }
+  }
+  fd = g_file_open_tmp ("rest-unit-XXXXXX.thdb", &path, &error);
+  ck_assert_int_ge (fd, 0);
+  g_close (fd, NULL);
+  ck_assert_msg (th_db_writer_write (writer, path, &error), "%s", error ? error->message : "");
+  db = th_db_open (path, &error);
+  ck_assert_msg (db != NULL, "%s", error ? error->message : "");
+  g_unlink (path);
+  return db;
+}
+
+#define S(o, w, a, b) { TH_PH_SIL, o, w, a, b }
+#define A(o, w) { TH_PH_AA, o, w, 3.f, 3.f }
+
+/* Silence runs at both ends: only frames 2 .. 9 have two silence frames either
+ * side. Of those the closed ones (opening <= lower quartile 0.5) are 3, 5, 7,
+ * and 7 has the median width and features. The very closed silence frames next
+ * to speech (0, 1, 10, 11, 16 .. 19) and the held-out sequence are never taken. */
+START_TEST (test_choice)
+{
+  static const Frame seq0[20] = {
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    S (4.0f, 30, 2, 2), S (0.5f, 30, 1.0f, 1.0f), S (0.6f, 30, 2, 2), S (0.4f, 22, 5.f, 5.f),
+    S (3.0f, 30, 2, 2), S (0.5f, 29, 1.2f, 1.1f), S (5.0f, 30, 2, 2), S (0.7f, 30, 2, 2),
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    A (8, 35), A (9, 36), A (8, 35), A (7, 34),
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    S (0.1f, 29, 1.2f, 1.1f),
+  };
+  static Frame held[10];
+  const Frame *seqs[2] = { seq0, held };
+  const guint n[2] = { 20, 10 };
+  ThDb *db;
+
+  for (guint f = 0; f < 10; f++)
+    held[f] = (Frame) S (0.f, 29, 1.2f, 1.1f);
+  db = db_of (seqs, n, 2, TRUE);
+  ck_assert_uint_eq (th_db_n_selectable_units (db), 20);
+  ck_assert_uint_eq (th_db_rest_unit (db), 7);
+  /* the same again */
+  ck_assert_uint_eq (th_db_rest_unit (db), 7);
+  th_db_unref (db);
+}
+END_TEST
+
+/* No frame has silence on both sides: all silence frames compete. */
+START_TEST (test_no_quiet_silence)
+{
+  static const Frame seq0[8] = {
+    S (2.0f, 30, 1, 1), A (8, 35), S (0.3f, 28, 1, 1), A (8, 35),
+    S (0.2f, 29, 1, 1), A (8, 35), S (3.0f, 31, 1, 1), A (8, 35),
+  };
+  const Frame *seqs[1] = { seq0 };
+  const guint n[1] = { 8 };
+  ThDb *db = db_of (seqs, n, 1, FALSE);
+
+  /* closed: opening <= the lower quartile of 0.2, 0.3, 2, 3: unit 4 */
+  ck_assert_uint_eq (th_db_rest_unit (db), 4);
+  th_db_unref (db);
+}
+END_TEST
+
+/* No silence at all: the most closed, typical unit of all. */
+START_TEST (test_no_silence)
+{
+  static const Frame seq0[5] = { A (8, 35), A (1, 30), A (9, 36), A (7, 34), A (6, 33) };
+  const Frame *seqs[1] = { seq0 };
+  const guint n[1] = { 5 };
+  ThDb *db = db_of (seqs, n, 1, FALSE);
+
+  /* closed: openings 1 and 6 (units 1, 4), as typical as each other: the first */
+  ck_assert_uint_eq (th_db_rest_unit (db), 1);
+  th_db_unref (db);
+}
+END_TEST
+
+/* Random databases: a silence unit, more closed than most silence, selectable,
+ * the same for the same seed. */
+START_TEST (test_random)
+{
+  for (guint32 seed = 1; seed <= 3; seed++) {
+    ThDbRandomOptions options;
+    g_autoptr (ThDbWriter) writer = NULL;
+    g_autofree char *path = NULL;
+    g_autofree float *open = NULL;
+    GError *error = NULL;
+    ThDb *db, *again;
+    ThDbUnit unit;
+    float geometry[TH_DB_N_GEOMETRY], rest_opening;
+    guint rest, n_sil = 0, n_below = 0;
+    int fd = g_file_open_tmp ("rest-unit-XXXXXX.thdb", &path, &error);
+
+    ck_assert_int_ge (fd, 0);
+    g_close (fd, NULL);
+    th_db_random_options_init (&options, 400, seed);
+    writer = th_db_writer_new_random (&options);
+    ck_assert (th_db_writer_write (writer, path, &error));
+    db = th_db_open (path, &error);
+    again = th_db_open (path, &error);
+    ck_assert (db && again);
+    rest = th_db_rest_unit (db);
+    ck_assert_uint_eq (rest, th_db_rest_unit (again));
+    ck_assert_uint_lt (rest, th_db_n_selectable_units (db));
+    th_db_get_unit (db, rest, &unit);
+    ck_assert_int_eq (unit.phoneme, TH_PH_SIL);
+    th_db_unit_geometry (db, rest, geometry);
+    rest_opening = geometry[TH_DB_GEOMETRY_OPENING];
+    for (guint u = 0; u < th_db_n_selectable_units (db); u++) {
+      th_db_get_unit (db, u, &unit);
+      if (unit.phoneme != TH_PH_SIL)
+        continue;
+      th_db_unit_geometry (db, u, geometry);
+      n_sil++;
+      n_below += geometry[TH_DB_GEOMETRY_OPENING] < rest_opening;
+    }
+    /* in the lower quartile of the silence units' opening */
+    ck_assert_msg (n_sil > 10 && n_below * 4 <= n_sil, "seed %u: %u of %u silence units closer",
+                   seed, n_below, n_sil);
+    th_db_unref (db);
+    th_db_unref (again);
+    g_unlink (path);
+  }
+}
+END_TEST
+
+static Suite *
+rest_unit_suite (void)
+{
+  Suite *s = suite_create ("rest-unit");
+  TCase *tc = tcase_create ("general");
+
+  tcase_add_test (tc, test_choice);
+  tcase_add_test (tc, test_no_quiet_silence);
+  tcase_add_test (tc, test_no_silence);
+  tcase_add_test (tc, test_random);
+  suite_add_tcase (s, tc);
+  return s;
+}
+
+TH_CHECK_MAIN (rest_unit_suite)

@@ -1,0 +1,298 @@
+/* Tests of th-warp and th-color: kernel properties, exact copies at 1:1,
+ * accuracy against an analytic image under scale and rotation, detail kept on a
+ * half-pixel shift, no aliasing when shrinking, the colour components. */
+#include <math.h>
+#include <string.h>
+
+#include "th-check.h"
+#include "th-warp.h"
+
+#define MW 64
+#define MH 48
+
+static const ThWarpKernel kernels[] = { TH_WARP_BILINEAR, TH_WARP_BICUBIC, TH_WARP_LANCZOS3 };
+
+/* A patch over the whole W x H frame, alpha 1 wherever the mouth lies. */
+static void
+place (ThPatch *p, const float a[6], gint w, gint h)
+{
+  th_patch_init (p);
+  ck_assert (th_patch_place (p, a, MW, MH, w, h, 0.f, 1));
+}
+
+static guint8 *
+image_new (double (*f) (double u, double v, guint c))
+{
+  guint8 *img = g_malloc (MW * MH * 3);
+  for (guint v = 0; v < MH; v++)
+    for (guint u = 0; u < MW; u++)
+      for (guint c = 0; c < 3; c++)
+        img[(v * MW + u) * 3 + c] = (guint8) CLAMP (lrint (f (u + 0.5, v + 0.5, c)), 0, 255);
+  return img;
+}
+
+static double
+noise (double u, double v, guint c)
+{
+  guint32 h = (guint32) (u * 7919 + v * 104729 + c * 1299709);
+  h ^= h >> 13;
+  h *= 0x5bd1e995;
+  h ^= h >> 15;
+  return h % 256;
+}
+
+static double
+smooth (double u, double v, guint c)
+{
+  return 128 + 60 * sin (2 * G_PI * u / 16 + c) * cos (2 * G_PI * v / 12);
+}
+
+static double
+stripes (double u, double v, guint c)
+{
+  (void) v;
+  (void) c;
+  /* period 4 pixels, 64 .. 192 */
+  return 128 + 64 * sin (2 * G_PI * (u - 0.5) / 4 + G_PI / 4) * G_SQRT2;
+}
+
+static double
+checker (double u, double v, guint c)
+{
+  (void) c;
+  return (((gint) u + (gint) v) & 1) ? 200 : 56;
+}
+
+START_TEST (test_kernel_weights)
+{
+  for (guint k = 0; k < G_N_ELEMENTS (kernels); k++) {
+    ck_assert_float_eq (th_warp_kernel_weight (kernels[k], 0.f), 1.f);
+    for (gint n = 1; n <= 3; n++) {
+      ck_assert_float_eq (th_warp_kernel_weight (kernels[k], (float) n), 0.f);
+      ck_assert_float_eq (th_warp_kernel_weight (kernels[k], (float) -n), 0.f);
+    }
+    ck_assert_float_eq (th_warp_kernel_weight (kernels[k], 3.5f), 0.f);
+  }
+  /* bilinear and Catmull-Rom are partitions of unity */
+  for (float t = 0.05f; t < 1.f; t += 0.1f) {
+    double sum_l = 0, sum_c = 0;
+    for (gint i = -2; i <= 3; i++) {
+      sum_l += th_warp_kernel_weight (TH_WARP_BILINEAR, i - t);
+      sum_c += th_warp_kernel_weight (TH_WARP_BICUBIC, i - t);
+    }
+    ck_assert_double_eq_tol (sum_l, 1.0, 1e-6);
+    ck_assert_double_eq_tol (sum_c, 1.0, 1e-6);
+  }
+  ck_assert_str_eq (th_warp_kernel_name (TH_WARP_LANCZOS3), "lanczos3");
+}
+END_TEST
+
+/* 1:1 at a whole-pixel offset copies the image exactly, with every kernel,
+ * unrotated (separable loop) and turned by 90 degrees (the per-pixel loop). */
+START_TEST (test_exact_copy)
+{
+  g_autofree guint8 *img = image_new (noise);
+  ThColorTransform ct;
+  th_color_transform_identity (&ct);
+
+  for (guint k = 0; k < G_N_ELEMENTS (kernels); k++)
+    for (guint turn = 0; turn < 2; turn++) {
+      /* turned: (u, v) -> (100 - v, 20 + u) */
+      const float straight[6] = { 1, 0, 10, 0, 1, 7 }, turned[6] = { 0, -1, 100, 1, 0, 20 };
+      const float *a = turn ? turned : straight;
+      ThPatch p;
+      guint checked = 0;
+
+      place (&p, a, 160, 120);
+      ck_assert (th_warp_patch (&p, img, MW, MH, a, kernels[k], &ct));
+      for (gint j = 0; j < p.h; j++)
+        for (gint i = 0; i < p.w; i++) {
+          gsize q = (gsize) j * p.w + i;
+          gint x = p.x0 + i, y = p.y0 + j, u, v;
+          if (p.alpha[q] <= 0.f)
+            continue;
+          u = turn ? y - 20 : x - 10;
+          v = turn ? 100 - 1 - x : y - 7;
+          ck_assert (u >= 0 && u < MW && v >= 0 && v < MH);
+          for (guint c = 0; c < 3; c++)
+            ck_assert_msg (fabsf (p.val[q * 3 + c] - img[(v * MW + u) * 3 + c]) < 1e-3f,
+                           "%s turn %u (%d, %d) c %u: %.3f vs %u",
+                           th_warp_kernel_name (kernels[k]), turn, x, y, c, p.val[q * 3 + c],
+                           img[(v * MW + u) * 3 + c]);
+          checked++;
+        }
+      ck_assert_uint_gt (checked, 2000);
+      th_patch_clear (&p);
+    }
+}
+END_TEST
+
+/* RMS error against the analytic image at the mapped points, pixels well inside. */
+static double
+warp_error (ThWarpKernel kernel, const float a[6], double *max_err)
+{
+  g_autofree guint8 *img = image_new (smooth);
+  double det = a[0] * a[4] - a[1] * a[3], sum = 0;
+  ThColorTransform ct;
+  ThPatch p;
+  guint n = 0;
+
+  th_color_transform_identity (&ct);
+  place (&p, a, 320, 240);
+  ck_assert (th_warp_patch (&p, img, MW, MH, a, kernel, &ct));
+  *max_err = 0;
+  for (gint j = 0; j < p.h; j++)
+    for (gint i = 0; i < p.w; i++) {
+      gsize q = (gsize) j * p.w + i;
+      double X = p.x0 + i + 0.5 - a[2], Y = p.y0 + j + 0.5 - a[5];
+      double u = (a[4] * X - a[1] * Y) / det, v = (-a[3] * X + a[0] * Y) / det;
+      if (p.alpha[q] <= 0.f || u < 3 || v < 3 || u > MW - 3 || v > MH - 3)
+        continue;
+      for (guint c = 0; c < 3; c++) {
+        double e = p.val[q * 3 + c] - smooth (u, v, c);
+        sum += e * e;
+        *max_err = MAX (*max_err, fabs (e));
+        n++;
+      }
+    }
+  th_patch_clear (&p);
+  ck_assert_uint_gt (n, 3000);
+  return sqrt (sum / n);
+}
+
+START_TEST (test_accuracy)
+{
+  /* 1.7x, turned by 20 degrees, at a fractional offset */
+  double c = cos (20 * G_PI / 180) * 1.7, s = sin (20 * G_PI / 180) * 1.7, max_l, max_c, max_3;
+  const float a[6] = { (float) c, (float) -s, 130.3f, (float) s, (float) c, 40.6f };
+  double e_l = warp_error (TH_WARP_BILINEAR, a, &max_l);
+  double e_c = warp_error (TH_WARP_BICUBIC, a, &max_c);
+  double e_3 = warp_error (TH_WARP_LANCZOS3, a, &max_3);
+
+  /* (measured: bilinear 1.17 RMS, 3.5 max; bicubic 0.24, 0.68; Lanczos-3 0.30,
+   * 0.88; the image itself is rounded to whole levels) */
+  ck_assert_msg (e_c < 0.5 && max_c < 1.5, "bicubic: RMS %.2f, max %.2f", e_c, max_c);
+  ck_assert_msg (e_3 < 0.5 && max_3 < 1.5, "lanczos3: RMS %.2f, max %.2f", e_3, max_3);
+  ck_assert_msg (e_c < 0.4 * e_l, "bicubic %.2f against bilinear %.2f", e_c, e_l);
+}
+END_TEST
+
+/* Stripes of a 4-pixel period shifted by half a pixel: the contrast that stays. */
+static double
+shifted_contrast (ThWarpKernel kernel)
+{
+  g_autofree guint8 *img = image_new (stripes);
+  const float a[6] = { 1, 0, 20.5f, 0, 1, 10 };
+  double lo = 255, hi = 0;
+  ThColorTransform ct;
+  ThPatch p;
+
+  th_color_transform_identity (&ct);
+  place (&p, a, 160, 120);
+  ck_assert (th_warp_patch (&p, img, MW, MH, a, kernel, &ct));
+  for (gint i = 12; i < 52; i++) {
+    /* the middle row, away from the image's edges */
+    gsize q = (gsize) (24 + 10 - p.y0) * p.w + (20 + i - p.x0);
+    lo = MIN (lo, p.val[q * 3]);
+    hi = MAX (hi, p.val[q * 3]);
+  }
+  th_patch_clear (&p);
+  /* against the sinusoid's full swing, which the shifted samples hit at its peaks */
+  return (hi - lo) / (2 * 64 * G_SQRT2);
+}
+
+START_TEST (test_detail_kept)
+{
+  double l = shifted_contrast (TH_WARP_BILINEAR), c = shifted_contrast (TH_WARP_BICUBIC);
+  double s = shifted_contrast (TH_WARP_LANCZOS3);
+
+  /* bilinear: cos (pi / 4) = 0.71; Catmull-Rom 0.88; Lanczos-3 more */
+  ck_assert_msg (l < 0.75, "bilinear keeps %.2f", l);
+  ck_assert_msg (c > 0.85, "bicubic keeps %.2f", c);
+  ck_assert_msg (s > c, "lanczos3 keeps %.2f, bicubic %.2f", s, c);
+}
+END_TEST
+
+/* Shrinking a checkerboard (all Nyquist) by 2 gives its mean, not a pattern. */
+START_TEST (test_shrink_no_alias)
+{
+  g_autofree guint8 *img = image_new (checker);
+  const float a[6] = { 0.5f, 0, 30.25f, 0, 0.5f, 20.25f };
+  ThColorTransform ct;
+
+  th_color_transform_identity (&ct);
+  for (guint k = 0; k < G_N_ELEMENTS (kernels); k++) {
+    double sum = 0, sum2 = 0;
+    guint n = 0;
+    ThPatch p;
+    place (&p, a, 160, 120);
+    ck_assert (th_warp_patch (&p, img, MW, MH, a, kernels[k], &ct));
+    for (gsize q = 0; q < (gsize) p.w * p.h; q++)
+      if (p.alpha[q] >= 1.f) {
+        sum += p.val[q * 3];
+        sum2 += p.val[q * 3] * p.val[q * 3];
+        n++;
+      }
+    ck_assert_uint_gt (n, 100);
+    {
+      double mean = sum / n, sd = sqrt (MAX (sum2 / n - mean * mean, 0.0));
+      ck_assert_msg (fabs (mean - 128) < 3 && sd < 6, "%s: mean %.1f, sd %.1f",
+                     th_warp_kernel_name (kernels[k]), mean, sd);
+    }
+    th_patch_clear (&p);
+  }
+}
+END_TEST
+
+START_TEST (test_ycbcr)
+{
+  static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
+  const float white[3] = { 255, 255, 255 }, red[3] = { 255, 0, 0 };
+  ThColorTransform ct;
+  float out[3];
+
+  th_color_transform_ycbcr (&ct, 0.299, 0.114, offset, scale);
+  th_color_transform_apply (&ct, white, out);
+  ck_assert_float_eq_tol (out[0], 235.f, 1e-3f);
+  ck_assert_float_eq_tol (out[1], 128.f, 1e-3f);
+  ck_assert_float_eq_tol (out[2], 128.f, 1e-3f);
+  th_color_transform_apply (&ct, red, out);
+  ck_assert_float_eq_tol (out[0], 16.f + 219.f * 0.299f, 1e-3f);
+  ck_assert_float_eq_tol (out[2], 240.f, 1e-3f); /* Cr of pure red: the top */
+}
+END_TEST
+
+START_TEST (test_singular)
+{
+  g_autofree guint8 *img = image_new (noise);
+  const float flat[6] = { 1, 0, 10, 0, 0, 10 }, ok[6] = { 1, 0, 10, 0, 1, 10 };
+  ThColorTransform ct;
+  ThPatch p;
+
+  th_color_transform_identity (&ct);
+  th_patch_init (&p);
+  ck_assert (!th_patch_place (&p, flat, MW, MH, 160, 120, 4.f, 1));
+  ck_assert (th_patch_place (&p, ok, MW, MH, 160, 120, 4.f, 1));
+  ck_assert (!th_warp_patch (&p, img, MW, MH, flat, TH_WARP_BICUBIC, &ct));
+  th_patch_clear (&p);
+}
+END_TEST
+
+static Suite *
+warp_suite (void)
+{
+  Suite *s = suite_create ("warp");
+  TCase *tc = tcase_create ("general");
+
+  tcase_add_test (tc, test_kernel_weights);
+  tcase_add_test (tc, test_exact_copy);
+  tcase_add_test (tc, test_accuracy);
+  tcase_add_test (tc, test_detail_kept);
+  tcase_add_test (tc, test_shrink_no_alias);
+  tcase_add_test (tc, test_ycbcr);
+  tcase_add_test (tc, test_singular);
+  suite_add_tcase (s, tc);
+  return s;
+}
+
+TH_CHECK_MAIN (warp_suite)
