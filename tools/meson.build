@@ -78,6 +78,12 @@ if have_gst and get_option('bench').allowed()
   benchmark('compositor', th_bench_compositor, args : ['--frames', '300'],
     env : {'GST_PLUGIN_PATH_1_0' : plugin_dir},
     depends : gst_plugin, timeout : 600)
+  # th-bench-sharpness: mouth/cheek Laplacian variance of the composited frames
+  # against the recording's, per kernel and detail matching (a database file)
+  th_bench_sharpness = executable('th-bench-sharpness', 'th-bench-sharpness.c', 'th-db-png.c',
+    dependencies : [th_dep, gst_dep, gstvideo_dep, dependency('libpng'),
+      dependency('gstreamer-app-1.0', version : gst_req)],
+    install : true)
 endif
 
 # th-eval: FIDM of unit selection on held-out sentences; th-train: Pareto optimization
