@@ -13,6 +13,11 @@ test_env.set('G_DEBUG', 'fatal-criticals')
 lib_tests = {
   'phoneme' : ['lib/test-phoneme.c'],
   'timing' : ['lib/test-timing.c'],
+  # the compositor's pixel path and its rest mouth
+  'warp' : ['lib/test-warp.c'],
+  'blend' : ['lib/test-blend.c'],
+  'color-match' : ['lib/test-color-match.c'],
+  'rest-unit' : ['lib/test-rest-unit.c'],
   'cost' : ['lib/test-cost.c'],
   'viterbi' : ['lib/test-viterbi.c'],
   'metrics' : ['lib/test-metrics.c'],
@@ -20,11 +25,7 @@ lib_tests = {
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
   'atomic-file' : ['lib/test-atomic-file.c'],
-  # the compositor's pixel path and its rest mouth
-  'warp' : ['lib/test-warp.c'],
-  'blend' : ['lib/test-blend.c'],
-  'color-match' : ['lib/test-color-match.c'],
-  'rest-unit' : ['lib/test-rest-unit.c'],
+  'hostile' : ['lib/test-hostile.c'],
 }
 
 foreach name, srcs : lib_tests
