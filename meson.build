@@ -10,6 +10,7 @@ project('talkinghead', ['c', 'cpp'],
   ])
 
 cc = meson.get_compiler('c')
+fs = import('fs')
 
 # Warnings beyond warning_level=2, added where the compiler knows them.
 warning_flags = [
@@ -70,6 +71,34 @@ elif not opencv_dep.found()
   if opencv_ok
     opencv_dep = declare_dependency(dependencies : opencv_libs,
       compile_args : ['-isystem' + opencv_inc_dir])
+  endif
+endif
+
+# dlib (C++ only, behind lib/th-landmarks.h): the 68-point face landmarks of the
+# analysis. dlib-1.pc names development links of BLAS/LAPACK that Debian's runtime
+# packages lack, so the library is looked up and BLAS/LAPACK linked by full path.
+dlib_dep = dependency('', required : false)
+if not get_option('dlib').disabled() and opencv_dep.found()
+  cxx = meson.get_compiler('cpp')
+  dlib_lib = cxx.find_library('dlib', required : get_option('dlib'))
+  dlib_extra = []
+  foreach so : ['liblapack.so.3', 'libblas.so.3']
+    found = ''
+    foreach d : ['/usr/lib/x86_64-linux-gnu', '/usr/lib/aarch64-linux-gnu', '/usr/lib64',
+                 '/usr/lib']
+      if found == '' and fs.exists(d / so)
+        found = d / so
+      endif
+    endforeach
+    if found != ''
+      dlib_extra += [found]
+    endif
+  endforeach
+  dlib_ok = dlib_lib.found() and dlib_extra.length() == 2 and cxx.has_header(
+    'dlib/image_processing/shape_predictor.h', required : get_option('dlib'))
+  if dlib_ok
+    dlib_dep = declare_dependency(dependencies : [dlib_lib, dependency('threads')],
+      link_args : dlib_extra)
   endif
 endif
 

@@ -77,12 +77,16 @@ endif
 
 # Face finding, head-motion compensation and mouth extraction (OpenCV, C++ behind
 # th-mouth-track.h). Apart from libtalkinghead so that only the analysis links OpenCV.
+# The 68-point landmarks (dlib, th-landmarks.h) join it where dlib is found.
 have_mouth_track = opencv_dep.found()
+have_landmarks = have_mouth_track and dlib_dep.found()
 if have_mouth_track
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
-    dependencies : [glib_dep, opencv_dep],
+    have_landmarks ? files('th-landmarks.cpp') : [],
+    dependencies : [glib_dep, opencv_dep, dlib_dep],
     override_options : ['optimization=3'])
   th_mouth_track_dep = declare_dependency(link_with : th_mouth_track_lib,
     include_directories : include_directories('.'),
-    dependencies : [th_dep, opencv_dep])
+    compile_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
+    dependencies : [th_dep, opencv_dep, dlib_dep])
 endif

@@ -34,6 +34,7 @@ typedef enum {
   TH_MOUTH_TRACK_ERROR_CASCADE,   /* the Haar cascade files cannot be loaded */
   TH_MOUTH_TRACK_ERROR_INVALID,   /* a region outside the image, a bad size */
   TH_MOUTH_TRACK_ERROR_LOST,      /* registration failed on a frame */
+  TH_MOUTH_TRACK_ERROR_MODEL,     /* the landmark model file cannot be loaded */
 } ThMouthTrackError;
 
 typedef struct {

@@ -80,6 +80,23 @@ if have_mouth_track
     dependencies : [th_mouth_track_dep, check_dep])
   test('mouth', exe, env : test_env, suite : 'lib', timeout : 300)
 endif
+# the 68-point landmarks (dlib): on the synthetic speaker where it renders, on a GRID
+# frame where GStreamer decodes
+if have_landmarks
+  lm_deps = [th_mouth_track_dep, check_dep]
+  lm_args = []
+  if have_render and espeak_dep.found()
+    lm_deps += th_render_dep
+    lm_args += '-DTH_HAVE_RENDER=1'
+  endif
+  if is_variable('th_media_video_dep')
+    lm_deps += th_media_video_dep
+    lm_args += '-DTH_HAVE_MEDIA_VIDEO=1'
+  endif
+  exe = executable('test-landmarks', 'lib/test-landmarks.c',
+    c_args : lm_args, dependencies : lm_deps)
+  test('landmarks', exe, env : test_env, suite : 'lib', timeout : 300)
+endif
 if is_variable('th_build_db')
   build_db_env = environment()
   build_db_env.set('CK_DEFAULT_TIMEOUT', '600')
