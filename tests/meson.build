@@ -140,6 +140,10 @@ if have_gst and gstcheck_dep.found()
   element_env.set('CK_DEFAULT_TIMEOUT', '300')
   element_env.set('TH_FIXTURES', meson.current_source_dir() / 'fixtures')
   element_env.set('G_DEBUG', 'fatal-criticals')
+  # GStreamer's leaks tracer: a buffer, event, caps or element still alive when a test
+  # ends fails it (gstcheck turns the tracer's warning into a failure); with
+  # GST_DEBUG=GST_TRACER:7 it names them
+  element_env.set('GST_TRACERS', 'leaks')
 
   element_tests = {
     'unitselect' : ['elements/unitselect.c'],
@@ -198,8 +202,10 @@ if is_variable('th_say') and is_variable('th_avcheck')
     env : shell_env, suite : 'pipelines', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe], is_parallel : false)
   if is_variable('th_record_synthetic')
+    # records and analyses three clips: 100 s on a quiet 2-core machine, 3 min and more
+    # when it is shared
     test('avcheck', find_program('tools/test-avcheck.sh'), args : [meson.project_build_root()],
-      env : shell_env, suite : 'tools', timeout : 180,
+      env : shell_env, suite : 'tools', timeout : 600,
       depends : [gst_plugin, th_avcheck, th_db_exe, th_record_synthetic])
   endif
   test('th-say', find_program('tools/test-th-say.sh'),

@@ -105,6 +105,13 @@ if is_variable('th_media_video_dep') and espeak_dep.found()
     install : true)
 endif
 
+# th-soak: the live head for minutes: RSS over time and the A/V end difference (benchmark)
+if have_gst and get_option('bench').allowed()
+  th_soak = executable('th-soak', 'th-soak.c',
+    dependencies : [gst_dep, dependency('gstreamer-app-1.0', version : gst_req)],
+    install : true)
+endif
+
 # th-bench-live: live latency from "say" to the first speaking frame at the sink
 if have_gst and get_option('bench').allowed()
   th_bench_live = executable('th-bench-live', 'th-bench-live.c',

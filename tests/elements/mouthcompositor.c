@@ -933,13 +933,16 @@ first_frame (const char *launch)
 {
   GstHarness *h = gst_harness_new_parse (launch);
   GstBuffer *buf;
+  GstBuffer *copy;
 
   gst_harness_play (h);
   buf = gst_harness_pull (h);
   fail_unless (buf != NULL);
-  buf = gst_buffer_copy_deep (buf);
+  /* a deep copy, and the pulled one back to its pool (the leaks tracer counts it) */
+  copy = gst_buffer_copy_deep (buf);
+  gst_buffer_unref (buf);
   gst_harness_teardown (h);
-  return buf;
+  return copy;
 }
 
 /* speakersrc's background of the random database (its placement meta). */

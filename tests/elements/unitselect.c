@@ -179,7 +179,11 @@ GST_START_TEST (test_eos_mid_utterance)
   gst_harness_push_event (h, gst_event_new_eos ());
   frames += pull_all_on_grid (h, 25, 1, frames);
   fail_unless_equals_int (frames, 25);
-  fail_unless (gst_harness_try_pull_event (h) != NULL);
+  {
+    GstEvent *ev = gst_harness_try_pull_event (h);
+    fail_unless (ev != NULL);
+    gst_event_unref (ev);
+  }
   gst_harness_teardown (h);
 }
 GST_END_TEST;

@@ -5,6 +5,7 @@
 
 #include "th-check.h"
 #include "th-phoneme.h"
+#include "th-stream.h"
 #include "th-timing.h"
 
 static char *
@@ -190,6 +191,40 @@ START_TEST (test_json_syntax)
 }
 END_TEST
 
+/* The element streams' payloads: what unitselect and mouthcompositor refuse, and why. */
+START_TEST (test_stream_records)
+{
+  ThPhonemeRecord p, in = { .flags = 0 };
+  ThMouthUnitRecord u, unit = { .unit = 5, .phoneme = 3 };
+  g_autoptr (GError) error = NULL;
+
+  g_strlcpy (in.symbol, "tʃ", sizeof in.symbol);
+  ck_assert (th_phoneme_record_read (&in, sizeof in, &p, &error));
+  ck_assert_str_eq (p.symbol, "tʃ");
+  ck_assert (!th_phoneme_record_read (&in, sizeof in - 1, &p, &error));
+  assert_clear_message (error, "A phoneme record is 32 bytes, this one 31");
+  g_clear_error (&error);
+  memset (in.symbol, 'a', sizeof in.symbol);
+  ck_assert (!th_phoneme_record_read (&in, sizeof in, &p, &error));
+  assert_clear_message (error, "not NUL-terminated");
+  g_clear_error (&error);
+  memcpy (in.symbol, "\xc3(", 3);
+  ck_assert (!th_phoneme_record_read (&in, sizeof in, &p, &error));
+  assert_clear_message (error, "not UTF-8");
+  g_clear_error (&error);
+
+  ck_assert (th_mouth_unit_record_read (&unit, sizeof unit, 6, &u, &error));
+  ck_assert_uint_eq (u.unit, 5);
+  ck_assert (!th_mouth_unit_record_read (&unit, sizeof unit, 5, &u, &error));
+  assert_clear_message (error, "Unit 5 is not in the speaker database (5 units)");
+  g_clear_error (&error);
+  unit.unit = TH_UNIT_REST;
+  unit.phoneme = TH_N_PHONEMES;
+  ck_assert (!th_mouth_unit_record_read (&unit, sizeof unit, 5, &u, &error));
+  assert_clear_message (error, "is not in the phoneme set");
+}
+END_TEST
+
 static Suite *
 hostile_suite (void)
 {
@@ -201,6 +236,7 @@ hostile_suite (void)
   tcase_add_test (tc, test_long_label);
   tcase_add_test (tc, test_unbounded_device);
   tcase_add_test (tc, test_json_syntax);
+  tcase_add_test (tc, test_stream_records);
   suite_add_tcase (s, tc);
   return s;
 }
