@@ -5,12 +5,13 @@
  * A live talkinghead bin (is-live=true) runs into two appsinks (video, audio; both
  * sync=true, as a window or an RTP sender would). Every 1-3 s (random, --seed) it is
  * told to say one of a few sentences; one say in four is interrupted 0.3-1.5 s later.
- * Every --every seconds it prints the resident memory (RSS, /proc/self/statm) and the
+ * Every --every seconds it prints the resident memory (RSS; its heap part RssAnon and
+ * its file part RssFile, mostly the memory-mapped database, from /proc/self/status) and the
  * end of each stream so far (running time of the last buffer's end) and their
  * difference. At the end it sends EOS and prints the final A/V end difference, the
- * RSS growth over the run's second half (least squares, MB/min: what keeps growing
- * after the warm-up) and PASS when the growth is under 0.05 MB/min and the ends are
- * within a frame.
+ * growth of RSS and heap over the run's second half (least squares, MB/min: what keeps
+ * growing after the warm-up) and PASS when the heap grows less than 0.05 MB/min and
+ * the ends are within a frame.
  *
  * Without --database it uses the default speaker (th-say --default-speaker).
  * GST_PLUGIN_PATH must name the plugin (build/plugins).
@@ -40,15 +41,27 @@ static const char *const sentences[] = {
   "Peter Piper picked a peck of pickled peppers.",
 };
 
+/* FIELD of /proc/self/status ("VmRSS", "RssAnon", "RssFile") in MB. RssFile is mostly
+ * the memory-mapped database, whose pages count once touched: it levels off at the
+ * file's size; heap growth (a leak) shows in RssAnon. */
+static double
+status_mb (const char *field)
+{
+  g_autofree char *status = NULL;
+  const char *p;
+  gsize n = strlen (field);
+  if (!g_file_get_contents ("/proc/self/status", &status, NULL, NULL))
+    return 0;
+  for (p = status; p != NULL && *p; p = strchr (p, '\n'), p = p ? p + 1 : NULL)
+    if (strncmp (p, field, n) == 0 && p[n] == ':')
+      return g_ascii_strtod (p + n + 1, NULL) / 1024.0; /* kB */
+  return 0;
+}
+
 static double
 rss_mb (void)
 {
-  g_autofree char *statm = NULL;
-  unsigned long size = 0, resident = 0;
-  if (!g_file_get_contents ("/proc/self/statm", &statm, NULL, NULL)
-      || sscanf (statm, "%lu %lu", &size, &resident) != 2)
-    return 0;
-  return resident * (double) sysconf (_SC_PAGESIZE) / 1048576.0;
+  return status_mb ("VmRSS");
 }
 
 static GstFlowReturn
@@ -166,9 +179,10 @@ main (int argc, char **argv)
   Soak s = { 0 };
   GArray *t_s = g_array_new (FALSE, FALSE, sizeof (double));
   GArray *rss = g_array_new (FALSE, FALSE, sizeof (double));
+  GArray *anon_mb = g_array_new (FALSE, FALSE, sizeof (double));
   gint64 start, end, next_say, next_interrupt = 0, next_report;
   guint n_says = 0, n_interrupts = 0;
-  double growth, diff_ms, frame_ms = 40;
+  double growth, anon_growth, diff_ms, frame_ms = 40;
   int status;
 
   g_option_context_add_main_entries (ctx, entries, NULL);
@@ -213,8 +227,8 @@ main (int argc, char **argv)
 
   printf ("th-soak: %s, %.1f min, says every 1-3 s, one in four interrupted (seed %d)\n",
           database, minutes, seed);
-  printf ("  %8s %9s %6s %10s %12s %12s %9s\n", "time s", "RSS MB", "says", "interrupts",
-          "video end s", "audio end s", "A-V ms");
+  printf ("  %8s %9s %8s %8s %6s %10s %12s %12s %9s\n", "time s", "RSS MB", "anon MB",
+          "file MB", "says", "interrupts", "video end s", "audio end s", "A-V ms");
   start = g_get_monotonic_time ();
   end = start + (gint64) (minutes * 60 * G_USEC_PER_SEC);
   next_say = start + G_USEC_PER_SEC;
@@ -223,7 +237,7 @@ main (int argc, char **argv)
     gint64 now = g_get_monotonic_time ();
     poll_bus (&s, bus);
     if (now >= next_report) {
-      double t = (now - start) / 1e6, r = rss_mb ();
+      double t = (now - start) / 1e6, r = rss_mb (), anon = status_mb ("RssAnon");
       GstClockTime v, a;
       g_mutex_lock (&s.lock);
       v = s.video_end;
@@ -231,8 +245,10 @@ main (int argc, char **argv)
       g_mutex_unlock (&s.lock);
       g_array_append_val (t_s, t);
       g_array_append_val (rss, r);
-      printf ("  %8.0f %9.1f %6u %10u %12.3f %12.3f %9.1f\n", t, r, n_says, n_interrupts,
-              v / 1e9, a / 1e9, ((double) a - (double) v) / 1e6);
+      g_array_append_val (anon_mb, anon);
+      printf ("  %8.0f %9.1f %8.1f %8.1f %6u %10u %12.3f %12.3f %9.1f\n", t, r, anon,
+              status_mb ("RssFile"), n_says, n_interrupts, v / 1e9, a / 1e9,
+              ((double) a - (double) v) / 1e6);
       fflush (stdout);
       next_report += (gint64) every * G_USEC_PER_SEC;
     }
@@ -276,21 +292,26 @@ main (int argc, char **argv)
     /* the second half: past the warm-up (caches, pools, the first utterances) */
     guint half = t_s->len / 2;
     growth = slope ((double *) t_s->data + half, (double *) rss->data + half, t_s->len - half) * 60;
+    anon_growth = slope ((double *) t_s->data + half, (double *) anon_mb->data + half,
+                         t_s->len - half) * 60;
   }
   printf ("end after %.0f s (%s): %" G_GUINT64_FORMAT " video frames, video %.3f s, audio %.3f s, "
           "A/V end difference %.1f ms (a frame: %.0f ms)\n",
           (g_get_monotonic_time () - start) / 1e6, s.eos ? "EOS" : "no EOS within 10 s",
           s.video_frames, s.video_end / 1e9, s.audio_end / 1e9, diff_ms, frame_ms);
-  printf ("RSS %.1f -> %.1f MB, growth over the second half %.3f MB/min; %u says, %u interrupts\n",
-          g_array_index (rss, double, 0), rss_mb (), growth, n_says, n_interrupts);
+  printf ("RSS %.1f -> %.1f MB (heap %.1f -> %.1f MB); growth over the second half: RSS %.3f "
+          "MB/min, heap %.3f MB/min; %u says, %u interrupts\n",
+          g_array_index (rss, double, 0), rss_mb (), g_array_index (anon_mb, double, 0),
+          status_mb ("RssAnon"), growth, anon_growth, n_says, n_interrupts);
   status = s.failed || !s.eos ? 1 : 0;
-  printf ("%s: growth < 0.05 MB/min and |A-V| <= one frame\n",
-          status == 0 && growth < 0.05 && ABS (diff_ms) <= frame_ms ? "PASS" : "FAIL");
+  printf ("%s: heap growth < 0.05 MB/min and |A-V| <= one frame\n",
+          status == 0 && anon_growth < 0.05 && ABS (diff_ms) <= frame_ms ? "PASS" : "FAIL");
   gst_element_set_state (s.pipeline, GST_STATE_NULL);
   gst_object_unref (bus);
   gst_object_unref (s.pipeline);
   g_array_unref (t_s);
   g_array_unref (rss);
+  g_array_unref (anon_mb);
   g_mutex_clear (&s.lock);
   return status;
 }
