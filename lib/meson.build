@@ -18,6 +18,10 @@ lib_sources = files(
   'th-timing-festival.c',
   'th-timing-grid.c',
   'th-timing-json.c',
+  'th-timing-vendor-json.c',
+  'th-timing-azure.c',
+  'th-timing-elevenlabs.c',
+  'th-timing-google.c',
   'th-timing-readers.c',
 )
 

@@ -75,7 +75,7 @@ static const ThPhoneme viseme_representatives[TH_N_VISEMES] = {
 };
 
 static const char *const alphabet_names[TH_N_ALPHABETS] = {
-  "internal", "arpabet", "ipa", "espeak", "sampa", "polly", "auto",
+  "internal", "arpabet", "ipa", "espeak", "sampa", "polly", "azure", "auto",
 };
 
 /* Symbols beyond each phoneme's primary one in its alphabet. */
@@ -155,6 +155,19 @@ static const Alias aliases[] = {
   { TH_ALPHABET_POLLY_VISEME, "@", TH_PH_AX }, { TH_ALPHABET_POLLY_VISEME, "a", TH_PH_AE },
   { TH_ALPHABET_POLLY_VISEME, "e", TH_PH_EH }, { TH_ALPHABET_POLLY_VISEME, "E", TH_PH_ER },
   { TH_ALPHABET_POLLY_VISEME, "o", TH_PH_OW }, { TH_ALPHABET_POLLY_VISEME, "O", TH_PH_AO },
+  /* Azure Speech viseme IDs (the en-US "Map phonemes to visemes" table): each ID
+   * stands for its first phoneme there, 0 is silence */
+  { TH_ALPHABET_AZURE_VISEME, "0", TH_PH_SIL }, { TH_ALPHABET_AZURE_VISEME, "1", TH_PH_AX },
+  { TH_ALPHABET_AZURE_VISEME, "2", TH_PH_AA }, { TH_ALPHABET_AZURE_VISEME, "3", TH_PH_AO },
+  { TH_ALPHABET_AZURE_VISEME, "4", TH_PH_EH }, { TH_ALPHABET_AZURE_VISEME, "5", TH_PH_ER },
+  { TH_ALPHABET_AZURE_VISEME, "6", TH_PH_IY }, { TH_ALPHABET_AZURE_VISEME, "7", TH_PH_UW },
+  { TH_ALPHABET_AZURE_VISEME, "8", TH_PH_OW }, { TH_ALPHABET_AZURE_VISEME, "9", TH_PH_AW },
+  { TH_ALPHABET_AZURE_VISEME, "10", TH_PH_OY }, { TH_ALPHABET_AZURE_VISEME, "11", TH_PH_AY },
+  { TH_ALPHABET_AZURE_VISEME, "12", TH_PH_HH }, { TH_ALPHABET_AZURE_VISEME, "13", TH_PH_R },
+  { TH_ALPHABET_AZURE_VISEME, "14", TH_PH_L }, { TH_ALPHABET_AZURE_VISEME, "15", TH_PH_S },
+  { TH_ALPHABET_AZURE_VISEME, "16", TH_PH_SH }, { TH_ALPHABET_AZURE_VISEME, "17", TH_PH_DH },
+  { TH_ALPHABET_AZURE_VISEME, "18", TH_PH_F }, { TH_ALPHABET_AZURE_VISEME, "19", TH_PH_T },
+  { TH_ALPHABET_AZURE_VISEME, "20", TH_PH_K }, { TH_ALPHABET_AZURE_VISEME, "21", TH_PH_P },
 };
 
 /* Pause and silence labels of all the tools we read, in any alphabet. */

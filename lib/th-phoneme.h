@@ -55,6 +55,7 @@ typedef enum {
   TH_ALPHABET_ESPEAK,       /* espeak-ng ASCII phoneme mnemonics (Kirshenbaum-like) */
   TH_ALPHABET_SAMPA,        /* X-SAMPA as MaryTTS writes it */
   TH_ALPHABET_POLLY_VISEME, /* Amazon Polly viseme speech marks */
+  TH_ALPHABET_AZURE_VISEME, /* Azure Speech viseme IDs "0" .. "21" */
   TH_ALPHABET_AUTO,         /* try the others in turn (see th_phoneme_lookup) */
   TH_N_ALPHABETS
 } ThAlphabet;
@@ -88,7 +89,7 @@ const char *th_viseme_name (ThViseme vis);
 ThPhoneme th_viseme_representative (ThViseme vis);
 
 const char *th_alphabet_name (ThAlphabet alphabet);
-/* Parses "ipa", "arpabet", "espeak", "sampa", "polly", "internal", "auto". */
+/* Parses "ipa", "arpabet", "espeak", "sampa", "polly", "azure", "internal", "auto". */
 gboolean th_alphabet_from_name (const char *name, ThAlphabet *alphabet);
 
 /* Maps SYMBOL of ALPHABET to the internal set. Stress marks, length marks and

@@ -16,6 +16,9 @@ static const ThTimingReader *const readers[] = {
   &th_timing_reader_textgrid,
   &th_timing_reader_json,
   &th_timing_reader_polly,
+  &th_timing_reader_azure,
+  &th_timing_reader_elevenlabs,
+  &th_timing_reader_google,
   &th_timing_reader_festival,
   &th_timing_reader_htk,
   &th_timing_reader_grid,
@@ -89,7 +92,8 @@ detect (const char *data, gsize len, const char *filename, GError **error)
   if (!best)
     g_set_error_literal (error, TH_TIMING_ERROR, TH_TIMING_ERROR_FORMAT,
                          "Not a timing file of a known format (TextGrid, HTK .lab, Polly "
-                         "speech marks, Festival/MaryTTS segments, GRID .align, JSON)");
+                         "speech marks, Azure Speech events, ElevenLabs alignment, Google "
+                         "timepoints, Festival/MaryTTS segments, GRID .align, JSON)");
   return best;
 }
 

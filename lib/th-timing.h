@@ -110,7 +110,7 @@ guint8 *th_timing_sample_frames (const ThTiming *timing, int fps_n, int fps_d,
 /* ---- readers and writers ------------------------------------------------ */
 
 typedef struct {
-  const char *name;            /* "textgrid", "htk", "polly", "festival", "grid", "json" */
+  const char *name;            /* "textgrid", "htk", "polly", "festival", "grid", "json", ... */
   const char *description;
   const char *const *extensions; /* NULL-terminated, without the dot */
   /* How sure the reader is that DATA is its format: 0 (no) .. 100 (certain). */
@@ -189,5 +189,8 @@ extern const ThTimingReader th_timing_reader_polly;
 extern const ThTimingReader th_timing_reader_festival;
 extern const ThTimingReader th_timing_reader_grid;
 extern const ThTimingReader th_timing_reader_json;
+extern const ThTimingReader th_timing_reader_azure;
+extern const ThTimingReader th_timing_reader_elevenlabs;
+extern const ThTimingReader th_timing_reader_google;
 
 G_END_DECLS

@@ -212,7 +212,7 @@ static GstStaticPadTemplate phonemes_template = GST_STATIC_PAD_TEMPLATE ("phonem
     GST_PAD_SRC,
     GST_PAD_ALWAYS,
     GST_STATIC_CAPS (TH_PHONEMES_CAPS_NAME ", alphabet = (string) "
-        "{ espeak, ipa, arpabet, sampa, polly, internal }"));
+        "{ espeak, ipa, arpabet, sampa, polly, azure, internal }"));
 
 static GstStaticPadTemplate audio_template = GST_STATIC_PAD_TEMPLATE ("audio",
     GST_PAD_SRC,

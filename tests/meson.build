@@ -27,6 +27,12 @@ foreach name, srcs : lib_tests
   test(name, exe, env : test_env, suite : 'lib', timeout : 300)
 endforeach
 
+# cloud TTS timings (Azure, ElevenLabs, Google); aligned inside the words where espeak-ng is
+test_timing_vendors = executable('test-timing-vendors', 'lib/test-timing-vendors.c',
+  dependencies : [th_dep, check_dep],
+  c_args : espeak_dep.found() ? ['-DTH_HAVE_ALIGN'] : [])
+test('timing-vendors', test_timing_vendors, env : test_env, suite : 'lib', timeout : 300)
+
 # The synthetic speaker: coarticulation always; speech, rendering and the
 # recording tool where espeak-ng, OSMesa and GStreamer are there.
 synth_tests = {'coarticulation' : [['lib/test-coarticulation.c'], [th_dep]]}
