@@ -46,6 +46,14 @@ bash "$pipelines/fake-source.sh" "$2/tests/fixtures/formats/textgrid/mfa-words-a
 n=$(count_buffers "$dir/fake.mkv" video/x-raw)
 [[ $n -eq 34 ]] || fail "fake-source.sh: $n frames, wanted 34 (1.358685 s at 25 fps)"
 echo "fake-source.sh: $n frames"
+# the audiotestsrc beep its header promises (1 s), padded with silence to the video's
+# end: 1.36 s of 44.1 kHz mono S16 (th-avcheck needs the database's background size)
+gst-launch-1.0 -q filesrc location="$dir/fake.mkv" ! decodebin ! audioconvert ! \
+  audio/x-raw,format=S16LE,rate=44100,channels=1 ! wavenc ! filesink location="$dir/fake.wav"
+bytes=$(stat -c %s "$dir/fake.wav")
+awk -v b="$bytes" 'BEGIN { s = (b - 44) / 88200; exit !(s > 1.34 && s < 1.40) }' ||
+  fail "fake-source.sh: $bytes bytes of WAV, not 1.36 s of audio"
+echo "fake-source.sh: audio $(( (bytes - 44) / 882 )) centiseconds"
 bash "$pipelines/fake-source.sh" >/dev/null   # defaults: the fixture into fakesink
 
 # live-stdin.sh: two lines, recorded. The durations hold to a frame on a slow
@@ -53,6 +61,29 @@ bash "$pipelines/fake-source.sh" >/dev/null   # defaults: the fixture into fakes
 # though the live sources start at different running times
 printf 'Hello\nBye\n' | bash "$pipelines/live-stdin.sh" -o "$dir/live.mkv" >/dev/null
 check_av "$dir/live.mkv" 10
+
+# live-stdin.sh from a FIFO as its header shows it: one writer held open across two
+# lines 3 s apart; the head speaks both (it would end after the first echo if each
+# echo opened the FIFO itself) and ends when the writer closes
+mkfifo "$dir/say"
+bash "$pipelines/live-stdin.sh" -o "$dir/fifo.mkv" < "$dir/say" >/dev/null &
+speaker=$!
+exec 3> "$dir/say"
+echo "Hi" >&3
+sleep 3
+echo "Still here." >&3
+exec 3>&-
+wait "$speaker" || fail "live-stdin.sh from a FIFO failed"
+check_av "$dir/fifo.mkv" 75   # both lines: more than the 3 s between them
+
+# The pipeline of the element docs as written: two branches, no queues, sinks that
+# sync; phonemesrc's pads each have a thread, so both sinks preroll and it ends
+for sync in false true; do
+  timeout 60 gst-launch-1.0 -q phonemesrc text="$text" name=p \
+    p.phonemes ! unitselect database="$TH_DATABASE" ! fakesink sync=$sync \
+    p.audio ! fakesink sync=$sync || fail "phonemesrc ! unitselect without queues (sync=$sync): exit $?"
+done
+echo "phonemesrc without queues: ok"
 
 # RTP on loopback: the receiver records, the sender sends. Free ports (a test run
 # beside another one must not receive its stream).
@@ -81,14 +112,17 @@ port=$(free_port_pair)
 export VIDEO_PORT=$port AUDIO_PORT=$((port + 2))
 # the receiver runs for TIMEOUT seconds: the sender's 2 s of speech in real time,
 # plus start-up (a sanitizer build is slower)
-timeout_s=8
+timeout_s=9
 [[ -z $asan_libs ]] || timeout_s=20
 OUT=$dir/rtp.mkv TIMEOUT=$timeout_s bash "$pipelines/rtp-receive.sh" &
 receiver=$!
 sleep 1
-bash "$pipelines/rtp-send.sh" "Hello over RTP, on the loopback." 127.0.0.1
+# live: it streams on after its 2 s of speech, until DURATION ends it with EOS
+DURATION=6 bash "$pipelines/rtp-send.sh" "Hello over RTP, on the loopback." 127.0.0.1 ||
+  fail "rtp-send.sh: exit $?"
 wait "$receiver" || fail "rtp-receive.sh failed"
 # the receiver is stopped by timeout(1): the file is not finalized, but playable;
-# the first frames may be lost before the first key frame reached it
-check_av "$dir/rtp.mkv" 25 no-duration
+# the first frames may be lost before the first key frame reached it. More than the
+# speech's 2 s (50 frames): the live sender kept time after it
+check_av "$dir/rtp.mkv" 60 no-duration
 echo "all pipelines ok"
