@@ -18,6 +18,7 @@ lib_sources = files(
   'th-timing-festival.c',
   'th-timing-grid.c',
   'th-timing-json.c',
+  'th-timing-json-check.c',
   'th-timing-vendor-json.c',
   'th-timing-azure.c',
   'th-timing-elevenlabs.c',
@@ -44,6 +45,9 @@ endif
 zlib_dep = dependency('zlib')
 lib_sources += files('th-db.c', 'th-db-access.c', 'th-db-writer.c', 'th-db-store.c', 'th-db-file.c',
   'th-db-image.c', 'th-db-random.c')
+
+# writing a file so that it is either complete or absent (temporary + rename)
+lib_sources += files('th-atomic-file.c')
 lib_deps += zlib_dep
 
 # mouth features of the analysis: PCA texture parameters, measured geometry
@@ -81,12 +85,16 @@ endif
 
 # Face finding, head-motion compensation and mouth extraction (OpenCV, C++ behind
 # th-mouth-track.h). Apart from libtalkinghead so that only the analysis links OpenCV.
+# The 68-point landmarks (dlib, th-landmarks.h) join it where dlib is found.
 have_mouth_track = opencv_dep.found()
+have_landmarks = have_mouth_track and dlib_dep.found()
 if have_mouth_track
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
-    dependencies : [glib_dep, opencv_dep],
+    have_landmarks ? files('th-landmarks.cpp') : [],
+    dependencies : [glib_dep, opencv_dep, dlib_dep],
     override_options : ['optimization=3'])
   th_mouth_track_dep = declare_dependency(link_with : th_mouth_track_lib,
     include_directories : include_directories('.'),
-    dependencies : [th_dep, opencv_dep])
+    compile_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
+    dependencies : [th_dep, opencv_dep, dlib_dep])
 endif

@@ -217,7 +217,7 @@ static gboolean
 read_events (Events *events, const char *data, gsize len, GError **error)
 {
   if (th_vendor_json_first_char (data, len) == '[') {
-    g_autoptr (JsonNode) root = th_vendor_json_parse (data, len, error);
+    g_autoptr (JsonNode) root = th_vendor_json_parse (data, len, 1, error);
     JsonArray *array;
 
     if (!root)
@@ -247,8 +247,10 @@ read_events (Events *events, const char *data, gsize len, GError **error)
       g_strstrip (lines[i]);
       if (lines[i][0] == '\0')
         continue;
-      node = th_vendor_json_parse (lines[i], strlen (lines[i]), error);
-      if (!node || !read_event (events, node, where, error)) {
+      node = th_vendor_json_parse (lines[i], strlen (lines[i]), i + 1, error);
+      if (!node)
+        return FALSE;   /* the message names the line */
+      if (!read_event (events, node, where, error)) {
         g_prefix_error (error, "%s: ", where);
         return FALSE;
       }

@@ -190,7 +190,7 @@ elevenlabs_read (const char *data, gsize len, GError **error)
 
   g_return_val_if_fail (data != NULL || len == 0, NULL);
 
-  root = th_vendor_json_parse (data, len, error);
+  root = th_vendor_json_parse (data, len, 1, error);
   if (!root || !find_alignment (root, &a, error))
     return NULL;
   timing = th_timing_new (TH_TIMING_WORDS, TH_ALPHABET_AUTO);

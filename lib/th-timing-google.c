@@ -87,7 +87,7 @@ google_read (const char *data, gsize len, GError **error)
 
   g_return_val_if_fail (data != NULL || len == 0, NULL);
 
-  root = th_vendor_json_parse (data, len, error);
+  root = th_vendor_json_parse (data, len, 1, error);
   if (!root)
     return NULL;
   points = JSON_NODE_HOLDS_OBJECT (root)

@@ -4,13 +4,14 @@
 #include <string.h>
 
 JsonNode *
-th_vendor_json_parse (const char *data, gsize len, GError **error)
+th_vendor_json_parse (const char *data, gsize len, guint first_line, GError **error)
 {
   g_autoptr (JsonParser) parser = json_parser_new_immutable ();
   g_autoptr (GError) local = NULL;
   JsonNode *root;
 
-  if (!th_timing_check_utf8 (data, len, error))
+  /* the strict check first: json-glib recurses per level and reports cryptically */
+  if (!th_timing_check_utf8 (data, len, error) || !th_timing_check_json (data, len, first_line, error))
     return NULL;
   if (!json_parser_load_from_data (parser, data, len, &local)) {
     /* json-glib's own domain: ours says "parse" */

@@ -10,9 +10,10 @@
 
 G_BEGIN_DECLS
 
-/* The root node of the LEN bytes of DATA (UTF-8 checked), owned by the caller;
- * a syntax error is TH_TIMING_ERROR_PARSE with json-glib's line and column. */
-JsonNode *th_vendor_json_parse (const char *data, gsize len, GError **error);
+/* The root node of the LEN bytes of DATA (UTF-8 and strict JSON checked, see
+ * th_timing_check_json; lines counted from FIRST_LINE), owned by the caller; a
+ * syntax error is TH_TIMING_ERROR_PARSE naming the line and column. */
+JsonNode *th_vendor_json_parse (const char *data, gsize len, guint first_line, GError **error);
 
 /* OBJ's member NAME, matched ignoring case and underscores ("AudioOffset",
  * "audioOffset" and "audio_offset" are one name); NULL when absent or null. */

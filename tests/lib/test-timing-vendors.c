@@ -344,6 +344,27 @@ START_TEST (test_detection_is_exclusive)
 }
 END_TEST
 
+/* JSON nested 100000 deep would overflow json-glib's recursion: a parse error. */
+START_TEST (test_deep_nesting)
+{
+  static const char *const heads[] = { "[", "{\"timepoints\":", "{\"alignment\":" };
+  static const char *const readers[] = { "azure", "google", "elevenlabs" };
+
+  for (guint r = 0; r < G_N_ELEMENTS (readers); r++) {
+    g_autoptr (GString) text = g_string_new (heads[r]);
+    g_autoptr (GError) error = NULL;
+    g_autoptr (ThTiming) t = NULL;
+
+    for (guint i = 0; i < 100000; i++)
+      g_string_append (text, "[");
+    t = th_timing_read_data (text->str, text->len, readers[r], NULL, &error);
+    ck_assert_ptr_null (t);
+    ck_assert_msg (error && error->code == TH_TIMING_ERROR_PARSE, "%s: %s", readers[r],
+                   error ? error->message : "accepted");
+  }
+}
+END_TEST
+
 #ifdef TH_HAVE_ALIGN
 /* ---- word timings become phonemes aligned inside the words --------------- */
 
@@ -460,6 +481,7 @@ vendors_suite (void)
   tcase_add_test (t, test_google_timepoints);
   tcase_add_test (t, test_google_malformed);
   tcase_add_test (t, test_detection_is_exclusive);
+  tcase_add_test (t, test_deep_nesting);
 #ifdef TH_HAVE_ALIGN
   tcase_add_test (t, test_words_aligned_to_phonemes);
 #endif
