@@ -48,7 +48,7 @@ n=$(count_buffers "$dir/fake.mkv" video/x-raw)
 echo "fake-source.sh: $n frames"
 # the audiotestsrc beep its header promises (1 s), padded with silence to the video's
 # end: 1.36 s of 44.1 kHz mono S16 (th-avcheck needs the database's background size)
-gst-launch-1.0 -q filesrc location="$dir/fake.mkv" ! decodebin ! audioconvert ! \
+timeout 60 gst-launch-1.0 -q filesrc location="$dir/fake.mkv" ! decodebin ! audioconvert ! \
   audio/x-raw,format=S16LE,rate=44100,channels=1 ! wavenc ! filesink location="$dir/fake.wav"
 bytes=$(stat -c %s "$dir/fake.wav")
 awk -v b="$bytes" 'BEGIN { s = (b - 44) / 88200; exit !(s > 1.34 && s < 1.40) }' ||
