@@ -112,13 +112,13 @@ port=$(free_port_pair)
 export VIDEO_PORT=$port AUDIO_PORT=$((port + 2))
 # the receiver runs for TIMEOUT seconds: the sender's 2 s of speech in real time,
 # plus start-up (a sanitizer build is slower)
-timeout_s=9
-[[ -z $asan_libs ]] || timeout_s=20
+timeout_s=12
+[[ -z $asan_libs ]] || timeout_s=25
 OUT=$dir/rtp.mkv TIMEOUT=$timeout_s bash "$pipelines/rtp-receive.sh" &
 receiver=$!
 sleep 1
 # live: it streams on after its 2 s of speech, until DURATION ends it with EOS
-DURATION=6 bash "$pipelines/rtp-send.sh" "Hello over RTP, on the loopback." 127.0.0.1 ||
+DURATION=8 bash "$pipelines/rtp-send.sh" "Hello over RTP, on the loopback." 127.0.0.1 ||
   fail "rtp-send.sh: exit $?"
 wait "$receiver" || fail "rtp-receive.sh failed"
 # the receiver is stopped by timeout(1): the file is not finalized, but playable;
