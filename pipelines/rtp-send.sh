@@ -10,9 +10,11 @@ set -euo pipefail
 source "$(dirname "$0")/common.sh"
 text=${1:-Hello over RTP.}
 host=${2:-127.0.0.1}
-# timeout(1) only when DURATION is set; SIGINT makes gst-launch -e send EOS
+# timeout(1) only when DURATION is set; SIGINT makes gst-launch -e send EOS. One
+# SIGINT: --foreground signals gst-launch alone, not its process group as well (a
+# second SIGINT while it waits for the EOS aborts it with exit 130)
 stop=()
-[[ -n ${DURATION:-} ]] && stop=(timeout --preserve-status -s INT "$DURATION")
+[[ -n ${DURATION:-} ]] && stop=(timeout --foreground --preserve-status -s INT "$DURATION")
 "${stop[@]}" gst-launch-1.0 -q -e talkinghead name=th database="$database" text="$text" is-live=true \
   th.video ! queue ! videoconvert ! x264enc tune=zerolatency speed-preset=ultrafast key-int-max=25 ! rtph264pay config-interval=1 pt=96 ! udpsink host="$host" port="${VIDEO_PORT:-5000}" \
   th.audio ! queue ! audioconvert ! audioresample ! audio/x-raw,rate=48000 ! opusenc ! rtpopuspay pt=97 ! udpsink host="$host" port="${AUDIO_PORT:-5002}"
