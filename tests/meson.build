@@ -13,6 +13,11 @@ test_env.set('G_DEBUG', 'fatal-criticals')
 lib_tests = {
   'phoneme' : ['lib/test-phoneme.c'],
   'timing' : ['lib/test-timing.c'],
+  # the compositor's pixel path and its rest mouth
+  'warp' : ['lib/test-warp.c'],
+  'blend' : ['lib/test-blend.c'],
+  'color-match' : ['lib/test-color-match.c'],
+  'rest-unit' : ['lib/test-rest-unit.c'],
   'cost' : ['lib/test-cost.c'],
   'viterbi' : ['lib/test-viterbi.c'],
   'metrics' : ['lib/test-metrics.c'],
