@@ -48,6 +48,9 @@ lib_sources += files('th-mouth-features.c')
 # training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights
 lib_sources += files('th-eval.c', 'th-pareto.c')
 
+# realism measured on output video frames, and the machine Turing test's classifier
+lib_sources += files('th-realism.c', 'th-classifier.c')
+
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
   include_directories : config_inc,

@@ -82,8 +82,18 @@ endif
 
 # th-eval: FIDM of unit selection on held-out sentences; th-train: Pareto optimization
 # of the weights (both plot with th-plot on th-db-png's PNG writer and font)
-th_eval_exe = executable('th-eval', 'th-eval.c', 'th-plot.c', 'th-db-png.c',
-  dependencies : [th_dep, dependency('libpng')],
+# --video (realism on the rendered frames) where GStreamer and dlib's landmarks are there
+th_eval_sources = ['th-eval.c', 'th-plot.c', 'th-db-png.c']
+th_eval_deps = [th_dep, dependency('libpng')]
+th_eval_args = []
+if is_variable('th_media_video_dep') and is_variable('th_landmarks_dep')
+  th_eval_sources += ['th-eval-video.c', 'th-eval-render.c', 'th-eval-measure.c']
+  th_eval_deps += [th_media_video_dep, th_landmarks_dep, json_dep]
+  th_eval_args += ['-DTH_HAVE_EVAL_VIDEO']
+endif
+th_eval_exe = executable('th-eval', th_eval_sources,
+  dependencies : th_eval_deps,
+  c_args : th_eval_args,
   install : true)
 th_train_exe = executable('th-train', 'th-train.c', 'th-plot.c', 'th-db-png.c',
   dependencies : [th_dep, dependency('libpng')],

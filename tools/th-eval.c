@@ -23,6 +23,10 @@
 #include "th-eval.h"
 #include "th-timing.h"
 #include "th-plot.h"
+#ifdef TH_HAVE_EVAL_VIDEO
+#include <gst/gst.h>
+#include "th-eval-video.h"
+#endif
 
 static double opt_w[4] = { NAN, NAN, NAN, NAN };
 static char *opt_sentences = NULL;
@@ -32,6 +36,10 @@ static char *opt_fps = NULL;
 static char *opt_json = NULL;
 static char *opt_plot = NULL;
 static int opt_max_sentences = 0;
+static char *opt_video = NULL;
+static char *opt_keep = NULL;
+static char **opt_set = NULL;
+static char *opt_landmark_model = NULL;
 
 static GOptionEntry entries[] = {
   { "wtc", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[0], "Weight of the target cost", "W" },
@@ -49,6 +57,17 @@ static GOptionEntry entries[] = {
   { "json", 0, 0, G_OPTION_ARG_FILENAME, &opt_json, "Write the results as JSON", "FILE" },
   { "plot", 0, 0, G_OPTION_ARG_FILENAME, &opt_plot,
     "Write a PNG of the real against the animated mouth opening", "FILE" },
+  { "video", 0, 0, G_OPTION_ARG_FILENAME, &opt_video,
+    "Measure what the viewer sees: render each sentence through the elements and compare "
+    "its frames with the sentence's recording in DIR (landmarks, sharpness, seams, closures, "
+    "rest, machine Turing test)", "DIR" },
+  { "keep", 0, 0, G_OPTION_ARG_FILENAME, &opt_keep,
+    "With --video: keep the rendered videos in DIR", "DIR" },
+  { "set", 0, 0, G_OPTION_ARG_STRING_ARRAY, &opt_set,
+    "With --video: an element property of the rendering pipeline (unitselect, speakersrc, "
+    "mouthcompositor, x264enc), e.g. mouthcompositor.feather=4; repeatable", "ELEMENT.PROP=VALUE" },
+  { "landmark-model", 0, 0, G_OPTION_ARG_FILENAME, &opt_landmark_model,
+    "With --video: dlib's 68-point shape predictor (default: libdlib-data's)", "FILE" },
   { NULL }
 };
 
@@ -187,6 +206,52 @@ write_plot (const char *path, const ThEvaluator *ev, float *const *anim, const T
   return th_canvas_write_png (c, path, error);
 }
 
+/* --video: the figures on the rendered frames (th-eval-video.c) */
+static int
+run_video (const char *path, ThDb *db, const ThEvaluator *ev, const ThCostParams *params)
+{
+#ifdef TH_HAVE_EVAL_VIDEO
+  static const char *const weight_names[4] = { "wtc", "wcc", "wccf", "wccg" };
+  const double weights[4] = { params->wtc, params->wcc, params->wccf, params->wccg };
+  g_autoptr (GPtrArray) props = g_ptr_array_new_with_free_func (g_free);
+  g_autoptr (GPtrArray) names = g_ptr_array_new ();
+  g_autoptr (GError) error = NULL;
+  ThEvalVideoOptions o = { .database = path, .recordings = opt_video, .keep_dir = opt_keep,
+                           .landmark_model = opt_landmark_model, .json = opt_json,
+                           .plot = opt_plot };
+  ThEvalVideoReport rep;
+  guint fps_n, fps_d;
+
+  gst_init (NULL, NULL);
+  th_eval_use_build_plugins ();
+  th_db_fps (db, &fps_n, &fps_d);
+  o.fps_n = fps_n;
+  o.fps_d = fps_d;
+  /* the weights as th-eval was given them (else the database's, unitselect's default) */
+  for (guint w = 0; w < 4; w++)
+    if (!isnan (opt_w[w]))
+      g_ptr_array_add (props, g_strdup_printf ("unitselect.%s=%g", weight_names[w], weights[w]));
+  for (guint i = 0; opt_set && opt_set[i]; i++)
+    g_ptr_array_add (props, g_strdup (opt_set[i]));
+  g_ptr_array_add (props, NULL);
+  o.props = (const char *const *) props->pdata;
+  for (guint i = 0; i < th_evaluator_n_sentences (ev); i++)
+    g_ptr_array_add (names, (gpointer) th_evaluator_sentence_name (ev, i));
+  printf ("%s: %u %s sentences rendered and measured against %s\n", path, names->len,
+          th_eval_set_name (opt_sentences ? th_eval_set_from_name (opt_sentences)
+                                          : TH_EVAL_SET_HELD_OUT), opt_video);
+  if (!th_eval_video_run (&o, db, (const char *const *) names->pdata, names->len, &rep, &error)) {
+    g_printerr ("th-eval: %s\n", error->message);
+    return 1;
+  }
+  return 0;
+#else
+  (void) path; (void) db; (void) ev; (void) params;
+  g_printerr ("th-eval: --video needs GStreamer and dlib, which this build was made without\n");
+  return 1;
+#endif
+}
+
 int
 main (int argc, char **argv)
 {
@@ -261,6 +326,8 @@ main (int argc, char **argv)
     return 1;
   }
   n = th_evaluator_n_sentences (ev);
+  if (opt_video)
+    return run_video (argv[1], db, ev, &params);
   rs = g_new0 (ThEvalResult, n);
   anim = g_new0 (float *, n);
   for (guint i = 0; i < n; i++) {
