@@ -396,10 +396,12 @@ th_realism_compare (const ThFrameMeasure *clip, const ThFrameMeasure *real, cons
       i++;
       continue;
     }
-    while (j < n && kinds[j] == TH_REALISM_FRAME_CLOSURE) {
-      real_closes |= th_realism_is_closed (&real[j]);
-      clip_closes |= th_realism_is_closed (&clip[j]);
+    while (j < n && kinds[j] == TH_REALISM_FRAME_CLOSURE)
       j++;
+    /* one frame either side: word alignments place phoneme edges to a frame or so */
+    for (guint f = i > 0 ? i - 1 : 0; f < MIN (j + 1, n); f++) {
+      real_closes |= th_realism_is_closed (&real[f]);
+      clip_closes |= th_realism_is_closed (&clip[f]);
     }
     if (real_closes) {
       out->closures++;

@@ -79,8 +79,10 @@ typedef enum {
 } ThRealismFrameKind;
 
 #define TH_REALISM_REST_MARGIN 2      /* frames, 80 ms at 25 fps */
-/* Closed lips: an inner-lip gap of at most this share of the lip width. */
-#define TH_REALISM_CLOSED_RATIO 0.06f
+/* Closed lips: an inner-lip gap of at most this share of the lip width. On GRID's
+ * small mouths (40 px wide) dlib puts closed inner lips 1-2.5 px apart (0.03-0.06
+ * of the width in silence), bilabial closures read up to 0.08. */
+#define TH_REALISM_CLOSED_RATIO 0.08f
 
 gboolean th_realism_is_closed (const ThFrameMeasure *m);
 
@@ -91,7 +93,8 @@ typedef struct {
   double sharpness_ratio;  /* median mouth/cheek sharpness, clip over real */
   double seam, seam_real;  /* median seam of each */
   guint closures;          /* /p b m/ segments where the real recording closes */
-  guint closures_closed;   /* ... and the clip closes too (a closed frame within the segment) */
+  guint closures_closed;   /* ... and the clip closes too (a closed frame within the
+                            * segment or one frame beside it, for both) */
   guint silence_frames;    /* TH_REALISM_FRAME_SILENCE frames */
   guint silence_closed;    /* ... where the clip's lips are closed */
 } ThRealismCompare;

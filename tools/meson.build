@@ -86,9 +86,9 @@ endif
 th_eval_sources = ['th-eval.c', 'th-plot.c', 'th-db-png.c']
 th_eval_deps = [th_dep, dependency('libpng')]
 th_eval_args = []
-if is_variable('th_media_video_dep') and is_variable('th_landmarks_dep')
+if is_variable('th_media_video_dep') and have_landmarks
   th_eval_sources += ['th-eval-video.c', 'th-eval-render.c', 'th-eval-measure.c']
-  th_eval_deps += [th_media_video_dep, th_landmarks_dep, json_dep]
+  th_eval_deps += [th_media_video_dep, th_mouth_track_dep, json_dep]
   th_eval_args += ['-DTH_HAVE_EVAL_VIDEO']
 endif
 th_eval_exe = executable('th-eval', th_eval_sources,

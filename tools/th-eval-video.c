@@ -30,6 +30,7 @@
 
 #include "th-classifier.h"
 #include "th-eval-video.h"
+#include "th-phoneme.h"
 #include "th-plot.h"
 
 /* The L2 penalty of the classifier on standardised cues: mild, so that a real
@@ -166,14 +167,15 @@ add_classifier (JsonBuilder *b, const char *name, const ThClassifierResult *r)
   json_builder_end_object (b);
 }
 
+/* One field of the frames' measures (NULL where no face was found). */
 static void
-add_series (JsonBuilder *b, const char *name, const ThFrameMeasure *m, guint n)
+add_series (JsonBuilder *b, const char *name, const ThFrameMeasure *m, guint n, gsize offset)
 {
   json_builder_set_member_name (b, name);
   json_builder_begin_array (b);
   for (guint i = 0; i < n; i++)
     if (m[i].valid)
-      json_builder_add_double_value (b, m[i].opening);
+      json_builder_add_double_value (b, *(const float *) ((const char *) &m[i] + offset));
     else
       json_builder_add_null_value (b);
   json_builder_end_array (b);
@@ -237,8 +239,15 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
         add_double (b, real, s->cues_real[c]);
       }
       json_builder_end_object (b);
-      add_series (b, "opening", s->anim, s->n);
-      add_series (b, "opening_real", s->real, s->n);
+      json_builder_set_member_name (b, "phonemes");
+      json_builder_begin_array (b);
+      for (guint f = 0; f < s->n; f++)
+        json_builder_add_string_value (b, th_phoneme_name (s->s.phonemes[f]));
+      json_builder_end_array (b);
+      add_series (b, "opening", s->anim, s->n, G_STRUCT_OFFSET (ThFrameMeasure, opening));
+      add_series (b, "opening_real", s->real, s->n, G_STRUCT_OFFSET (ThFrameMeasure, opening));
+      add_series (b, "width", s->anim, s->n, G_STRUCT_OFFSET (ThFrameMeasure, width));
+      add_series (b, "width_real", s->real, s->n, G_STRUCT_OFFSET (ThFrameMeasure, width));
     }
     json_builder_end_object (b);
   }
@@ -269,18 +278,20 @@ write_plot (const char *path, Sentence *ss, guint n, GError **error)
     int ox = (i % cols) * pw, oy = top + (i / cols) * ph;
     double ymax = 2;
     char title[96];
+    g_autofree double *x = NULL, *yr = NULL, *ya = NULL;
+    ThPlotArea a;
     if (!s->ok)
       continue;
-    g_autofree double *x = g_new (double, s->n);
-    g_autofree double *yr = g_new (double, s->n);
-    g_autofree double *ya = g_new (double, s->n);
+    x = g_new (double, s->n);
+    yr = g_new (double, s->n);
+    ya = g_new (double, s->n);
     for (guint f = 0; f < s->n; f++) {
       x[f] = f;
       yr[f] = s->real[f].valid ? s->real[f].opening : NAN;
       ya[f] = s->anim[f].valid ? s->anim[f].opening : NAN;
       ymax = MAX (ymax, MAX (isfinite (yr[f]) ? yr[f] : 0, isfinite (ya[f]) ? ya[f] : 0));
     }
-    ThPlotArea a = { ox + 40, oy + 30, ox + pw - 10, oy + ph - 25, 0, MAX (s->n, 2) - 1, 0, ymax };
+    a = (ThPlotArea) { ox + 40, oy + 30, ox + pw - 10, oy + ph - 25, 0, MAX (s->n, 2) - 1, 0, ymax };
     for (guint f = 0; f < s->n; f++)
       if (s->kinds[f] == TH_REALISM_FRAME_SILENCE) {
         int px0, px1, py0, py1;
@@ -400,64 +411,108 @@ print_table (const ThEvalVideoReport *rep, Sentence *ss, guint n)
           100 * rep->turing_control.cir_hi);
 }
 
+typedef struct {
+  const ThEvalVideoOptions *o;
+  ThDb *db;
+  const char *const *names;
+  guint n;
+  const char *work;
+  Sentence *ss;
+  gint next;           /* the next sentence to take (atomic) */
+  guint done;          /* under lock */
+  GMutex lock;
+  gboolean tty;
+  GError *error;       /* the first landmarker error, under lock */
+} Work;
+
+/* One thread: its own landmarker, sentences taken in turn. */
+static gpointer
+worker (gpointer data)
+{
+  Work *w = data;
+  g_autoptr (GError) e = NULL;
+  g_autoptr (ThLandmarker) lm = th_landmarker_new (w->o->landmark_model, &e);
+  gint i;
+
+  if (!lm) {
+    g_mutex_lock (&w->lock);
+    if (!w->error)
+      w->error = g_steal_pointer (&e);
+    g_mutex_unlock (&w->lock);
+    return NULL;
+  }
+  while ((i = g_atomic_int_add (&w->next, 1)) < (gint) w->n) {
+    Sentence *s = &w->ss[i];
+    s->ok = load_sentence (w->db, w->names[i], w->o->recordings, s, &e)
+            && measure_sentence (w->o, lm, w->work, s, &e);
+    g_mutex_lock (&w->lock);
+    w->done++;
+    if (!s->ok) {
+      if (!s->s.name)
+        s->s.name = g_strdup (w->names[i]);
+      fprintf (stderr, "%sth-eval: %s\n", w->tty ? "\n" : "", e->message);
+      g_clear_error (&e);
+    }
+    if (w->tty)
+      fprintf (stderr, "\rth-eval: %u of %u sentences rendered and measured   ", w->done, w->n);
+    g_mutex_unlock (&w->lock);
+  }
+  return NULL;
+}
+
 gboolean
 th_eval_video_run (const ThEvalVideoOptions *o, ThDb *db, const char *const *names, guint n,
                    ThEvalVideoReport *rep, GError **error)
 {
-  g_autoptr (ThLandmarker) lm = th_landmarker_new (o->landmark_model, error);
   g_autofree char *tmp = NULL;
-  const char *work;
-  Sentence *ss;
-  gboolean tty = isatty (fileno (stderr));
+  Work w = { .o = o, .db = db, .names = names, .n = n, .tty = isatty (fileno (stderr)) };
+  guint n_threads = CLAMP (g_get_num_processors (), 1, 4);
+  GThread *threads[4];
+  gboolean ok;
 
   memset (rep, 0, sizeof *rep);
-  if (!lm)
-    return FALSE;
   if (o->keep_dir) {
     if (g_mkdir_with_parents (o->keep_dir, 0755) != 0) {
       g_set_error (error, G_FILE_ERROR, g_file_error_from_errno (errno), "cannot make %s: %s",
                    o->keep_dir, g_strerror (errno));
       return FALSE;
     }
-    work = o->keep_dir;
+    w.work = o->keep_dir;
   } else {
     tmp = g_dir_make_tmp ("th-eval-video-XXXXXX", error);
     if (!tmp)
       return FALSE;
-    work = tmp;
+    w.work = tmp;
   }
 
-  ss = g_new0 (Sentence, MAX (n, 1));
-  for (guint i = 0; i < n; i++) {
-    g_autoptr (GError) e = NULL;
-    if (tty)
-      fprintf (stderr, "\rth-eval: sentence %u of %u (%s)   ", i + 1, n, names[i]);
-    ss[i].ok = load_sentence (db, names[i], o->recordings, &ss[i], &e)
-               && measure_sentence (o, lm, work, &ss[i], &e);
-    if (!ss[i].ok) {
-      if (!ss[i].s.name)
-        ss[i].s.name = g_strdup (names[i]);
-      fprintf (stderr, "%sth-eval: %s\n", tty ? "\n" : "", e->message);
-    }
-  }
-  if (tty)
+  w.ss = g_new0 (Sentence, MAX (n, 1));
+  g_mutex_init (&w.lock);
+  for (guint t = 0; t < n_threads; t++)
+    threads[t] = g_thread_new ("th-eval-video", worker, &w);
+  for (guint t = 0; t < n_threads; t++)
+    g_thread_join (threads[t]);
+  g_mutex_clear (&w.lock);
+  if (w.tty)
     fprintf (stderr, "\n");
 
-  summarize (ss, n, rep);
-  print_table (rep, ss, n);
-  {
-    gboolean ok = rep->n_sentences > 0;
+  if (w.error) {
+    g_propagate_error (error, w.error);
+    ok = FALSE;
+  } else {
+    summarize (w.ss, n, rep);
+    print_table (rep, w.ss, n);
+    ok = rep->n_sentences > 0;
     if (!ok)
       g_set_error (error, G_FILE_ERROR, G_FILE_ERROR_INVAL, "no sentence could be measured");
-    if (ok && o->json && !write_json (o->json, rep, ss, n, error))
+    if (ok && o->json && !write_json (o->json, rep, w.ss, n, error))
       ok = FALSE;
-    if (ok && o->plot && !write_plot (o->plot, ss, n, error))
+    if (ok && o->plot && !write_plot (o->plot, w.ss, n, error))
       ok = FALSE;
-    for (guint i = 0; i < n; i++)
-      sentence_clear (&ss[i]);
-    g_free (ss);
-    if (tmp)
-      g_rmdir (tmp);
-    return ok;
   }
+  for (guint i = 0; i < n; i++)
+    sentence_clear (&w.ss[i]);
+  g_free (w.ss);
+  if (tmp)
+    g_rmdir (tmp);
+  return ok;
 }
