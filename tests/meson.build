@@ -184,3 +184,11 @@ if is_variable('th_say') and is_variable('th_avcheck')
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
 endif
+
+# th-eval --video: GRID clips rendered through the elements and measured with dlib's
+# landmarks against their recordings (TH_GRID_DIR; skipped without them)
+if is_variable('th_build_db') and have_landmarks and is_variable('th_say')
+  test('eval-video', find_program('tools/test-eval-video.sh'), args : [meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 600,
+    depends : [gst_plugin, th_build_db, th_eval_exe, th_db_exe])
+endif
