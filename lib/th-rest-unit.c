@@ -157,3 +157,74 @@ th_db_rest_unit (const ThDb *db)
   g_free (f_spread);
   return best;
 }
+
+guint
+th_db_rest_run (const ThDb *db, guint *first)
+{
+  guint n = th_db_n_selectable_units (db), n_quiet = 0, best_first = 0, best_n = 0;
+  ThDbUnit *units;
+  float *opening, *scratch, limit;
+  gboolean *ok;
+
+  g_return_val_if_fail (db != NULL && first != NULL, 0);
+  units = g_new (ThDbUnit, MAX (n, 1));
+  opening = g_new (float, MAX (n, 1));
+  scratch = g_new (float, MAX (n, 1));
+  ok = g_new0 (gboolean, MAX (n, 1));
+  for (guint u = 0; u < n; u++) {
+    float g[TH_DB_N_GEOMETRY];
+    th_db_get_unit (db, u, &units[u]);
+    th_db_unit_geometry (db, u, g);
+    opening[u] = g[TH_DB_GEOMETRY_OPENING];
+  }
+  for (guint u = 0; u < n; u++)
+    if (quiet (db, units, n, u))
+      scratch[n_quiet++] = opening[u];
+  limit = median_finite (scratch, n_quiet);
+  for (guint u = 0; u < n; u++)
+    ok[u] = quiet (db, units, n, u) && (!isfinite (limit) || (isfinite (opening[u]) && opening[u] <= limit));
+
+  /* the longest run of consecutive frames of one sequence */
+  for (guint u = 0; u < n;) {
+    guint v = u;
+    if (!ok[u]) {
+      u++;
+      continue;
+    }
+    while (v + 1 < n && ok[v + 1] && units[v + 1].sequence == units[u].sequence
+           && units[v + 1].frame == units[v].frame + 1)
+      v++;
+    if (v - u + 1 > best_n) {
+      best_n = v - u + 1;
+      best_first = u;
+    }
+    u = v + 1;
+  }
+  g_free (units);
+  g_free (opening);
+  g_free (scratch);
+  g_free (ok);
+
+  if (best_n < TH_REST_RUN_MIN) {
+    *first = th_db_rest_unit (db);
+    return 1;
+  }
+  /* the middle of a long run: its edges are nearest to speech */
+  if (best_n > TH_REST_RUN_MAX) {
+    best_first += (best_n - TH_REST_RUN_MAX) / 2;
+    best_n = TH_REST_RUN_MAX;
+  }
+  *first = best_first;
+  return best_n;
+}
+
+guint
+th_rest_run_unit (guint first, guint n, guint64 k)
+{
+  guint64 period;
+  if (n <= 1)
+    return first;
+  period = 2 * (guint64) (n - 1);
+  k %= period;
+  return first + (guint) (k < n ? k : period - k);
+}

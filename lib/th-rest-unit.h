@@ -18,4 +18,20 @@ G_BEGIN_DECLS
  * selectable). */
 guint th_db_rest_unit (const ThDb *db);
 
+/* A mouth at rest that lives: the longest run of consecutively recorded silence
+ * frames away from speech (th_db_rest_unit's rule for "quiet") whose lips stay
+ * closed (opening at most the median of the quiet frames'), at most
+ * TH_REST_RUN_MAX frames of it. A still image in a moving face is what gives a
+ * pasted mouth away (camera noise, breathing, small lip movements are missing);
+ * a real recording of the speaker at rest has them. Writes the run's first unit
+ * into *FIRST and returns its length; where no run of TH_REST_RUN_MIN frames
+ * exists, the run is th_db_rest_unit alone (length 1). Deterministic. */
+#define TH_REST_RUN_MIN 4
+#define TH_REST_RUN_MAX 50
+guint th_db_rest_run (const ThDb *db, guint *first);
+
+/* The unit of rest frame K of a run of N from FIRST: forth and back through it
+ * (0 1 .. N-1 N-2 .. 1 0 1 ..), so it never jumps from the end to the start. */
+guint th_rest_run_unit (guint first, guint n, guint64 k);
+
 G_END_DECLS

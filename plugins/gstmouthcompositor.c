@@ -53,10 +53,12 @@
  * units (TH_UNIT_REST, silence), GAP events, holes in the units stream, units
  * too late, and the frames after the units' end with
  * #GstThMouthCompositor:keep-background. The rest mouth is one unit of the
- * database, a closed, neutral mouth recorded in silence (th_db_rest_unit in
- * lib/th-rest-unit.h, the same for every run on the same file), composited like
- * any other, so the background take's own mouth, which may be speaking, never
- * shows. With #GstThMouthCompositor:rest-mouth=false those frames keep the
+ * database recorded at rest: a run of consecutive frames of silence with closed
+ * lips (th_db_rest_run in lib/th-rest-unit.h, the same for every run on the same
+ * file), played forth and back by the frame's number so the mouth keeps the
+ * recording's own small movements and camera noise (a still image in a moving
+ * face gives the paste away), composited like any other unit, so the background
+ * take's own mouth, which may be speaking, never shows. With #GstThMouthCompositor:rest-mouth=false those frames keep the
  * background unchanged instead.
  *
  * ## Timing
@@ -233,8 +235,8 @@ struct _GstThMouthCompositor {
   guint held;                 /* frames it was held since its end (units late) */
   guint8 *mouth_rgb;          /* the mouth image being drawn, 3 W H */
   ThPatch patch;
-  gboolean have_rest;         /* rest_unit chosen (on the first frame) */
-  guint rest_unit;            /* th_db_rest_unit of the database */
+  gboolean have_rest;         /* the rest run chosen (on the first frame) */
+  guint rest_first, rest_n;   /* th_db_rest_run of the database */
 };
 
 G_STATIC_ASSERT ((int) GST_TH_MOUTH_COMPOSITOR_KERNEL_BILINEAR == (int) TH_WARP_BILINEAR);
@@ -590,7 +592,8 @@ draw_overlay (GstThMouthCompositor *self, GstVideoFrame *frame, const ThMouthUni
  * G_MAXUINT for none (the background stays), or G_MAXUINT - 1 on an error
  * already posted. */
 static guint
-frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean rest_mouth)
+frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean rest_mouth,
+             guint64 frame)
 {
   gboolean rest = !r || r->unit == TH_UNIT_REST || (r->flags & TH_MOUTH_UNIT_REST);
   GError *error = NULL;
@@ -600,11 +603,12 @@ frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean re
     return G_MAXUINT;
   if (rest) {
     if (!self->have_rest) {
-      self->rest_unit = th_db_rest_unit (self->db);
+      self->rest_n = th_db_rest_run (self->db, &self->rest_first);
       self->have_rest = TRUE;
-      GST_INFO_OBJECT (self, "rest mouth: unit %u", self->rest_unit);
+      GST_INFO_OBJECT (self, "rest mouth: units %u..%u", self->rest_first,
+                       self->rest_first + self->rest_n - 1);
     }
-    u = self->rest_unit;
+    u = th_rest_run_unit (self->rest_first, self->rest_n, frame);
   } else {
     u = r->unit;
     if (u >= self->n_units) {
@@ -619,10 +623,12 @@ frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean re
                          ("%s; the frame shows %s", error->message,
                           rest ? "the background" : "the rest mouth"));
     g_clear_error (&error);
-    return rest ? G_MAXUINT : frame_mouth (self, NULL, rest_mouth);
+    return rest ? G_MAXUINT : frame_mouth (self, NULL, rest_mouth, frame);
   }
   return u;
 }
+
+static GstClockTime units_frame_duration (GstThMouthCompositor *self);
 
 /* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
  * (BUF itself, made writable when something is drawn), or NULL on an error
@@ -646,7 +652,10 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   kernel = (ThWarpKernel) self->kernel;
   GST_OBJECT_UNLOCK (self);
 
-  shown = frame_mouth (self, r, rest_mouth);
+  /* the frame number on the units' grid: where a rest frame is in the rest run */
+  shown = frame_mouth (self, r, rest_mouth,
+                       GST_BUFFER_PTS_IS_VALID (buf)
+                           ? GST_BUFFER_PTS (buf) / units_frame_duration (self) : 0);
   if (shown == G_MAXUINT - 1) {
     gst_buffer_unref (buf);
     return NULL;

@@ -184,18 +184,21 @@ buffers_equal (GstBuffer *a, GstBuffer *b)
 #define PLACE_1TO1 \
   "mouth-x=160 mouth-y=120 mouth-width=64 mouth-height=48 feather=0 color-match=false"
 
-/* BACKGROUND (a frame of CAPS_STR at PTS 0) with the database's rest unit
- * composited as an ordinary unit by an element with PROPS: what every rest
- * frame must look like. */
+/* BACKGROUND (a frame of CAPS_STR) with the database's rest mouth of its frame
+ * (the unit of the rest run at the frame's number on the 25 fps units grid)
+ * composited as an ordinary unit by an element with PROPS: what that rest frame
+ * must look like. */
 static GstBuffer *
 rest_composite (const char *props, const char *caps_str, GstBuffer *background)
 {
   GstBuffer *in = gst_buffer_copy_deep (background), *out;
+  guint64 k = GST_BUFFER_PTS_IS_VALID (background) ? GST_BUFFER_PTS (background) / FRAME : 0;
+  guint first, n = th_db_rest_run (db, &first);
   Comp c;
 
   GST_BUFFER_PTS (in) = 0;
   comp_new (&c, props, caps_str);
-  gst_harness_push (c.u, unit_buffer (th_db_rest_unit (db), 0));
+  gst_harness_push (c.u, unit_buffer (th_rest_run_unit (first, n, k), 0));
   gst_harness_push (c.v, in);
   out = gst_harness_pull (c.v);
   comp_free (&c);
@@ -444,8 +447,10 @@ GST_START_TEST (test_rest_mouth)
   fail_unless (buffers_equal (rest, out), "a rest unit shows the rest mouth");
   gst_buffer_unref (out);
   gst_buffer_unref (in);
-  /* a GAP event */
+  /* a GAP event: the rest run's next frame */
   in = solid_frame (&info, 1, color);
+  gst_buffer_unref (rest);
+  rest = rest_composite (NULL, caps_str, in);
   fail_unless (gst_harness_push_event (c.u, gst_event_new_gap (FRAME, FRAME)));
   gst_harness_push (c.v, gst_buffer_ref (in));
   out = gst_harness_pull (c.v);
@@ -503,7 +508,8 @@ GST_START_TEST (test_hole_and_rates)
     GST_BUFFER_PTS (in[i]) = i * FRAME / 2;
     GST_BUFFER_DURATION (in[i]) = FRAME / 2;
   }
-  rest = rest_composite (NULL, caps_str, in[0]);
+  /* (the hole is units frame 1, 40-80 ms) */
+  rest = rest_composite (NULL, caps_str, in[2]);
   /* units 0 (0-40 ms) and 2 (80-120 ms) at 25 fps: video frames 0, 1 | 2, 3 | 4, 5 */
   gst_harness_push (c.u, unit_buffer (5, 0));
   for (guint i = 0; i < 6; i++) {
@@ -649,9 +655,10 @@ GST_START_TEST (test_live_late_units)
   fail_unless (buffers_equal (out[0], out[1]), "held");
   fail_unless (buffers_equal (out[0], out[2]), "held");
   {
-    GstBuffer *rest = rest_composite (NULL, caps_str, in);
+    GstBuffer *at3 = solid_frame (&info, 3, color), *rest = rest_composite (NULL, caps_str, at3);
     fail_unless (buffers_equal (rest, out[3]), "then the rest mouth");
     gst_buffer_unref (rest);
+    gst_buffer_unref (at3);
   }
   for (guint i = 0; i < 4; i++)
     gst_buffer_unref (out[i]);

@@ -84,6 +84,45 @@ START_TEST (test_choice)
 }
 END_TEST
 
+/* The rest run: the longest run of quiet frames whose lips stay closed (at most
+ * the median opening of the quiet frames, 0.1 here): frames 3 .. 7; played
+ * forth and back. Without a run of TH_REST_RUN_MIN frames: the rest unit alone. */
+START_TEST (test_rest_run)
+{
+  static const float open[10] = { 0.5f, 0.1f, 0.1f, 0.1f, 0.1f, 0.1f, 0.9f, 0.1f, 0.8f, 0.7f };
+  static const guint order[10] = { 3, 4, 5, 6, 7, 6, 5, 4, 3, 4 };
+  static Frame seq0[18];
+  const Frame *seqs[1] = { seq0 };
+  const guint n[1] = { 18 };
+  guint first = 99, len;
+  ThDb *db;
+
+  for (guint f = 0; f < 14; f++)
+    seq0[f] = (Frame) S (0.1f, 30, 1, 1);
+  for (guint f = 0; f < 10; f++)
+    seq0[2 + f].opening = open[f];
+  for (guint f = 14; f < 18; f++)
+    seq0[f] = (Frame) A (8, 35);
+  db = db_of (seqs, n, 1, FALSE);
+  len = th_db_rest_run (db, &first);
+  ck_assert_uint_eq (first, 3);
+  ck_assert_uint_eq (len, 5);
+  for (guint k = 0; k < 10; k++)
+    ck_assert_uint_eq (th_rest_run_unit (first, len, k), order[k]);
+  ck_assert_uint_eq (th_rest_run_unit (first, len, 8 + 1000000 * 8ull), 3);
+  ck_assert_uint_eq (th_rest_run_unit (7, 1, 12345), 7);
+  th_db_unref (db);
+
+  /* break the run: 3 frames are not enough */
+  seq0[2 + 4].opening = 0.9f;
+  db = db_of (seqs, n, 1, FALSE);
+  len = th_db_rest_run (db, &first);
+  ck_assert_uint_eq (len, 1);
+  ck_assert_uint_eq (first, th_db_rest_unit (db));
+  th_db_unref (db);
+}
+END_TEST
+
 /* No frame has silence on both sides: all silence frames compete. */
 START_TEST (test_no_quiet_silence)
 {
@@ -171,6 +210,7 @@ rest_unit_suite (void)
   TCase *tc = tcase_create ("general");
 
   tcase_add_test (tc, test_choice);
+  tcase_add_test (tc, test_rest_run);
   tcase_add_test (tc, test_no_quiet_silence);
   tcase_add_test (tc, test_no_silence);
   tcase_add_test (tc, test_random);
