@@ -24,6 +24,7 @@ lib_tests = {
   'db' : ['lib/test-db.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
+  'realism' : ['lib/test-realism.c'],
   'atomic-file' : ['lib/test-atomic-file.c'],
   'hostile' : ['lib/test-hostile.c'],
 }
@@ -218,4 +219,12 @@ if is_variable('th_say') and is_variable('th_avcheck')
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+endif
+
+# th-eval --video: GRID clips rendered through the elements and measured with dlib's
+# landmarks against their recordings (TH_GRID_DIR; skipped without them)
+if is_variable('th_build_db') and have_landmarks and is_variable('th_say')
+  test('eval-video', find_program('tools/test-eval-video.sh'), args : [meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 600,
+    depends : [gst_plugin, th_build_db, th_eval_exe, th_db_exe])
 endif
