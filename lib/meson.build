@@ -4,6 +4,7 @@ lib_sources = files(
   'th-cost.c',
   'th-units.c',
   'th-candidates.c',
+  'th-trajectory.c',
   'th-viterbi.c',
   'th-search.c',
   'th-metrics.c',

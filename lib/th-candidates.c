@@ -1,15 +1,24 @@
 /* th-candidates.c: candidate lists by viseme, pruned by target cost. */
 #include "th-candidates.h"
+#include "th-trajectory.h"
 
 #include <math.h>
 #include <string.h>
 
+/* A candidate with the cost it is ranked by. */
+typedef struct {
+  float key;
+  ThCandidate c;
+} Scored;
+
 struct _ThCandidateSelector {
   const ThUnitTable *table;
   const ThCostParams *params;
+  const ThTrajectory *traj; /* NULL: the trajectory term is off */
+  float key_tc, key_tj;     /* the ranking cost key_tc * TC + key_tj * TJ */
   guint k;
   guint capacity;
-  ThCandidate *work;  /* every unit of the largest viseme */
+  Scored *work;       /* every unit of the largest viseme */
   ThContinuation *continuations; /* [capacity] */
   guint8 *marked;     /* [units] already a candidate of the frame being built */
   float v[TH_CONTEXT_LEN]; /* normalised context weights of eq. (1) */
@@ -54,7 +63,11 @@ th_candidate_selector_new (const ThUnitTable *table, const ThCostParams *params,
   s->params = params;
   s->k = k >= most ? 0 : k;
   s->capacity = s->k == 0 ? most : MIN (2 * s->k, most);
-  s->work = g_new (ThCandidate, MAX (most, 1));
+  s->work = g_new (Scored, MAX (most, 1));
+  s->traj = th_cost_trajectory (params, table);
+  /* without the trajectory term the ranking is by TC alone, whatever wtc is */
+  s->key_tc = s->traj ? params->wtc : 1.f;
+  s->key_tj = s->traj ? params->wtraj : 0.f;
   s->continuations = g_new (ThContinuation, MAX (s->capacity, 1));
   s->marked = g_new0 (guint8, MAX (th_unit_table_size (table), 1));
   th_target_weights (params, s->v);
@@ -78,16 +91,22 @@ th_candidate_selector_capacity (const ThCandidateSelector *s)
   return s->capacity;
 }
 
-static inline gboolean
-candidate_less (const ThCandidate *x, const ThCandidate *y)
+const ThTrajectory *
+th_candidate_selector_trajectory (const ThCandidateSelector *s)
 {
-  return x->tc < y->tc || (x->tc == y->tc && x->unit < y->unit);
+  return s->traj;
+}
+
+static inline gboolean
+candidate_less (const Scored *x, const Scored *y)
+{
+  return x->key < y->key || (x->key == y->key && x->c.unit < y->c.unit);
 }
 
 static void
-swap_candidates (ThCandidate *a, ThCandidate *b)
+swap_candidates (Scored *a, Scored *b)
 {
-  ThCandidate t = *a;
+  Scored t = *a;
   *a = *b;
   *b = t;
 }
@@ -95,7 +114,7 @@ swap_candidates (ThCandidate *a, ThCandidate *b)
 /* Moves the K smallest (by candidate_less, a total order) to the front:
  * quickselect with Lomuto partitions, O(n) on average. */
 static void
-select_smallest (ThCandidate *c, guint n, guint k)
+select_smallest (Scored *c, guint n, guint k)
 {
   guint lo = 0, hi = n;
 
@@ -115,41 +134,52 @@ select_smallest (ThCandidate *c, guint n, guint k)
   }
 }
 
-static float
-tc_of (ThCandidateSelector *s, const guint8 *targets, guint32 unit)
+static inline ThCandidate
+score (ThCandidateSelector *s, const guint8 *targets, const float *predicted, guint32 unit)
 {
-  return th_target_cost_weighted (s->params, s->v, targets, th_unit_table_unit (s->table, unit));
+  ThCandidate c = { unit, th_target_cost_weighted (s->params, s->v, targets,
+                                                   th_unit_table_unit (s->table, unit)), 0.f };
+  if (s->traj)
+    c.tj = th_trajectory_distance_to (th_trajectory_unit (s->traj, unit), predicted,
+                                      th_trajectory_n_params (s->traj));
+  return c;
 }
 
 guint
 th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
-                              const ThColumn *prev, ThCandidate *out)
+                              const float *predicted, const ThColumn *prev, ThCandidate *out)
 {
   ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
   const guint32 *units;
   guint n;
 
+  g_return_val_if_fail (predicted != NULL || s->traj == NULL, 0);
   if (vis == TH_N_VISEMES)
     return 0;
   units = th_unit_table_viseme_units (s->table, vis, &n);
   if (s->k == 0 || n <= s->k) {
     /* every unit of the viseme: continuations are among them */
     for (guint i = 0; i < n; i++)
-      out[i] = (ThCandidate) { units[i], tc_of (s, targets, units[i]) };
+      out[i] = score (s, targets, predicted, units[i]);
     return n;
   }
 
-  for (guint i = 0; i < n; i++)
-    s->work[i] = (ThCandidate) { units[i], tc_of (s, targets, units[i]) };
+  for (guint i = 0; i < n; i++) {
+    Scored *w = &s->work[i];
+    w->c = score (s, targets, predicted, units[i]);
+    w->key = s->traj ? s->key_tc * w->c.tc + s->key_tj * w->c.tj : w->c.tc;
+  }
   select_smallest (s->work, n, s->k);
   n = s->k;
-  memcpy (out, s->work, n * sizeof (ThCandidate));
-  for (guint i = 0; i < n; i++)
+  for (guint i = 0; i < n; i++) {
+    out[i] = s->work[i].c;
     s->marked[out[i].unit] = 1;
+  }
 
   if (prev)
-    n = th_candidates_add_continuations (s->table, s->params, s->v, targets, vis, prev, s->k,
-                                         s->marked, s->continuations, out, n);
+    n = th_candidates_add_continuations (s->table, s->params, s->v, targets,
+                                         s->traj ? predicted : NULL, vis, prev, s->k, s->marked,
+                                         s->continuations, out, n);
   for (guint i = 0; i < n; i++)
     s->marked[out[i].unit] = 0;
   return n;
@@ -180,10 +210,11 @@ sort_continuations (ThContinuation *c, guint n)
 
 guint
 th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *params,
-                                 const float *v, const guint8 *targets, ThViseme vis,
-                                 const ThColumn *prev, guint k, guint8 *marked,
+                                 const float *v, const guint8 *targets, const float *predicted,
+                                 ThViseme vis, const ThColumn *prev, guint k, guint8 *marked,
                                  ThContinuation *work, ThCandidate *out, guint n)
 {
+  const ThTrajectory *traj = predicted ? th_unit_table_trajectory (table) : NULL;
   guint m = 0;
 
   /* No two candidates share a successor, so the set is that of the first K
@@ -200,9 +231,13 @@ th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *p
   sort_continuations (work, m);
   m = MIN (m, k);
   for (guint c = 0; c < m; c++) {
-    marked[work[c].next] = 1;
-    out[n++] = (ThCandidate) { work[c].next, th_target_cost_weighted (
-                                   params, v, targets, th_unit_table_unit (table, work[c].next)) };
+    guint32 u = work[c].next;
+    marked[u] = 1;
+    out[n++] = (ThCandidate) {
+      u, th_target_cost_weighted (params, v, targets, th_unit_table_unit (table, u)),
+      traj ? th_trajectory_distance_to (th_trajectory_unit (traj, u), predicted,
+                                        th_trajectory_n_params (traj))
+           : 0.f };
   }
   return n;
 }

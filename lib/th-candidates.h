@@ -15,6 +15,7 @@ G_BEGIN_DECLS
 typedef struct {
   guint32 unit;
   float tc;      /* target cost, eq. (1) */
+  float tj;      /* trajectory distance (th-trajectory.h); 0 when the term is off */
 } ThCandidate;
 
 /* One frame of the trellis. */
@@ -60,10 +61,12 @@ typedef struct {
 /* Appends to OUT (holding N candidates, all set in MARKED) up to K recorded
  * continuations of PREV's partial paths, those of the best (acc, index) first:
  * the unit recorded right after a candidate's, when it has viseme VIS and is not
- * MARKED; their target costs from TARGETS with the weights V (th_target_weights).
+ * MARKED; their target costs from TARGETS with the weights V (th_target_weights),
+ * their trajectory distances to PREDICTED (NULL: 0, the term is off).
  * Marks what it adds. WORK has room for prev->n. Returns the new count. */
 guint th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *params,
-                                       const float *v, const guint8 *targets, ThViseme vis,
+                                       const float *v, const guint8 *targets,
+                                       const float *predicted, ThViseme vis,
                                        const ThColumn *prev, guint k, guint8 *marked,
                                        ThContinuation *work, ThCandidate *out, guint n);
 
@@ -74,7 +77,9 @@ ThViseme th_candidates_viseme (const ThUnitTable *table, ThViseme vis);
 
 typedef struct _ThCandidateSelector ThCandidateSelector;
 
-/* K = 0 keeps every unit of the viseme (no pruning, no continuations needed). */
+/* K = 0 keeps every unit of the viseme (no pruning, no continuations needed).
+ * With the trajectory term on (th_cost_trajectory) the K best are those of the
+ * lowest wtc * TC + wtraj * TJ, otherwise of the lowest TC. */
 ThCandidateSelector *th_candidate_selector_new (const ThUnitTable *table,
                                                 const ThCostParams *params, guint k);
 void th_candidate_selector_free (ThCandidateSelector *selector);
@@ -82,8 +87,13 @@ void th_candidate_selector_free (ThCandidateSelector *selector);
 guint th_candidate_selector_capacity (const ThCandidateSelector *selector);
 /* Fills OUT with the candidates of a frame whose target window (frames i-n .. i+n)
  * is TARGETS, given the previous frame's ranked column PREV (NULL at the start).
+ * PREDICTED: the frame's predicted visual parameters (th_trajectory_predict), needed
+ * when th_candidate_selector_trajectory is not NULL, ignored otherwise.
  * Returns the number written. */
 guint th_candidate_selector_select (ThCandidateSelector *selector, const guint8 *targets,
-                                    const ThColumn *prev, ThCandidate *out);
+                                    const float *predicted, const ThColumn *prev,
+                                    ThCandidate *out);
+/* The predictor the selector scores with, NULL when the trajectory term is off. */
+const ThTrajectory *th_candidate_selector_trajectory (const ThCandidateSelector *selector);
 
 G_END_DECLS

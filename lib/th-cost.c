@@ -17,6 +17,7 @@ th_cost_params_init (ThCostParams *params)
     .wcc = TH_COST_DEFAULT_WEIGHT,
     .wccf = TH_COST_DEFAULT_WEIGHT,
     .wccg = TH_COST_DEFAULT_WEIGHT,
+    .wtraj = TH_COST_DEFAULT_WTRAJ,
     .n_groups = 0,
   };
 }
@@ -47,6 +48,11 @@ th_cost_params_validate (const ThCostParams *params, const ThUnitTable *table,
   else if (!(params->wtc >= 0.f && params->wcc >= 0.f && params->wccf >= 0.f && params->wccg >= 0.f)
            || !isfinite (params->wtc + params->wcc + params->wccf + params->wccg))
     bad = "the weights wtc, wcc, wccf, wccg must be finite and >= 0";
+  else if (!(params->wtraj >= 0.f) || !isfinite (params->wtraj))
+    bad = "the trajectory weight wtraj must be finite and >= 0";
+  else if (table && params->wtraj > 0.f && th_unit_table_trajectory (table) == NULL)
+    bad = "the trajectory weight wtraj is > 0 but the unit table has no trajectory predictor "
+          "(set wtraj to 0, or use a speaker database)";
   else if (table && params->n_groups != th_unit_table_n_groups (table))
     bad = "the number of feature weights k differs from the table's feature groups";
   if (bad) {

@@ -4,7 +4,12 @@
  *   f(U1,U2)  eq. (3)  visual cost: sum over feature groups of k_d * ||U1^d - U2^d||
  *   g(u1,u2)  eq. (4)  skip cost: 0 for the next recorded frame, w_i otherwise
  *   CC        eq. (2)  wccf * f + wccg * g
- *   PC        eq. (5)/(6) = wtc * C1 + wcc * wccf * C2 + wcc * wccg * C3
+ *   PC        eq. (5)/(6) = wtc * C1 + wtraj * C4 + wcc * wccf * C2 + wcc * wccg * C3
+ *
+ * Beyond the paper, the target cost of unit u at frame i gains a trajectory term:
+ * wtc * TC(i,u) + wtraj * TJ(i,u), TJ the distance of the unit's visual parameters
+ * to those the table's predictor expects at frame i (th-trajectory.h), C4 its sum
+ * over the path. wtraj = 0 (the default) is the paper's cost exactly.
  */
 #pragma once
 
@@ -26,6 +31,7 @@ typedef struct {
   float wcc;      /* weight of the concatenation cost */
   float wccf;     /* weight of the visual cost in CC */
   float wccg;     /* weight of the skip cost in CC */
+  float wtraj;    /* weight of the trajectory term TJ; 0 = off */
   guint n_groups; /* feature groups; 0 = derive k from the table */
   float k[TH_MAX_FEATURE_GROUPS]; /* k_d per feature group */
 } ThCostParams;
@@ -41,6 +47,10 @@ typedef struct {
 #define TH_COST_DEFAULT_P 6
 #define TH_COST_DEFAULT_WEIGHT 1.0f
 #define TH_COST_DEFAULT_WTC 10.0f
+/* wtraj is 0 unless set or trained; TH_COST_TRAJECTORY_SCALE is the scale training
+ * starts from (a trajectory term about as strong as the target cost's 10). */
+#define TH_COST_DEFAULT_WTRAJ 0.0f
+#define TH_COST_TRAJECTORY_SCALE 10.0f
 
 void th_cost_params_init (ThCostParams *params);
 /* Fills k from TABLE when params->n_groups is 0. */
@@ -67,6 +77,14 @@ th_target_cost_weighted (const ThCostParams *params, const float *v, const guint
   for (int t = -n; t <= n; t++)
     sum += v[t + n] * m[targets[t + n] * TH_N_PHONEMES + ctx[t]];
   return sum;
+}
+
+/* Whether the trajectory term is on: wtraj > 0 and TABLE has a predictor (NULL
+ * when it is off). */
+static inline const ThTrajectory *
+th_cost_trajectory (const ThCostParams *params, const ThUnitTable *table)
+{
+  return params->wtraj > 0.f ? th_unit_table_trajectory (table) : NULL;
 }
 
 /* Eq. (3), between two feature vectors of TABLE. */

@@ -7,6 +7,7 @@
 
 #include "th-db-image.h"
 #include "th-db-private.h"
+#include "th-trajectory.h"
 
 const guint8 *
 th_db_data (const ThDb *db, gsize *size)
@@ -101,6 +102,36 @@ th_db_unit_features (const ThDb *db, guint u, float *out)
 #endif
 }
 
+/* The predictor of trajectory-guided selection over the selectable units' opening,
+ * width and first texture parameters (up to three of feature group 0), in this
+ * order: th-eval reads parameter 0 as the opening. */
+#define TRAJECTORY_TEXTURE 3
+
+static void
+attach_trajectory (ThDb *db, ThUnitTable *table)
+{
+  guint n_tex = db->n_groups > 0 ? MIN (db->group_sizes[0], TRAJECTORY_TEXTURE) : 0;
+  guint np = 2 + n_tex, n = db->n_selectable;
+  g_autofree float *params = g_new (float, (gsize) MAX (n, 1) * np);
+  g_autofree float *x = g_new (float, MAX (db->dim, 1));
+  g_autoptr (ThTrajectory) traj = NULL;
+  float geometry[TH_DB_N_GEOMETRY];
+
+  for (guint u = 0; u < n; u++) {
+    float *p = params + (gsize) u * np;
+    th_db_unit_geometry (db, u, geometry);
+    th_db_unit_features (db, u, x);
+    p[0] = isfinite (geometry[TH_DB_GEOMETRY_OPENING]) ? geometry[TH_DB_GEOMETRY_OPENING] : 0.f;
+    p[1] = isfinite (geometry[TH_DB_GEOMETRY_WIDTH]) ? geometry[TH_DB_GEOMETRY_WIDTH] : 0.f;
+    for (guint d = 0; d < n_tex; d++)
+      p[2 + d] = x[d];
+  }
+  /* finite parameters of at least one unit: this cannot fail */
+  traj = th_trajectory_new (table, np, params, NULL);
+  if (traj)
+    th_unit_table_set_trajectory (table, traj);
+}
+
 static ThUnitTable *
 build_table (ThDb *db)
 {
@@ -120,6 +151,7 @@ build_table (ThDb *db)
     th_unit_table_finish (table, &error);
   if (error != NULL)
     g_error ("th_db_unit_table: %s", error->message);
+  attach_trajectory (db, table);
   return table;
 }
 

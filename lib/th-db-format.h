@@ -79,8 +79,12 @@ typedef enum {
   TH_DB_SEC_IMAGE_DATA = 12,  /* compressed mouth images (checksum checked lazily) */
   TH_DB_SEC_BG_INDEX = 13,    /* n_background x 40 bytes: index entry + f32 placement[6] */
   TH_DB_SEC_BG_DATA = 14,     /* compressed background frames (checksum checked lazily) */
-  TH_DB_N_SECTION_TYPES = 15
+  TH_DB_SEC_TRAJECTORY = 15,  /* 8 bytes, see below; optional (files written before it lack it) */
+  TH_DB_N_SECTION_TYPES = 16
 } ThDbSectionType;
+
+/* Sections a file may lack: their contents then default (see the section). */
+#define TH_DB_SECTION_OPTIONAL(type) ((type) == TH_DB_SEC_TRAJECTORY)
 
 /* sequence record */
 #define TH_DB_SEQ_SIZE 24u
@@ -120,6 +124,12 @@ typedef enum {
 #define TH_DB_COST_BETA1 16   /* f32 beta1, beta2, wtc, wcc, wccf, wccg */
 #define TH_DB_COST_K 40       /* f32[16] */
 #define TH_DB_COST_PRESENT 1u
+
+/* the trajectory weight of the trained parameters (ThCostParams.wtraj): absent
+ * section = wtraj 0 */
+#define TH_DB_TRAJ_SIZE 8u
+#define TH_DB_TRAJ_FLAGS 0    /* u32: TH_DB_COST_PRESENT exactly when the cost record has it */
+#define TH_DB_TRAJ_WEIGHT 4   /* f32 wtraj, 0 when absent */
 
 /* limits that keep every product well inside 64 bits and every image sane */
 #define TH_DB_MAX_DIM 65536u

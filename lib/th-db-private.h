@@ -57,6 +57,8 @@ void th_db_section_range (const ThDb *db, ThDbSectionType type, guint64 *offset,
 
 /* The TH_DB_COST_SIZE bytes of the cost-parameter section; PARAMS NULL: absent. */
 void th_db_encode_cost_params (guint8 *out, const ThCostParams *params);
+/* The TH_DB_TRAJ_SIZE bytes of the trajectory-weight section; PARAMS NULL: absent. */
+void th_db_encode_trajectory (guint8 *out, const ThCostParams *params);
 /* Checks stored weights: th_cost_params_validate, and k for N_GROUPS groups. */
 gboolean th_db_check_cost_params (const ThCostParams *params, guint n_groups, GError **error);
 

@@ -306,6 +306,16 @@ th_db_encode_cost_params (guint8 *out, const ThCostParams *p)
     th_db_put_f32 (out + TH_DB_COST_K + 4 * g, p->k[g]);
 }
 
+void
+th_db_encode_trajectory (guint8 *out, const ThCostParams *p)
+{
+  memset (out, 0, TH_DB_TRAJ_SIZE);
+  if (p == NULL)
+    return;
+  th_db_put_u32 (out + TH_DB_TRAJ_FLAGS, TH_DB_COST_PRESENT);
+  th_db_put_f32 (out + TH_DB_TRAJ_WEIGHT, p->wtraj);
+}
+
 static guint32
 add_string (GByteArray *strings, const char *s)
 {
@@ -376,7 +386,7 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
   guint n_seqs = w->seqs->len, n_order = 0;
   guint64 n_selectable = 0, unit_index = 0, image_offset = 0, pos;
   float k[TH_DB_MAX_GROUPS] = { 0 };
-  guint8 cost[TH_DB_COST_SIZE];
+  guint8 cost[TH_DB_COST_SIZE], traj[TH_DB_TRAJ_SIZE];
   ThDbOut *out;
   gboolean ok = FALSE;
 
@@ -410,6 +420,7 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
   else if (w->n_groups > 0)
     discrimination_weights (w, order, n_seqs, k);
   th_db_encode_cost_params (cost, w->params_set ? &w->params : NULL);
+  th_db_encode_trajectory (traj, w->params_set ? &w->params : NULL);
 
   for (guint t = 1; t < N; t++)
     sec[t] = g_byte_array_new ();
@@ -469,6 +480,7 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
 
   append_f32s (sec[TH_DB_SEC_FEATURE_WEIGHTS], k, w->n_groups);
   g_byte_array_append (sec[TH_DB_SEC_COST_PARAMS], cost, sizeof cost);
+  g_byte_array_append (sec[TH_DB_SEC_TRAJECTORY], traj, sizeof traj);
 
   /* layout: header, table, sections in type order, 8-aligned */
   pos = TH_DB_HEADER_SIZE + sizeof table;

@@ -27,6 +27,7 @@ const char *const th_db_section_names[TH_DB_N_SECTION_TYPES] = {
   [TH_DB_SEC_IMAGE_DATA] = "image data",
   [TH_DB_SEC_BG_INDEX] = "background index",
   [TH_DB_SEC_BG_DATA] = "background data",
+  [TH_DB_SEC_TRAJECTORY] = "trajectory weight",
 };
 
 const char *
@@ -226,7 +227,7 @@ parse_sections (ThDb *db, GError **error)
   if (db->size - prev_end >= TH_DB_ALIGN || !zero_bytes (h + prev_end, db->size - prev_end))
     return CORRUPT ("Unaccounted bytes after the last section");
   for (guint t = 1; t < TH_DB_N_SECTION_TYPES; t++)
-    if (!db->sec[t].present)
+    if (!db->sec[t].present && !TH_DB_SECTION_OPTIONAL (t))
       return CORRUPT ("No %s section", th_db_section_names[t]);
 
   return check_count (db, TH_DB_SEC_PHONEMES, db->n_phonemes, TH_DB_PHONEME_SIZE, "phonemes", error)
@@ -238,6 +239,8 @@ parse_sections (ThDb *db, GError **error)
          && check_count (db, TH_DB_SEC_TRACKS, (guint64) db->n_units * db->n_tracks, 4, "track values", error)
          && check_count (db, TH_DB_SEC_FEATURE_WEIGHTS, db->n_groups, 4, "feature weights", error)
          && check_count (db, TH_DB_SEC_COST_PARAMS, 1, TH_DB_COST_SIZE, "parameter sets", error)
+         && (!db->sec[TH_DB_SEC_TRAJECTORY].present
+             || check_count (db, TH_DB_SEC_TRAJECTORY, 1, TH_DB_TRAJ_SIZE, "trajectory weights", error))
          && check_count (db, TH_DB_SEC_IMAGE_INDEX, db->n_units, TH_DB_INDEX_SIZE, "images", error)
          && check_count (db, TH_DB_SEC_BG_INDEX, db->n_background, TH_DB_BG_INDEX_SIZE,
                          "background frames", error);
@@ -421,6 +424,14 @@ parse_weights (ThDb *db, GError **error)
   if ((flags & ~TH_DB_COST_PRESENT) != 0)
     return CORRUPT ("Unknown flags of the unit-selection weights");
   db->params_present = flags & TH_DB_COST_PRESENT;
+  if (db->sec[TH_DB_SEC_TRAJECTORY].present) {
+    const guint8 *t = db->sec[TH_DB_SEC_TRAJECTORY].data;
+    if (th_db_get_u32 (t + TH_DB_TRAJ_FLAGS) != (db->params_present ? TH_DB_COST_PRESENT : 0))
+      return CORRUPT ("The trajectory weight's flags disagree with the unit-selection weights'");
+    p->wtraj = th_db_get_f32 (t + TH_DB_TRAJ_WEIGHT);
+    if (!db->params_present && p->wtraj != 0.f)
+      return CORRUPT ("An absent trajectory weight is not zero");
+  }
   if (!db->params_present)
     return zero_bytes (c, TH_DB_COST_SIZE) ? TRUE : CORRUPT ("Absent unit-selection weights are not zero");
   p->n = th_db_get_u32 (c + TH_DB_COST_N);

@@ -1,6 +1,7 @@
 /* th-eval.c: FIDM on held-out sentences (paper section 3). */
 #include "th-eval.h"
 #include "th-metrics.h"
+#include "th-trajectory.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -24,6 +25,8 @@ typedef struct {
   guint8 *vis;         /* [n_frames] the viseme the candidates come from */
   guint8 *closure;     /* [n_frames] the target is /p b m/ */
   guint n_closure;
+  float *predicted_opening; /* [n_frames] the predictor's, NULL without one */
+  double predicted_corr, jerk_real, jump_rate_real;
 } Sentence;
 
 struct _ThEvaluator {
@@ -37,6 +40,7 @@ struct _ThEvaluator {
   float *unit_params;  /* [selectable units * TH_EVAL_N_PARAMS] */
   guint n_texture;
   double closed_lo, closed_hi, closed_threshold;
+  double jump_threshold;  /* the 95th percentile of |d opening| of the real sentences */
   GPtrArray *sentences;
 };
 
@@ -79,6 +83,7 @@ sentence_free (gpointer data)
   g_free (s->pruned);
   g_free (s->vis);
   g_free (s->closure);
+  g_free (s->predicted_opening);
   g_free (s);
 }
 
@@ -117,6 +122,67 @@ compare_float (const void *a, const void *b)
   return x < y ? -1 : x > y;
 }
 
+/* Mean |third difference| of X (N values), 0 below 4 values. */
+static double
+jerk_of (const float *x, guint n)
+{
+  double sum = 0.0;
+  for (guint f = 3; f < n; f++)
+    sum += fabs ((double) x[f] - 3.0 * x[f - 1] + 3.0 * x[f - 2] - x[f - 3]);
+  return n > 3 ? sum / (n - 3) : 0.0;
+}
+
+/* Share of the N-1 changes of X larger than THRESHOLD. */
+static double
+jump_rate_of (const float *x, guint n, double threshold)
+{
+  guint jumps = 0;
+  for (guint f = 1; f < n; f++)
+    jumps += fabs ((double) x[f] - x[f - 1]) > threshold;
+  return n > 1 ? (double) jumps / (n - 1) : 0.0;
+}
+
+static double
+pearson_f (const float *a, const float *b, guint n)
+{
+  g_autofree double *x = g_new (double, MAX (n, 1));
+  g_autofree double *y = g_new (double, MAX (n, 1));
+  for (guint i = 0; i < n; i++) {
+    x[i] = a[i];
+    y[i] = b[i];
+  }
+  return th_pearson (x, y, n);
+}
+
+/* The 95th percentile of |d opening| over every held-out sequence of the database. */
+static double
+jump_threshold (const ThEvaluator *ev)
+{
+  GArray *d = g_array_new (FALSE, FALSE, sizeof (float));
+  float geometry[TH_DB_N_GEOMETRY], prev = 0.f, t;
+
+  for (guint s = 0; s < th_db_n_sequences (ev->db); s++) {
+    guint first, n;
+    if (!th_db_sequence_held_out (ev->db, s))
+      continue;
+    th_db_sequence_units (ev->db, s, &first, &n);
+    for (guint i = 0; i < n; i++) {
+      float o;
+      th_db_unit_geometry (ev->db, first + i, geometry);
+      o = isfinite (geometry[TH_DB_GEOMETRY_OPENING]) ? geometry[TH_DB_GEOMETRY_OPENING] : 0.f;
+      if (i > 0) {
+        float e = fabsf (o - prev);
+        g_array_append_val (d, e);
+      }
+      prev = o;
+    }
+  }
+  qsort (d->data, d->len, sizeof (float), compare_float);
+  t = d->len ? g_array_index (d, float, (gsize) (0.95 * (d->len - 1))) : 0.f;
+  g_array_unref (d);
+  return t;
+}
+
 static void
 precompute (ThEvaluator *ev, Sentence *sen, ThCandidateSelector *selector)
 {
@@ -132,7 +198,7 @@ precompute (ThEvaluator *ev, Sentence *sen, ThCandidateSelector *selector)
     th_target_window (sen->targets, sen->n_frames, i, ev->base.n, window);
     vis = th_candidates_viseme (ev->table, th_phoneme_viseme (window[ev->base.n]));
     sen->vis[i] = vis;
-    sen->n_top[i] = th_candidate_selector_select (selector, window, NULL,
+    sen->n_top[i] = th_candidate_selector_select (selector, window, NULL, NULL,
                                                   sen->top + (gsize) i * ev->stride);
     if (vis != TH_N_VISEMES) {
       th_unit_table_viseme_units (ev->table, vis, &n_vis);
@@ -194,6 +260,8 @@ th_evaluator_new (ThDb *db, const ThEvalOptions *options, GError **error)
   }
   ev->base.wtc = TH_COST_DEFAULT_WTC;
   ev->base.wcc = ev->base.wccf = ev->base.wccg = TH_COST_DEFAULT_WEIGHT;
+  /* the precomputed candidates are the K best by TC: the trajectory term off */
+  ev->base.wtraj = 0.f;
   th_cost_params_resolve (&ev->base, ev->table);
   if (!th_cost_params_validate (&ev->base, ev->table, error))
     return NULL;
@@ -211,6 +279,7 @@ th_evaluator_new (ThDb *db, const ThEvalOptions *options, GError **error)
     openings[u] = ev->unit_params[(gsize) u * TH_EVAL_N_PARAMS];
   }
   qsort (openings, n_sel, sizeof (float), compare_float);
+  ev->jump_threshold = jump_threshold (ev);
   ev->closed_lo = n_sel ? openings[(gsize) (0.05 * (n_sel - 1))] : 0.0;
   ev->closed_hi = n_sel ? openings[(gsize) (0.95 * (n_sel - 1))] : 0.0;
   ev->closed_threshold = ev->closed_lo + TH_EVAL_CLOSED_FRACTION * (ev->closed_hi - ev->closed_lo);
@@ -251,6 +320,21 @@ th_evaluator_new (ThDb *db, const ThEvalOptions *options, GError **error)
       sen->n_closure += sen->closure[i];
       unit_params (ev, first + i, feat, sen->real + (gsize) i * TH_EVAL_N_PARAMS);
       sen->real_opening[i] = sen->real[(gsize) i * TH_EVAL_N_PARAMS];
+    }
+    sen->jerk_real = jerk_of (sen->real_opening, n);
+    sen->jump_rate_real = jump_rate_of (sen->real_opening, n, ev->jump_threshold);
+    sen->predicted_corr = NAN;
+    if (th_unit_table_trajectory (ev->table)) {
+      /* parameter 0 of a database's predictor is the opening (th_db_unit_table) */
+      const ThTrajectory *traj = th_unit_table_trajectory (ev->table);
+      guint np = th_trajectory_n_params (traj);
+      g_autofree float *pred = g_new (float, (gsize) n * np);
+      th_trajectory_predict (traj, sen->targets, n, pred);
+      th_trajectory_denormalize (traj, pred, n);
+      sen->predicted_opening = g_new (float, n);
+      for (guint i = 0; i < n; i++)
+        sen->predicted_opening[i] = pred[(gsize) i * np];
+      sen->predicted_corr = pearson_f (sen->predicted_opening, sen->real_opening, n);
     }
     if (ev->capacity > 0)
       precompute (ev, sen, selector);
@@ -307,6 +391,12 @@ th_evaluator_k (const ThEvaluator *ev)
 }
 
 double
+th_evaluator_jump_threshold (const ThEvaluator *ev)
+{
+  return ev->jump_threshold;
+}
+
+double
 th_evaluator_closed_threshold (const ThEvaluator *ev, double *lo, double *hi)
 {
   if (lo)
@@ -357,6 +447,12 @@ const float *
 th_evaluator_sentence_opening (const ThEvaluator *ev, guint i)
 {
   return sentence (ev, i)->real_opening;
+}
+
+const float *
+th_evaluator_sentence_predicted_opening (const ThEvaluator *ev, guint i)
+{
+  return sentence (ev, i)->predicted_opening;
 }
 
 gboolean
@@ -421,8 +517,8 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
       th_target_window (sen->targets, n_frames, i, ev->base.n, window);
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 1;
-      n = th_candidates_add_continuations (ev->table, &ev->base, ev->v, window, sen->vis[i], prev,
-                                           ev->k, marked, work, col->cand, n);
+      n = th_candidates_add_continuations (ev->table, &ev->base, ev->v, window, NULL, sen->vis[i],
+                                           prev, ev->k, marked, work, col->cand, n);
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 0;
     }
@@ -460,7 +556,10 @@ th_evaluator_run_sentence (const ThEvaluator *ev, guint i, const ThCostParams *p
   if (!th_eval_check_weights (&params, error) || !th_cost_params_validate (&params, ev->table, error))
     return FALSE;
 
-  if (params.n == ev->base.n && params.beta1 == ev->base.beta1) {
+  /* the precomputed candidates hold for the base n and beta1 without the trajectory
+   * term (which changes the K best) */
+  if (params.n == ev->base.n && params.beta1 == ev->base.beta1
+      && th_cost_trajectory (&params, ev->table) == NULL) {
     path = fast_search (ev, sen, &params);
   } else {
     path = th_viterbi_search (ev->table, &params, sen->targets, sen->n_frames, ev->k, error);
@@ -492,6 +591,18 @@ th_evaluator_run_sentence (const ThEvaluator *ev, guint i, const ThCostParams *p
   /* animated first: a positive lag means the recording lags the animation */
   r->similarity = th_ncc_multi (anim, sen->real, sen->n_frames, TH_EVAL_N_PARAMS, TH_EVAL_MAX_LAG,
                                 &r->lag);
+  {
+    g_autofree float *opening = g_new (float, sen->n_frames);
+    for (guint f = 0; f < sen->n_frames; f++)
+      opening[f] = anim[(gsize) f * TH_EVAL_N_PARAMS];
+    r->opening_corr = pearson_f (opening, sen->real_opening, sen->n_frames);
+    r->jerk = jerk_of (opening, sen->n_frames);
+    r->jump_rate = jump_rate_of (opening, sen->n_frames, ev->jump_threshold);
+  }
+  r->jerk_real = sen->jerk_real;
+  r->jump_rate_real = sen->jump_rate_real;
+  r->tj_avg = path->c4 / MAX (sen->n_frames, 1);
+  r->predicted_corr = sen->predicted_corr;
   r->opening_rmse = sqrt (se / sen->n_frames);
   r->closed_share = sen->n_closure ? (double) closed / sen->n_closure : NAN;
   r->closed_share_real = sen->n_closure ? (double) closed_real / sen->n_closure : NAN;
@@ -514,6 +625,13 @@ th_eval_results_mean (const ThEvalResult *rs, guint n, ThEvalResult *mean)
     sum.similarity += r->similarity;
     sum.opening_rmse += r->opening_rmse;
     sum.pc += r->pc;
+    sum.opening_corr += r->opening_corr;
+    sum.jerk += r->jerk;
+    sum.jerk_real += r->jerk_real;
+    sum.jump_rate += r->jump_rate;
+    sum.jump_rate_real += r->jump_rate_real;
+    sum.tj_avg += r->tj_avg;
+    sum.predicted_corr += r->predicted_corr;
     sum.n_frames += r->n_frames;
     sum.n_closure_frames += r->n_closure_frames;
     if (r->n_closure_frames) {
@@ -530,6 +648,13 @@ th_eval_results_mean (const ThEvalResult *rs, guint n, ThEvalResult *mean)
     mean->similarity /= n;
     mean->opening_rmse /= n;
     mean->pc /= n;
+    mean->opening_corr /= n;
+    mean->jerk /= n;
+    mean->jerk_real /= n;
+    mean->jump_rate /= n;
+    mean->jump_rate_real /= n;
+    mean->tj_avg /= n;
+    mean->predicted_corr /= n;
   }
   mean->closed_share = n_closure ? sum.closed_share / n_closure : NAN;
   mean->closed_share_real = n_closure ? sum.closed_share_real / n_closure : NAN;

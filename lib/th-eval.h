@@ -29,6 +29,20 @@
  *                 reach); both are NaN for a sentence without /p b m/ frames and the
  *                 means skip them.
  *
+ * How the motion moves, against the recording's (trajectory-guided selection is kept
+ * only where these say the animation moves more like the speaker):
+ *
+ *   opening_corr  Pearson correlation of the animated and the real opening, lag 0
+ *   jerk          mean |third difference| of the animated opening per frame, px;
+ *                 jerk_real the same of the recording
+ *   jump_rate     share of the frame-to-frame opening changes larger than the 95th
+ *                 percentile of those of all the database's held-out recordings
+ *                 (th_evaluator_jump_threshold); jump_rate_real the same of the
+ *                 recording (about 0.05 by construction)
+ *   tj_avg        mean trajectory distance of the chosen units (th-trajectory.h)
+ *   predicted_corr  Pearson correlation of the predictor's opening (the trajectory
+ *                 that guides the search) with the real one; NaN without a predictor
+ *
  * Speed (training evaluates thousands of weight combinations): the evaluator works
  * out once per sentence and frame what does not depend on the weights wtc, wcc,
  * wccf, wccg: the target windows and the K best candidates by target cost with
@@ -99,6 +113,7 @@ typedef struct {
   double opening_rmse;
   double closed_share, closed_share_real; /* NaN without /p b m/ frames */
   double pc;                              /* path cost, eq. (5) */
+  double opening_corr, jerk, jerk_real, jump_rate, jump_rate_real, tj_avg, predicted_corr;
   int lag;                                /* of the similarity, frames */
   guint n_frames, n_closure_frames;
 } ThEvalResult;
@@ -119,6 +134,10 @@ void th_evaluator_base_params (const ThEvaluator *ev, ThCostParams *params);
 void th_evaluator_params_with_weights (const ThEvaluator *ev, double wtc, double wcc,
                                        double wccf, double wccg, ThCostParams *params);
 guint th_evaluator_k (const ThEvaluator *ev);
+/* The opening change per frame that counts as a jump, mouth-image pixels. */
+double th_evaluator_jump_threshold (const ThEvaluator *ev);
+/* The predictor's opening of sentence I per frame (NULL without a predictor). */
+const float *th_evaluator_sentence_predicted_opening (const ThEvaluator *ev, guint i);
 /* The closure threshold in mouth-image pixels, and the percentiles it comes from. */
 double th_evaluator_closed_threshold (const ThEvaluator *ev, double *lo, double *hi);
 

@@ -1,5 +1,6 @@
 /* th-search.c: incremental Viterbi with fixed lag and early emission. */
 #include "th-search.h"
+#include "th-trajectory.h"
 
 #include <math.h>
 #include <string.h>
@@ -8,6 +9,10 @@ struct _ThSearch {
   ThUnitTable *table;
   ThCostParams params;
   guint k, lag, max;
+  /* frames beyond a frame its scoring reads: n, or the predictor's reach when the
+   * trajectory term is on */
+  guint reach;
+  const ThTrajectory *traj;
   ThStepScratch *scratch;
   ThCandidateSelector *selector;
   gint32 *ancestors, *next; /* [max] convergence tracing */
@@ -79,6 +84,8 @@ th_search_new (const ThUnitTable *table, const ThCostParams *params, guint k, gu
   s->lag = lag;
   s->selector = th_candidate_selector_new (s->table, &s->params, k);
   s->max = th_candidate_selector_capacity (s->selector);
+  s->traj = th_candidate_selector_trajectory (s->selector);
+  s->reach = s->traj ? MAX (s->params.n, TH_TRAJECTORY_REACH) : s->params.n;
   if (s->max == 0) {
     g_set_error_literal (error, TH_SEARCH_ERROR, TH_SEARCH_ERROR_NO_UNITS,
                          "The unit table has no units to choose from");
@@ -150,7 +157,7 @@ th_search_reset (ThSearch *s)
 guint
 th_search_latency_frames (const ThSearch *s)
 {
-  return s->lag + s->params.n;
+  return s->lag + s->reach;
 }
 
 guint64
@@ -251,13 +258,21 @@ score_next (ThSearch *s)
   ThColumn *col = s->pool->len > 0 ? g_ptr_array_steal_index_fast (s->pool, s->pool->len - 1)
                                    : column_new (s->max);
   ThColumn *prev;
+  float predicted[TH_TRAJECTORY_MAX_PARAMS];
 
   for (gint64 t = -(gint64) s->params.n; t <= (gint64) s->params.n; t++)
     window[t + s->params.n] = target_at (s, (gint64) f + t);
+  if (s->traj) {
+    guint8 tw[TH_TRAJECTORY_WINDOW];
+    for (gint64 t = -TH_TRAJECTORY_REACH; t <= TH_TRAJECTORY_REACH; t++)
+      tw[t + TH_TRAJECTORY_REACH] = target_at (s, (gint64) f + t);
+    th_trajectory_predict_window (s->traj, tw, predicted);
+  }
   if (s->columns->len == 0)
     s->column_base = f;
   prev = f > s->column_base ? column_at (s, f - 1) : NULL;
-  col->n = th_candidate_selector_select (s->selector, window, prev, col->cand);
+  col->n = th_candidate_selector_select (s->selector, window, s->traj ? predicted : NULL, prev,
+                                         col->cand);
   g_ptr_array_add (s->columns, col);
   th_viterbi_step (s->table, &s->params, prev, col, s->scratch);
   s->scored = f + 1;
@@ -293,7 +308,7 @@ decide_ready (ThSearch *s, guint64 last)
 static void
 trim_targets (ThSearch *s)
 {
-  guint64 keep_from = s->scored > s->params.n + 1 ? s->scored - s->params.n - 1 : 0;
+  guint64 keep_from = s->scored > s->reach + 1 ? s->scored - s->reach - 1 : 0;
   if (keep_from > s->target_base + 4096) {
     g_byte_array_remove_range (s->targets, 0, keep_from - s->target_base);
     s->target_base = keep_from;
@@ -310,8 +325,8 @@ th_search_push (ThSearch *s, ThPhoneme target)
     start_utterance (s);
   g_byte_array_append (s->targets, &t, 1);
   s->pushed++;
-  /* frame f's target window reaches f + n */
-  while (s->scored + s->params.n < s->pushed) {
+  /* frame f's target window reaches f + reach */
+  while (s->scored + s->reach < s->pushed) {
     score_next (s);
     decide_ready (s, s->scored - 1);
   }

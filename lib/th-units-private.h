@@ -13,6 +13,7 @@ struct _ThUnitTable {
   GArray *features;   /* float, dim per unit */
   gboolean finished;
   GArray *by_viseme[TH_N_VISEMES]; /* guint32 unit indices */
+  ThTrajectory *trajectory;  /* the visual-parameter predictor, or NULL */
 };
 
 /* Unchecked accessors: U must be a valid index. */

@@ -1,5 +1,6 @@
 /* th-units-random.c: random speech-like unit tables. */
 #include "th-units-random.h"
+#include "th-trajectory.h"
 
 static const guint random_groups[] = { 16, 4, 4 };
 #define RANDOM_DIM 24
@@ -44,6 +45,23 @@ random_phoneme (GRand *rand, ThPhoneme prev)
   return language_get ()->next[prev][g_rand_int_range (rand, 0, SUCCESSORS)];
 }
 
+/* The predictor over two "geometry" and three "texture" dimensions, as a speaker
+ * database has it (opening, width, leading texture parameters). */
+static void
+attach_trajectory (ThUnitTable *table)
+{
+  static const guint dims[] = { 16, 17, 0, 1, 2 };
+  const guint np = G_N_ELEMENTS (dims), n = th_unit_table_size (table);
+  g_autofree float *params = g_new (float, (gsize) n * np);
+  g_autoptr (ThTrajectory) traj = NULL;
+
+  for (guint u = 0; u < n; u++)
+    for (guint k = 0; k < np; k++)
+      params[(gsize) u * np + k] = th_unit_table_features (table, u)[dims[k]];
+  traj = th_trajectory_new (table, np, params, NULL);
+  th_unit_table_set_trajectory (table, traj);
+}
+
 ThUnitTable *
 th_unit_table_new_random (guint n_units, guint32 seed)
 {
@@ -84,6 +102,7 @@ th_unit_table_new_random (guint n_units, guint32 seed)
     th_unit_table_unref (table);
     return NULL;
   }
+  attach_trajectory (table);
   return table;
 }
 

@@ -10,7 +10,9 @@ G_BEGIN_DECLS
  * geometry, teeth) are a per-viseme mean plus a smooth per-sequence drift and a
  * little noise, so consecutive frames look alike as in a recording. The same
  * SEED gives the same table. Phonemes follow a fixed toy phonotactics (each
- * phoneme has five possible successors) shared with th_random_targets. */
+ * phoneme has five possible successors) shared with th_random_targets. The table
+ * carries a trajectory predictor (th-trajectory.h) of feature dimensions 16, 17
+ * (geometry) and 0, 1, 2 (texture). */
 ThUnitTable *th_unit_table_new_random (guint n_units, guint32 seed);
 
 /* N_FRAMES target phonemes in runs of 2-6 frames with short pauses. Free with g_free. */

@@ -1,6 +1,7 @@
 /* th-units.c: the unit table. */
 #include "th-units.h"
 #include "th-units-private.h"
+#include "th-trajectory.h"
 
 #include <math.h>
 #include <string.h>
@@ -46,6 +47,8 @@ th_unit_table_unref (ThUnitTable *table)
   g_array_unref (table->features);
   for (int v = 0; v < TH_N_VISEMES; v++)
     g_array_unref (table->by_viseme[v]);
+  if (table->trajectory)
+    th_trajectory_unref (table->trajectory);
   g_free (table);
 }
 
@@ -241,4 +244,18 @@ th_unit_table_discrimination_weights (const ThUnitTable *table, float *k)
     else
       k[g] = ratio[g] / ratio_sum / sqrt (total[g]);
   }
+}
+
+void
+th_unit_table_set_trajectory (ThUnitTable *table, ThTrajectory *trajectory)
+{
+  g_return_if_fail (table != NULL && table->finished && table->trajectory == NULL);
+  g_return_if_fail (trajectory == NULL || th_trajectory_n_units (trajectory) == table->units->len);
+  table->trajectory = trajectory ? th_trajectory_ref (trajectory) : NULL;
+}
+
+const ThTrajectory *
+th_unit_table_trajectory (const ThUnitTable *table)
+{
+  return table->trajectory;
 }

@@ -78,4 +78,11 @@ gint64 th_unit_table_successor (const ThUnitTable *table, guint u);
  * Writes n_groups values into K. */
 void th_unit_table_discrimination_weights (const ThUnitTable *table, float *k);
 
+/* The predictor of trajectory-guided selection (th-trajectory.h), learned from this
+ * table: set once after finish (the table takes a reference), NULL until then. The
+ * trajectory term of the target cost needs it. */
+typedef struct _ThTrajectory ThTrajectory;
+void th_unit_table_set_trajectory (ThUnitTable *table, ThTrajectory *trajectory);
+const ThTrajectory *th_unit_table_trajectory (const ThUnitTable *table);
+
 G_END_DECLS

@@ -1,6 +1,7 @@
 /* th-viterbi.c: the column step and the batch search. */
 #include "th-viterbi.h"
 #include "th-units-private.h"
+#include "th-trajectory.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -16,6 +17,7 @@ th_path_new (guint n_frames)
   path->tc = g_new0 (float, MAX (n_frames, 1));
   path->vc = g_new0 (float, MAX (n_frames, 1));
   path->sc = g_new0 (float, MAX (n_frames, 1));
+  path->tj = g_new0 (float, MAX (n_frames, 1));
   return path;
 }
 
@@ -28,6 +30,7 @@ th_path_free (ThPath *path)
   g_free (path->tc);
   g_free (path->vc);
   g_free (path->sc);
+  g_free (path->tj);
   g_free (path);
 }
 
@@ -44,10 +47,19 @@ void
 th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *params,
                const guint8 *targets)
 {
+  const ThTrajectory *traj = th_unit_table_trajectory (table);
+  g_autofree float *predicted = NULL;
   guint8 window[TH_CONTEXT_LEN];
 
-  path->c1 = path->c2 = path->c3 = 0.0;
+  if (traj) {
+    predicted = g_new (float, (gsize) MAX (path->n_frames, 1) * th_trajectory_n_params (traj));
+    th_trajectory_predict (traj, targets, path->n_frames, predicted);
+  }
+  path->c1 = path->c2 = path->c3 = path->c4 = 0.0;
   for (guint i = 0; i < path->n_frames; i++) {
+    path->tj[i] = traj ? th_trajectory_distance (
+                             traj, predicted + (gsize) i * th_trajectory_n_params (traj), path->units[i])
+                       : 0.f;
     th_target_window (targets, path->n_frames, i, params->n, window);
     path->tc[i] = th_target_cost (params, window, th_unit_table_unit (table, path->units[i]));
     if (i > 0) {
@@ -61,9 +73,12 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
     path->c1 += path->tc[i];
     path->c2 += path->vc[i];
     path->c3 += path->sc[i];
+    path->c4 += path->tj[i];
   }
   path->pc = params->wtc * path->c1 + params->wcc * params->wccf * path->c2
              + params->wcc * params->wccg * path->c3;
+  if (params->wtraj > 0.f)
+    path->pc += params->wtraj * path->c4;
 }
 
 /* ---- the step ------------------------------------------------------------ */
@@ -174,7 +189,7 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
 
   if (prev == NULL || prev->n_ranked == 0) {
     for (guint j = 0; j < cur->n; j++) {
-      cur->acc[j] = (double) params->wtc * cur->cand[j].tc;
+      cur->acc[j] = (double) params->wtc * cur->cand[j].tc + (double) params->wtraj * cur->cand[j].tj;
       cur->back[j] = -1;
     }
     th_column_rank (cur);
@@ -224,7 +239,8 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
         best_i = i;
       }
     }
-    cur->acc[j] = (double) params->wtc * cur->cand[j].tc + best;
+    cur->acc[j] = (double) params->wtc * cur->cand[j].tc
+                  + (double) params->wtraj * cur->cand[j].tj + best;
     cur->back[j] = best_i;
   }
 
@@ -246,6 +262,8 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
   g_autofree gint32 *back = NULL;
   g_autofree guint32 *order = NULL;
   g_autofree guint32 *heap = NULL;
+  g_autofree float *predicted = NULL;
+  const ThTrajectory *traj;
   ThStepScratch *scratch;
   guint8 window[TH_CONTEXT_LEN];
   ThPath *path;
@@ -271,6 +289,12 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
     return path;
   }
 
+  traj = th_candidate_selector_trajectory (selector);
+  if (traj) {
+    predicted = g_new (float, (gsize) n_frames * th_trajectory_n_params (traj));
+    th_trajectory_predict (traj, targets, n_frames, predicted);
+  }
+
   /* one block per array for the whole trellis: n_frames x max */
   cols = g_new0 (ThColumn, n_frames);
   cand = g_new (ThCandidate, (gsize) n_frames * max);
@@ -288,7 +312,9 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
     col->order = order + (gsize) i * max;
     col->heap = heap + (gsize) i * max;
     th_target_window (targets, n_frames, i, params->n, window);
-    col->n = th_candidate_selector_select (selector, window, prev, col->cand);
+    col->n = th_candidate_selector_select (
+        selector, window, traj ? predicted + (gsize) i * th_trajectory_n_params (traj) : NULL, prev,
+        col->cand);
     th_viterbi_step (table, params, prev, col, scratch);
   }
   th_step_scratch_free (scratch);

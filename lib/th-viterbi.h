@@ -16,16 +16,19 @@ typedef struct {
   float *tc;        /* TC(i, S_i), eq. (1) */
   float *vc;        /* f(S_i, S_i-1), eq. (3) */
   float *sc;        /* g(S_i, S_i-1), eq. (4) */
+  float *tj;        /* trajectory distance TJ(i, S_i); 0 where the table has no predictor */
   double c1, c2, c3; /* sums of tc, vc, sc: eq. (6) */
-  double pc;        /* wtc * C1 + wcc * wccf * C2 + wcc * wccg * C3, eq. (5)/(6) */
+  double c4;        /* sum of tj */
+  double pc;        /* wtc * C1 + wtraj * C4 + wcc * wccf * C2 + wcc * wccg * C3, eq. (5)/(6) */
 } ThPath;
 
 ThPath *th_path_new (guint n_frames);
 void th_path_free (ThPath *path);
 G_DEFINE_AUTOPTR_CLEANUP_FUNC (ThPath, th_path_free)
 
-/* Fills tc, vc, sc and the sums of PATH from its units, for TARGETS (one phoneme
- * per frame). Used by both searches, and to score any given path. */
+/* Fills tc, vc, sc, tj and the sums of PATH from its units, for TARGETS (one phoneme
+ * per frame). Used by both searches, and to score any given path. tj is measured
+ * whenever the table has a predictor, whatever wtraj is. */
 void th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *params,
                     const guint8 *targets);
 
@@ -34,7 +37,7 @@ ThStepScratch *th_step_scratch_new (const ThUnitTable *table, guint max_candidat
 void th_step_scratch_free (ThStepScratch *scratch);
 
 /* acc and back of CUR from PREV (NULL for the first frame of an utterance):
- *   acc[j] = wtc * tc_j + min_i (prev.acc[i] + wcc * CC(j, i)),
+ *   acc[j] = wtc * tc_j + wtraj * tj_j + min_i (prev.acc[i] + wcc * CC(j, i)),
  * then CUR's order (its finite candidates by acc). Exact, but it skips
  * predecessors that cannot win: the near ones (same sentence, fewer than p frames
  * apart, found through the recording order) are tried first, then the others in

@@ -58,7 +58,7 @@ brute_force (const ThUnitTable *t, const ThCostParams *p, const guint8 *targets,
 
   for (guint i = 0; i < n; i++) {
     th_target_window (targets, n, i, p->n, window);
-    count[i] = th_candidate_selector_select (sel, window, NULL, cand[i]);
+    count[i] = th_candidate_selector_select (sel, window, NULL, NULL, cand[i]);
     ck_assert_uint_gt (count[i], 0);
   }
   th_candidate_selector_free (sel);
