@@ -12,7 +12,7 @@
 G_DEFINE_QUARK (th-pareto-error-quark, th_pareto_error)
 
 #define STATE_FORMAT "th-train-state"
-#define STATE_VERSION 1
+#define STATE_VERSION 2 /* 2: five weights (wtraj) */
 #define MAX_HV_DIMS 8
 #define CHILD_DISTANCE 0.01
 #define GRID_KEY 1e-6
@@ -239,6 +239,7 @@ th_pareto_options_init (ThParetoOptions *o)
   o->seed = 1;
   o->grid_settings = 10;
   o->grid_span = 4.0;
+  o->traj_settings = 2;
   o->children = 32;
   o->sigma = 0.5;
   o->crossover = 0.5;
@@ -256,6 +257,8 @@ options_valid (const ThParetoOptions *o, GError **error)
     bad = "grid settings must lie in 1 .. 100";
   else if (!(o->grid_span >= 1.0 && o->grid_span <= 1e3))
     bad = "the grid span must lie in 1 .. 1000";
+  else if (o->traj_settings < 1 || o->traj_settings > 100)
+    bad = "trajectory weight settings must lie in 1 .. 100";
   else if (o->children < 1 || o->children > 10000)
     bad = "children per generation must lie in 1 .. 10000";
   else if (!(o->sigma >= 0.0 && o->sigma <= 10.0))
@@ -324,6 +327,7 @@ th_pareto_canonical (double w[TH_PARETO_N_WEIGHTS])
   double wtc = w[0], wcc = w[1];
   w[2] = TH_COST_DEFAULT_WTC * wcc * w[2] / wtc;
   w[3] = TH_COST_DEFAULT_WTC * wcc * w[3] / wtc;
+  w[4] = TH_COST_DEFAULT_WTC * w[4] / wtc;
   w[0] = TH_COST_DEFAULT_WTC;
   w[1] = 1.0;
 }
@@ -403,12 +407,15 @@ front_hypervolume (const ThPareto *p)
   return th_pareto_hypervolume (m, p->points->len, TH_PARETO_N_OBJ, ref);
 }
 
-/* ln wccf', ln wccg' of canonical weights */
+#define N_X 3 /* coordinates of the search space */
+
+/* ln wccf', ln wccg', ln (1 + wtraj' / scale) of canonical weights */
 static void
-plane (const double *w, double x[2])
+plane (const double *w, double x[N_X])
 {
   x[0] = log (w[2]);
   x[1] = log (w[3]);
+  x[2] = log1p (w[4] / TH_COST_TRAJECTORY_SCALE);
 }
 
 static double *
@@ -418,36 +425,47 @@ grid (const ThPareto *p, guint *n_out)
   const double span = p->options.grid_span;
   g_autoptr (GHashTable) seen = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
   GArray *out = g_array_new (FALSE, FALSE, sizeof (double));
-  double mult[100];
-  double defaults[4] = { TH_COST_DEFAULT_WTC, TH_COST_DEFAULT_WEIGHT, TH_COST_DEFAULT_WEIGHT,
-                         TH_COST_DEFAULT_WEIGHT };
+  const guint st = p->options.traj_settings;
+  double mult[100], traj[100];
+  double defaults[TH_PARETO_N_WEIGHTS] = { TH_COST_DEFAULT_WTC, TH_COST_DEFAULT_WEIGHT,
+                                           TH_COST_DEFAULT_WEIGHT, TH_COST_DEFAULT_WEIGHT,
+                                           TH_COST_DEFAULT_WTRAJ };
 
   for (guint k = 0; k < s; k++)
     mult[k] = s == 1 ? 1.0 : pow (span, -1.0 + 2.0 * k / (s - 1));
-  /* the defaults first, then the grid in lexicographic order */
-  for (gint64 c = -1; c < (gint64) s * s * s * s; c++) {
-    double w[4];
-    double x[2];
-    char *key;
-    if (c < 0) {
-      memcpy (w, defaults, sizeof w);
-    } else {
-      w[0] = defaults[0] * mult[c / (s * s * s)];
-      w[1] = defaults[1] * mult[c / (s * s) % s];
-      w[2] = defaults[2] * mult[c / s % s];
-      w[3] = defaults[3] * mult[c % s];
+  /* canonical trajectory weights: 0, then the scale's multiples */
+  traj[0] = 0.0;
+  for (guint k = 1; k < st; k++)
+    traj[k] = TH_COST_TRAJECTORY_SCALE * (st == 2 ? 1.0 : pow (span, -1.0 + 2.0 * (k - 1) / (st - 2)));
+  /* the defaults first, then the grid in lexicographic order, each with every
+   * trajectory weight (wtraj 0 first) */
+  for (guint t = 0; t < st; t++) {
+    for (gint64 c = -1; c < (gint64) s * s * s * s; c++) {
+      double w[TH_PARETO_N_WEIGHTS];
+      double x[N_X];
+      char *key;
+      if (c < 0) {
+        memcpy (w, defaults, sizeof w);
+      } else {
+        w[0] = defaults[0] * mult[c / (s * s * s)];
+        w[1] = defaults[1] * mult[c / (s * s) % s];
+        w[2] = defaults[2] * mult[c / s % s];
+        w[3] = defaults[3] * mult[c % s];
+      }
+      th_pareto_canonical (w);
+      w[4] = traj[t]; /* canonical already */
+      plane (w, x);
+      key = g_strdup_printf ("%.0f,%.0f,%.0f", round (x[0] / GRID_KEY), round (x[1] / GRID_KEY),
+                             round (x[2] / GRID_KEY));
+      if (g_hash_table_contains (seen, key)) {
+        g_free (key);
+        continue;
+      }
+      g_hash_table_add (seen, key);
+      g_array_append_vals (out, w, TH_PARETO_N_WEIGHTS);
     }
-    th_pareto_canonical (w);
-    plane (w, x);
-    key = g_strdup_printf ("%.0f,%.0f", round (x[0] / GRID_KEY), round (x[1] / GRID_KEY));
-    if (g_hash_table_contains (seen, key)) {
-      g_free (key);
-      continue;
-    }
-    g_hash_table_add (seen, key);
-    g_array_append_vals (out, w, 4);
   }
-  *n_out = out->len / 4;
+  *n_out = out->len / TH_PARETO_N_WEIGHTS;
   return (double *) g_array_free (out, FALSE);
 }
 
@@ -461,9 +479,13 @@ gaussian (GRand *r)
 static gboolean
 too_close (const double *x, const double *others, guint n)
 {
-  for (guint i = 0; i < n; i++)
-    if (fabs (x[0] - others[2 * i]) < CHILD_DISTANCE && fabs (x[1] - others[2 * i + 1]) < CHILD_DISTANCE)
+  for (guint i = 0; i < n; i++) {
+    gboolean close = TRUE;
+    for (guint d = 0; d < N_X && close; d++)
+      close = fabs (x[d] - others[N_X * i + d]) < CHILD_DISTANCE;
+    if (close)
       return TRUE;
+  }
   return FALSE;
 }
 
@@ -478,14 +500,16 @@ breed (const ThPareto *p, guint *n_out)
   double limit = log (pow (o->grid_span, 3.0) * 4.0);
   guint n_front, n_known = p->points->len;
   g_autofree guint *front = th_pareto_front (p, &n_front);
-  g_autofree double *known = g_new (double, 2 * ((gsize) n_known + o->children));
+  g_autofree double *known = g_new (double, N_X * ((gsize) n_known + o->children));
   GArray *out = g_array_new (FALSE, FALSE, sizeof (double));
+  /* the trajectory coordinate only moves when the grid tried the term */
+  const guint n_x = o->traj_settings > 1 ? N_X : 2;
 
   for (guint i = 0; i < n_known; i++)
-    plane (g_array_index (p->points, ThParetoPoint, i).w, known + 2 * i);
+    plane (g_array_index (p->points, ThParetoPoint, i).w, known + N_X * i);
   for (guint c = 0; c < o->children && n_front > 0; c++) {
     for (guint attempt = 0; attempt < MAX_ATTEMPTS; attempt++) {
-      double x1[2], x2[2], x[2], w[4];
+      double x1[N_X], x2[N_X], x[N_X], w[TH_PARETO_N_WEIGHTS];
       guint a = g_rand_int_range (rng, 0, n_front);
       plane (th_pareto_point (p, front[a])->w, x1);
       if (n_front >= 2 && g_rand_double (rng) < o->crossover) {
@@ -493,29 +517,33 @@ breed (const ThPareto *p, guint *n_out)
         if (b >= a)
           b++;
         plane (th_pareto_point (p, front[b])->w, x2);
-        for (guint d = 0; d < 2; d++)
+        for (guint d = 0; d < n_x; d++)
           x[d] = x1[d] + g_rand_double_range (rng, -0.25, 1.25) * (x2[d] - x1[d]);
       } else {
-        x[0] = x1[0];
-        x[1] = x1[1];
+        memcpy (x, x1, sizeof x);
       }
-      for (guint d = 0; d < 2; d++)
-        x[d] = CLAMP (x[d] + sigma * gaussian (rng), -limit, limit);
+      for (guint d = 0; d < n_x; d++) {
+        /* one draw per coordinate (CLAMP evaluates its argument more than once) */
+        double v = x[d] + sigma * gaussian (rng);
+        x[d] = CLAMP (v, d == 2 ? 0.0 : -limit, limit);
+      }
+      if (n_x == 2)
+        x[2] = 0.0;
       if (too_close (x, known, n_known))
         continue;
-      known[2 * n_known] = x[0];
-      known[2 * n_known + 1] = x[1];
+      memcpy (known + N_X * n_known, x, sizeof x);
       n_known++;
       w[0] = TH_COST_DEFAULT_WTC;
       w[1] = 1.0;
       w[2] = exp (x[0]);
       w[3] = exp (x[1]);
-      g_array_append_vals (out, w, 4);
+      w[4] = TH_COST_TRAJECTORY_SCALE * expm1 (x[2]);
+      g_array_append_vals (out, w, TH_PARETO_N_WEIGHTS);
       break;
     }
   }
   g_rand_free (rng);
-  *n_out = out->len / 4;
+  *n_out = out->len / TH_PARETO_N_WEIGHTS;
   return (double *) g_array_free (out, FALSE);
 }
 
@@ -557,9 +585,11 @@ finish_generation (ThPareto *p)
 gboolean
 th_pareto_complete (ThPareto *p, const double *w, const double *obj, guint n, GError **error)
 {
+  const guint W = TH_PARETO_N_WEIGHTS;
   for (guint i = 0; i < n; i++)
-    for (guint k = 0; k < 4; k++)
-      if (!isfinite (obj[4 * i + k]) || !isfinite (w[4 * i + k]) || !(w[4 * i + k] > 0)) {
+    for (guint k = 0; k < W; k++)
+      if ((k < 4 && !isfinite (obj[4 * i + k])) || !isfinite (w[W * i + k])
+          || !(k == 4 ? w[W * i + k] >= 0 : w[W * i + k] > 0)) {
         g_set_error (error, TH_PARETO_ERROR, TH_PARETO_ERROR_INVALID,
                      "Result %u of generation %u is not finite (weights or objectives)", i,
                      p->generation);
@@ -567,7 +597,7 @@ th_pareto_complete (ThPareto *p, const double *w, const double *obj, guint n, GE
       }
   for (guint i = 0; i < n; i++) {
     ThParetoPoint pt;
-    memcpy (pt.w, w + 4 * i, sizeof pt.w);
+    memcpy (pt.w, w + W * i, sizeof pt.w);
     memcpy (pt.obj, obj + 4 * i, sizeof pt.obj);
     pt.generation = p->generation;
     g_array_append_val (p->points, pt);
@@ -632,6 +662,8 @@ th_pareto_save (const ThPareto *p, const char *context, const char *path, GError
   json_builder_add_int_value (b, o->grid_settings);
   json_builder_set_member_name (b, "grid_span");
   json_builder_add_double_value (b, o->grid_span);
+  json_builder_set_member_name (b, "traj_settings");
+  json_builder_add_int_value (b, o->traj_settings);
   json_builder_set_member_name (b, "children");
   json_builder_add_int_value (b, o->children);
   json_builder_set_member_name (b, "sigma");
@@ -657,7 +689,7 @@ th_pareto_save (const ThPareto *p, const char *context, const char *path, GError
     json_builder_begin_object (b);
     json_builder_set_member_name (b, "generation");
     json_builder_add_int_value (b, pt->generation);
-    add_double_array (b, "weights", pt->w, 4);
+    add_double_array (b, "weights", pt->w, TH_PARETO_N_WEIGHTS);
     add_double_array (b, "objectives", pt->obj, 4);
     json_builder_end_object (b);
   }
@@ -742,6 +774,7 @@ th_pareto_load (const char *path, const ThParetoOptions *options, const char *co
   got.seed = json_object_get_int_member_with_default (o, "seed", 0);
   got.grid_settings = json_object_get_int_member_with_default (o, "grid_settings", 0);
   got.grid_span = json_object_get_double_member_with_default (o, "grid_span", 0);
+  got.traj_settings = json_object_get_int_member_with_default (o, "traj_settings", 0);
   got.children = json_object_get_int_member_with_default (o, "children", 0);
   got.sigma = json_object_get_double_member_with_default (o, "sigma", -1);
   got.crossover = json_object_get_double_member_with_default (o, "crossover", -1);
@@ -749,18 +782,20 @@ th_pareto_load (const char *path, const ThParetoOptions *options, const char *co
   got.tolerance = json_object_get_double_member_with_default (o, "tolerance", -1);
   got.choice_tolerance = json_object_get_double_member_with_default (o, "choice_tolerance", -1);
   if (got.seed != want.seed || got.grid_settings != want.grid_settings
-      || !same (got.grid_span, want.grid_span) || got.children != want.children
+      || !same (got.grid_span, want.grid_span) || got.traj_settings != want.traj_settings
+      || got.children != want.children
       || !same (got.sigma, want.sigma) || !same (got.crossover, want.crossover)
       || got.stable_generations != want.stable_generations || !same (got.tolerance, want.tolerance)
       || !same (got.choice_tolerance, want.choice_tolerance)) {
     g_set_error (error, TH_PARETO_ERROR, TH_PARETO_ERROR_MISMATCH,
                  "The state %s was made with other training options (seed %u, grid %u x span %g, "
-                 "%u children, sigma %g, crossover %g, G %u, tolerance %g) than this run (seed %u, "
-                 "grid %u x span %g, %u children, sigma %g, crossover %g, G %u, tolerance %g)",
-                 path, got.seed, got.grid_settings, got.grid_span, got.children, got.sigma,
-                 got.crossover, got.stable_generations, got.tolerance, want.seed,
-                 want.grid_settings, want.grid_span, want.children, want.sigma, want.crossover,
-                 want.stable_generations, want.tolerance);
+                 "%u trajectory weights, %u children, sigma %g, crossover %g, G %u, tolerance %g) "
+                 "than this run (seed %u, grid %u x span %g, %u trajectory weights, %u children, "
+                 "sigma %g, crossover %g, G %u, tolerance %g)",
+                 path, got.seed, got.grid_settings, got.grid_span, got.traj_settings, got.children,
+                 got.sigma, got.crossover, got.stable_generations, got.tolerance, want.seed,
+                 want.grid_settings, want.grid_span, want.traj_settings, want.children, want.sigma,
+                 want.crossover, want.stable_generations, want.tolerance);
     return NULL;
   }
   p = th_pareto_new (&want, error);
@@ -771,7 +806,7 @@ th_pareto_load (const char *path, const ThParetoOptions *options, const char *co
   /* replay generation by generation: the HV history is recomputed, not trusted */
   {
     guint n = json_array_get_length (points), i = 0;
-    g_autofree double *w = g_new (double, 4 * (gsize) MAX (n, 1));
+    g_autofree double *w = g_new (double, TH_PARETO_N_WEIGHTS * (gsize) MAX (n, 1));
     g_autofree double *obj = g_new (double, 4 * (gsize) MAX (n, 1));
     for (guint g = 0; g < generations; g++) {
       guint start = i;
@@ -785,10 +820,11 @@ th_pareto_load (const char *path, const ThParetoOptions *options, const char *co
         po = json_node_get_object (node);
         if ((guint) json_object_get_int_member_with_default (po, "generation", -1) != g)
           break;
-        if (!read_doubles (po, "weights", w + 4 * (i - start), 4)
+        if (!read_doubles (po, "weights", w + TH_PARETO_N_WEIGHTS * (i - start), TH_PARETO_N_WEIGHTS)
             || !read_doubles (po, "objectives", obj + 4 * (i - start), 4)) {
           g_set_error (error, TH_PARETO_ERROR, TH_PARETO_ERROR_STATE,
-                       "%s: point %u lacks its 4 weights or 4 objectives", path, i);
+                       "%s: point %u lacks its %u weights or 4 objectives", path, i,
+                       TH_PARETO_N_WEIGHTS);
           return NULL;
         }
       }

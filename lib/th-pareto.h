@@ -9,24 +9,31 @@
  * Weights. The path cost (6) is wtc C1 + wcc wccf C2 + wcc wccg C3: the path depends
  * only on the three products, and not at all on scaling them together (candidates
  * are chosen by TC alone, continuations by rank, and the Viterbi step's pruning is
- * exact). So the four weights have two degrees of freedom. Every combination is
- * kept in canonical form: wtc = TH_COST_DEFAULT_WTC (10), wcc = 1, and
- *   wccf' = 10 wcc wccf / wtc,  wccg' = 10 wcc wccg / wtc,
- * which picks the same path (the defaults are (10, 1, 1, 1) themselves).
+ * exact). The fifth weight, wtraj (the trajectory term of the target cost, which
+ * then ranks candidates by wtc TC + wtraj TJ), scales the same way. So the five
+ * weights have three degrees of freedom. Every combination is kept in canonical
+ * form: wtc = TH_COST_DEFAULT_WTC (10), wcc = 1, and
+ *   wccf' = 10 wcc wccf / wtc,  wccg' = 10 wcc wccg / wtc,  wtraj' = 10 wtraj / wtc,
+ * which picks the same path (the defaults are (10, 1, 1, 1, 0) themselves).
  *
  * Generation 0 (the paper's grid): ten settings for each of the four weights,
  * multiples of the defaults log-spaced over [1/grid_span, grid_span] (10^4
  * combinations), canonicalised and deduplicated (two combinations are the same when
  * their ln wccf' and ln wccg' agree within 1e-6): 442 distinct ones for ten settings,
- * plus the defaults.
+ * plus the defaults; each with every one of `traj_settings` trajectory weights:
+ * wtraj' = 0, and for traj_settings >= 2 multiples of TH_COST_TRAJECTORY_SCALE
+ * log-spaced over [1/grid_span, grid_span] (the scale itself for two settings).
  *
  * Generation g >= 1 (the operator): `children` new combinations bred from the current
- * front (the non-dominated set of everything evaluated so far), in the plane
- * x = (ln wccf', ln wccg'): with probability `crossover` a blend of two distinct
+ * front (the non-dominated set of everything evaluated so far), in the space
+ * x = (ln wccf', ln wccg', ln (1 + wtraj' / TH_COST_TRAJECTORY_SCALE)): with
+ * probability `crossover` a blend of two distinct
  * random front members (per coordinate x = x1 + u (x2 - x1), u uniform in
  * [-0.25, 1.25], BLX-0.25), otherwise a copy of one random front member; then a
- * Gaussian mutation of both coordinates with sigma_g = sigma * 0.8^(g-1) (at least
- * 0.05), clamped to |x - ln 1| <= ln (grid_span^3 * 4). A child within 0.01 (in x) of
+ * Gaussian mutation of every coordinate with sigma_g = sigma * 0.8^(g-1) (at least
+ * 0.05), clamped to |x| <= ln (grid_span^3 * 4), and the third to x >= 0 (wtraj' >= 0:
+ * off stays reachable; with traj_settings = 1 it stays 0, the paper's four weights
+ * alone). A child within 0.01 (in every coordinate) of
  * an evaluated combination or of a sibling is redrawn (up to 50 times, then dropped).
  * The random numbers come from a GRand seeded with (seed, g): deterministic, and a
  * resumed run breeds exactly what the uninterrupted one does.
@@ -50,7 +57,7 @@
 G_BEGIN_DECLS
 
 #define TH_PARETO_N_OBJ 4
-#define TH_PARETO_N_WEIGHTS 4
+#define TH_PARETO_N_WEIGHTS 5  /* wtc, wcc, wccf, wccg, wtraj */
 
 typedef enum {
   TH_PARETO_TC = 0,
@@ -89,7 +96,7 @@ void th_pareto_min_form (const double obj[TH_PARETO_N_OBJ], double out[TH_PARETO
 /* ---- the optimizer ------------------------------------------------------- */
 
 typedef struct {
-  double w[TH_PARETO_N_WEIGHTS];  /* wtc, wcc, wccf, wccg, canonical */
+  double w[TH_PARETO_N_WEIGHTS];  /* wtc, wcc, wccf, wccg, wtraj, canonical */
   double obj[TH_PARETO_N_OBJ];    /* TC_avg, VC_avg, SL_avg, similarity */
   guint generation;
 } ThParetoPoint;
@@ -98,6 +105,7 @@ typedef struct {
   guint32 seed;               /* 1 */
   guint grid_settings;        /* settings per weight in generation 0: 10 */
   double grid_span;           /* settings from 1/span to span times the default: 4 */
+  guint traj_settings;        /* trajectory weights in generation 0 (0 included): 2; 1 = off */
   guint children;             /* new combinations per generation: 32 */
   double sigma;               /* mutation in ln units: 0.5 */
   double crossover;           /* probability of a blend: 0.5 */
@@ -130,11 +138,11 @@ gboolean th_pareto_stable (const ThPareto *pareto);
 /* HV after generation G (< th_pareto_generation). */
 double th_pareto_hypervolume_at (const ThPareto *pareto, guint g);
 
-/* The combinations of the next generation (N x 4 canonical weights; g_free), 0 when
- * done or nothing new could be bred. */
+/* The combinations of the next generation (N x TH_PARETO_N_WEIGHTS canonical weights;
+ * g_free), 0 when done or nothing new could be bred. */
 double *th_pareto_propose (ThPareto *pareto, guint *n);
-/* Completes the generation: W (N x 4, as proposed) with their objectives OBJ (N x 4,
- * all finite). */
+/* Completes the generation: W (N x TH_PARETO_N_WEIGHTS, as proposed) with their
+ * objectives OBJ (N x 4, all finite). */
 gboolean th_pareto_complete (ThPareto *pareto, const double *w, const double *obj, guint n,
                              GError **error);
 

@@ -10,9 +10,9 @@
  * incremental Viterbi search of the paper "Realistic Facial Animation System for
  * Interactive Services" (target cost eq. 1, concatenation cost eq. 2) with a
  * bounded lookahead: frame t is decided when the phonemes of frame
- * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived, so the element
- * adds that many frames of latency, and half a frame, which it reports in the
- * LATENCY query. Each frame is targeted with the phoneme at its middle, where the
+ * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived (n, or 3 if more,
+ * with the trajectory term #GstThUnitSelect:wtraj on), so the element adds that many
+ * frames of latency, and half a frame, which it reports in the LATENCY query. Each frame is targeted with the phoneme at its middle, where the
  * database's images were labelled: a frame is shown over its whole interval.
  *
  * The cost weights default to those trained into the database (th-train --store),
@@ -46,6 +46,7 @@
 
 #include "th-db.h"
 #include "th-search.h"
+#include "th-trajectory.h"
 #include "th-stream.h"
 #include "th-timing.h"
 #include "th-units-open.h"
@@ -66,6 +67,7 @@ enum {
   PROP_WCC,
   PROP_WCCF,
   PROP_WCCG,
+  PROP_WTRAJ,
   PROP_N,
   PROP_BETA1,
   PROP_BETA2,
@@ -119,6 +121,14 @@ GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (unitselect, "unitselect", GST_RANK_NONE,
         "talking-head unit selection"));
 
 /* ---- frame grid ---------------------------------------------------------- */
+
+/* Frames beyond a frame that its scoring reads (th_search_latency_frames without L):
+ * n, or the trajectory predictor's reach when that term is on. */
+static guint
+context_frames (const ThCostParams *params)
+{
+  return params->wtraj > 0.f ? MAX (params->n, TH_TRAJECTORY_REACH) : params->n;
+}
 
 static GstClockTime
 frame_time (GstThUnitSelect *self, guint64 frame)
@@ -473,7 +483,7 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
       return FALSE;
     gst_query_parse_latency (query, &live, &min, &max);
     GST_OBJECT_LOCK (self);
-    frames = self->lookahead + self->params.n;
+    frames = self->lookahead + context_frames (&self->params);
     GST_OBJECT_UNLOCK (self);
     /* and half a frame: a frame is targeted at its middle */
     own = frame_time (self, frames) + frame_time (self, 1) / 2;
@@ -503,14 +513,15 @@ take_database_weights (GstThUnitSelect *self, const ThDb *db)
   GST_OBJECT_LOCK (self);
   explicit_props = self->explicit_props;
   if (th_db_get_weights (db, &stored)) {
-    GST_INFO_OBJECT (self, "trained weights from the database: wtc %g wcc %g wccf %g wccg %g",
-                     stored.wtc, stored.wcc, stored.wccf, stored.wccg);
+    GST_INFO_OBJECT (self, "trained weights from the database: wtc %g wcc %g wccf %g wccg %g "
+                     "wtraj %g", stored.wtc, stored.wcc, stored.wccf, stored.wccg, stored.wtraj);
 #define TAKE(prop, field) \
     if (!(explicit_props & (1u << (prop)))) self->params.field = stored.field
     TAKE (PROP_WTC, wtc);
     TAKE (PROP_WCC, wcc);
     TAKE (PROP_WCCF, wccf);
     TAKE (PROP_WCCG, wccg);
+    TAKE (PROP_WTRAJ, wtraj);
     TAKE (PROP_N, n);
     TAKE (PROP_BETA1, beta1);
     TAKE (PROP_BETA2, beta2);
@@ -600,6 +611,7 @@ weight_field (GstThUnitSelect *self, guint prop_id)
     case PROP_WCC: return &self->params.wcc;
     case PROP_WCCF: return &self->params.wccf;
     case PROP_WCCG: return &self->params.wccg;
+    case PROP_WTRAJ: return &self->params.wtraj;
     case PROP_BETA1: return &self->params.beta1;
     case PROP_BETA2: return &self->params.beta2;
     default: return NULL;
@@ -622,6 +634,11 @@ gst_th_unit_select_set_property (GObject *object, guint prop_id, const GValue *v
     case PROP_WTC: case PROP_WCC: case PROP_WCCF: case PROP_WCCG:
     case PROP_BETA1: case PROP_BETA2:
       *weight_field (self, prop_id) = g_value_get_float (value);
+      break;
+    case PROP_WTRAJ:
+      /* the trajectory term reads further ahead: the latency may change */
+      latency_changed = (self->params.wtraj > 0.f) != (g_value_get_float (value) > 0.f);
+      self->params.wtraj = g_value_get_float (value);
       break;
     case PROP_N:
       latency_changed = self->params.n != g_value_get_uint (value);
@@ -657,7 +674,7 @@ gst_th_unit_select_get_property (GObject *object, guint prop_id, GValue *value, 
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
     case PROP_DATABASE: g_value_set_string (value, self->database); break;
-    case PROP_WTC: case PROP_WCC: case PROP_WCCF: case PROP_WCCG:
+    case PROP_WTC: case PROP_WCC: case PROP_WCCF: case PROP_WCCG: case PROP_WTRAJ:
     case PROP_BETA1: case PROP_BETA2:
       g_value_set_float (value, *weight_field (self, prop_id));
       break;
@@ -730,6 +747,19 @@ gst_th_unit_select_class_init (GstThUnitSelectClass *klass)
   install_float (gobject_class, PROP_WCCG, "wccg",
       "Weight of the skip cost in the concatenation cost, eq. (2)", 0.f, 1e6f,
       TH_COST_DEFAULT_WEIGHT);
+  /**
+   * GstThUnitSelect:wtraj:
+   *
+   * Weight of the trajectory term of the target cost (beyond the paper): the distance of
+   * a unit's opening, width and leading texture parameters to those the database's
+   * predictor expects at the frame (docs/unit-selection.md). 0 turns it off; while
+   * it is on the element looks max (n, 3) frames ahead instead of n. Defaults to the
+   * database's trained weight (0 for databases trained without it).
+   */
+  install_float (gobject_class, PROP_WTRAJ, "wtraj",
+      "Weight of the trajectory term of the target cost (the distance to the visual "
+      "parameters predicted from the phoneme context); 0 = off; default: the database's",
+      0.f, 1e6f, TH_COST_DEFAULT_WTRAJ);
   /**
    * GstThUnitSelect:n: Phoneme context length in frames each side, eq. (1).
    */

@@ -19,6 +19,7 @@ lib_tests = {
   'db' : ['lib/test-db.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
+  'trajectory' : ['lib/test-trajectory.c'],
 }
 
 foreach name, srcs : lib_tests

@@ -116,8 +116,8 @@ cmd_info (const char *path)
     printf ("%s%s", t ? ", " : "", th_db_track_name (db, t));
   printf ("\n  unit selection   ");
   if (th_db_get_weights (db, &p)) {
-    printf ("trained: n=%u beta1=%g beta2=%g p=%u wtc=%g wcc=%g wccf=%g wccg=%g", p.n, p.beta1,
-            p.beta2, p.p, p.wtc, p.wcc, p.wccf, p.wccg);
+    printf ("trained: n=%u beta1=%g beta2=%g p=%u wtc=%g wcc=%g wccf=%g wccg=%g wtraj=%g", p.n,
+            p.beta1, p.beta2, p.p, p.wtc, p.wcc, p.wccf, p.wccg, p.wtraj);
     if (p.n_groups > 0) {
       printf (" k=");
       for (guint g = 0; g < p.n_groups; g++)

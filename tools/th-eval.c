@@ -1,7 +1,7 @@
 /* th-eval: objective evaluation (the paper's FIDM, section 3) of unit selection on
  * a speaker database's held-out sentences.
  *
- *   th-eval DB [--wtc W] [--wcc W] [--wccf W] [--wccg W] [--sentences SET]
+ *   th-eval DB [--wtc W] [--wcc W] [--wccf W] [--wccg W] [--wtraj W] [--sentences SET]
  *              [--validation-every N] [--candidates K] [--fps N/D]
  *              [--json out.json] [--plot out.png]
  *
@@ -11,8 +11,14 @@
  * per sentence and the mean: TC_avg (7), VC_avg (8), SL_avg (9), similarity (the
  * cross-correlation of opening + 3 texture parameters, lag +-2 frames), its lag, the
  * opening RMSE (mouth-image pixels) and the share of closed mouths on /p b m/ frames
- * (animated / real). --json writes the same for programs; --plot a PNG of the real
- * (black) against the animated (red) mouth opening of every sentence.
+ * (animated / real). A second table says how the animated opening moves against the
+ * recording's: its correlation (lag 0), jerk (mean |third difference|, px) and jump
+ * rate (changes above the 95th percentile of the held-out recordings'), each beside
+ * the recording's own, the mean trajectory distance TJ of the chosen units and the
+ * correlation of the predicted trajectory (trajectory-guided selection, wtraj) with
+ * the recording. --json writes the same for programs; --plot a PNG of the real
+ * (black) against the animated (red) and the predicted (blue) mouth opening of every
+ * sentence.
  */
 #include <json-glib/json-glib.h>
 #include <math.h>
@@ -24,7 +30,7 @@
 #include "th-timing.h"
 #include "th-plot.h"
 
-static double opt_w[4] = { NAN, NAN, NAN, NAN };
+static double opt_w[5] = { NAN, NAN, NAN, NAN, NAN };
 static char *opt_sentences = NULL;
 static int opt_every = TH_EVAL_DEFAULT_VALIDATION_EVERY;
 static int opt_k = TH_EVAL_DEFAULT_K;
@@ -38,6 +44,8 @@ static GOptionEntry entries[] = {
   { "wcc", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[1], "Weight of the concatenation cost", "W" },
   { "wccf", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[2], "Weight of the visual cost in CC", "W" },
   { "wccg", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[3], "Weight of the skip cost in CC", "W" },
+  { "wtraj", 0, 0, G_OPTION_ARG_DOUBLE, &opt_w[4],
+    "Weight of the trajectory term in the target cost (0 = off)", "W" },
   { "sentences", 's', 0, G_OPTION_ARG_STRING, &opt_sentences,
     "held-out (default), training or validation", "SET" },
   { "validation-every", 0, 0, G_OPTION_ARG_INT, &opt_every,
@@ -69,6 +77,13 @@ add_result (JsonBuilder *b, const ThEvalResult *r)
   MEMBER_D ("closed_share", r->closed_share);
   MEMBER_D ("closed_share_real", r->closed_share_real);
   MEMBER_D ("path_cost", r->pc);
+  MEMBER_D ("opening_corr", r->opening_corr);
+  MEMBER_D ("jerk", r->jerk);
+  MEMBER_D ("jerk_real", r->jerk_real);
+  MEMBER_D ("jump_rate", r->jump_rate);
+  MEMBER_D ("jump_rate_real", r->jump_rate_real);
+  MEMBER_D ("tj_avg", r->tj_avg);
+  MEMBER_D ("predicted_corr", r->predicted_corr);
 #undef MEMBER_D
   json_builder_set_member_name (b, "frames");
   json_builder_add_int_value (b, r->n_frames);
@@ -108,7 +123,11 @@ write_json (const char *path, const char *db_path, const ThEvaluator *ev, const 
   json_builder_add_double_value (b, p->wccf);
   json_builder_set_member_name (b, "wccg");
   json_builder_add_double_value (b, p->wccg);
+  json_builder_set_member_name (b, "wtraj");
+  json_builder_add_double_value (b, p->wtraj);
   json_builder_end_object (b);
+  json_builder_set_member_name (b, "jump_threshold");
+  json_builder_add_double_value (b, th_evaluator_jump_threshold (ev));
   json_builder_set_member_name (b, "similarity");
   json_builder_add_string_value (b, "mean Pearson correlation of opening and texture parameters "
                                     "0..2 between animation and recording, best common lag in "
@@ -143,12 +162,13 @@ write_json (const char *path, const char *db_path, const ThEvaluator *ev, const 
   return json_generator_to_file (gen, path, error);
 }
 
-/* One panel per sentence (four columns): real opening black, animated red. */
+/* One panel per sentence (four columns): real opening black, animated red, the
+ * predicted trajectory blue. */
 static gboolean
 write_plot (const char *path, const ThEvaluator *ev, float *const *anim, const ThEvalResult *rs,
             GError **error)
 {
-  static const guint8 black[3] = { 0, 0, 0 }, red[3] = { 220, 30, 30 };
+  static const guint8 black[3] = { 0, 0, 0 }, red[3] = { 220, 30, 30 }, blue[3] = { 40, 80, 220 };
   const guint n = th_evaluator_n_sentences (ev), cols = MIN (n, 4), rows = (n + cols - 1) / cols;
   const int pw = 300, ph = 150, top = 40;
   g_autoptr (ThCanvas) c = th_canvas_new (cols * pw, top + rows * ph);
@@ -163,6 +183,8 @@ write_plot (const char *path, const ThEvaluator *ev, float *const *anim, const T
   th_canvas_text (c, 10 + th_canvas_text_width ("MOUTH OPENING - REAL ", 2), 8, 2, "BLACK", black);
   th_canvas_text (c, 10 + th_canvas_text_width ("MOUTH OPENING - REAL BLACK ", 2), 8, 2,
                   "ANIMATED RED", red);
+  th_canvas_text (c, 10 + th_canvas_text_width ("MOUTH OPENING - REAL BLACK ANIMATED RED ", 2), 8,
+                  2, "PREDICTED BLUE", blue);
   for (guint i = 0; i < n; i++) {
     guint nf = th_evaluator_sentence_frames (ev, i);
     g_autofree double *x = g_new (double, nf);
@@ -183,6 +205,12 @@ write_plot (const char *path, const ThEvaluator *ev, float *const *anim, const T
     th_canvas_text (c, ox + 40, oy + 10, 1, title, black);
     th_plot_polyline (c, &a, x, yr, nf, black);
     th_plot_polyline (c, &a, x, ya, nf, red);
+    if (th_evaluator_sentence_predicted_opening (ev, i)) {
+      g_autofree double *yp = g_new (double, nf);
+      for (guint f = 0; f < nf; f++)
+        yp[f] = th_evaluator_sentence_predicted_opening (ev, i)[f];
+      th_plot_polyline (c, &a, x, yp, nf, blue);
+    }
   }
   return th_canvas_write_png (c, path, error);
 }
@@ -250,6 +278,8 @@ main (int argc, char **argv)
     params.wccf = opt_w[2];
   if (!isnan (opt_w[3]))
     params.wccg = opt_w[3];
+  if (!isnan (opt_w[4]))
+    params.wtraj = opt_w[4];
   if (!th_eval_check_weights (&params, &error)) {
     g_printerr ("th-eval: %s\n", error->message);
     return 2;
@@ -272,8 +302,8 @@ main (int argc, char **argv)
   }
   th_eval_results_mean (rs, n, &mean);
 
-  printf ("%s: %u %s sentences, weights wtc %g wcc %g wccf %g wccg %g, K %u\n", argv[1], n,
-          th_eval_set_name (set), params.wtc, params.wcc, params.wccf, params.wccg,
+  printf ("%s: %u %s sentences, weights wtc %g wcc %g wccf %g wccg %g wtraj %g, K %u\n", argv[1],
+          n, th_eval_set_name (set), params.wtc, params.wcc, params.wccf, params.wccg, params.wtraj,
           th_evaluator_k (ev));
   printf ("%-12s %6s %8s %8s %7s %7s %4s %7s %13s\n", "sentence", "frames", "TC_avg", "VC_avg",
           "SL_avg", "sim", "lag", "rmse_px", "closed/real");
@@ -294,6 +324,18 @@ main (int argc, char **argv)
     printf ("closed: opening <= %.2f px (p5 %.2f + %.1f x (p95 %.2f - p5)); similarity: opening + "
             "%u texture parameters, lag +-%d frames\n",
             thr, lo, TH_EVAL_CLOSED_FRACTION, hi, TH_EVAL_N_TEXTURE, TH_EVAL_MAX_LAG);
+  }
+
+  printf ("\nmotion of the opening (animated / real): correlation at lag 0, jerk = mean |third "
+          "difference| (px), jumps = share of changes > %.2f px (the held-out recordings' 95th "
+          "percentile)\n", th_evaluator_jump_threshold (ev));
+  printf ("%-12s %7s %15s %13s %7s %8s\n", "sentence", "corr", "jerk", "jumps", "TJ_avg",
+          "pred_r");
+  for (guint i = 0; i <= n; i++) {
+    const ThEvalResult *r = i < n ? &rs[i] : &mean;
+    printf ("%-12s %7.4f %7.3f/%-7.3f %6.3f/%-6.3f %7.4f %8.4f\n",
+            i < n ? th_evaluator_sentence_name (ev, i) : "mean", r->opening_corr, r->jerk,
+            r->jerk_real, r->jump_rate, r->jump_rate_real, r->tj_avg, r->predicted_corr);
   }
 
   if (opt_json && !write_json (opt_json, argv[1], ev, &params, set, rs, &mean, &error)) {

@@ -3,11 +3,13 @@
  *
  *   th-train DB [-o front.csv] [--json front.json] [--plot front.png] [--store]
  *               [--seed S] [--state state.json] [--jobs 2] [--max-generations G]
- *               [--children N] [--grid N] [--grid-span X] [--validation-every N]
+ *               [--children N] [--grid N] [--grid-span X] [--trajectory-grid N]
+ *               [--validation-every N]
  *               [--max-sentences N] [--candidates K] [--fps N/D] [-q]
  *
  * Generation 0 evaluates the grid of th-pareto.h (ten settings per weight,
- * canonicalised: wtc = 10, wcc = 1), every later one `children` combinations bred
+ * canonicalised: wtc = 10, wcc = 1; each with the trajectory weight wtraj 0 and 10),
+ * every later one `children` combinations bred
  * from the front, each on every training sentence (th-eval.h: the held-out
  * sentences but every 4th), until the front's hypervolume is stable. Then the front
  * goes to CSV and JSON, its 2-D projections (VC_avg, SL_avg and similarity against
@@ -44,6 +46,7 @@ static int opt_max_generations = -1;
 static int opt_children = -1;
 static int opt_grid = -1;
 static double opt_grid_span = NAN;
+static int opt_traj_grid = -1;
 static int opt_every = TH_EVAL_DEFAULT_VALIDATION_EVERY;
 static int opt_max_sentences = 0;
 static int opt_k = TH_EVAL_DEFAULT_K;
@@ -63,6 +66,8 @@ static GOptionEntry entries[] = {
   { "grid", 0, 0, G_OPTION_ARG_INT, &opt_grid, "Settings per weight in the grid (default 10)", "N" },
   { "grid-span", 0, 0, G_OPTION_ARG_DOUBLE, &opt_grid_span,
     "Grid settings from 1/X to X times the default (default 4)", "X" },
+  { "trajectory-grid", 0, 0, G_OPTION_ARG_INT, &opt_traj_grid,
+    "Trajectory weights in the grid, 0 included (default 2: 0 and 10; 1: the term stays off)", "N" },
   { "validation-every", 0, 0, G_OPTION_ARG_INT, &opt_every,
     "Every Nth held-out sentence is for validation (default 4)", "N" },
   { "max-sentences", 0, 0, G_OPTION_ARG_INT, &opt_max_sentences,
@@ -78,7 +83,7 @@ static GOptionEntry entries[] = {
 
 typedef struct {
   const ThEvaluator *ev;
-  const double *w;      /* n x 4 */
+  const double *w;      /* n x TH_PARETO_N_WEIGHTS */
   double *obj;          /* n x 4 */
   guint n;
   gint next;            /* atomic */
@@ -96,10 +101,12 @@ worker (gpointer data)
     ThCostParams params;
     ThEvalResult mean;
     GError *error = NULL;
+    const double *w;
     if (i >= b->n)
       break;
-    th_evaluator_params_with_weights (b->ev, b->w[4 * i], b->w[4 * i + 1], b->w[4 * i + 2],
-                                      b->w[4 * i + 3], &params);
+    w = b->w + (gsize) TH_PARETO_N_WEIGHTS * i;
+    th_evaluator_params_with_weights (b->ev, w[0], w[1], w[2], w[3], &params);
+    params.wtraj = w[4];
     if (!th_evaluator_run (b->ev, &params, NULL, &mean, &error)) {
       g_mutex_lock (&b->lock);
       if (!b->error)
@@ -162,16 +169,17 @@ static gboolean
 write_csv (const char *path, const ThPareto *p, const guint *front, guint n, gint chosen,
            GError **error)
 {
-  GString *s = g_string_new ("index,generation,wtc,wcc,wccf,wccg,tc_avg,vc_avg,sl_avg,similarity,chosen\n");
+  GString *s = g_string_new ("index,generation,wtc,wcc,wccf,wccg,wtraj,tc_avg,vc_avg,sl_avg,similarity,chosen\n");
   gboolean ok;
   for (guint i = 0; i < n; i++) {
     const ThParetoPoint *pt = th_pareto_point (p, front[i]);
     char buf[10][G_ASCII_DTOSTR_BUF_SIZE];
-    g_string_append_printf (s, "%u,%u,%s,%s,%s,%s,%s,%s,%s,%s,%d\n", front[i], pt->generation,
+    g_string_append_printf (s, "%u,%u,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d\n", front[i], pt->generation,
                             g_ascii_dtostr (buf[0], sizeof buf[0], pt->w[0]),
                             g_ascii_dtostr (buf[1], sizeof buf[1], pt->w[1]),
                             g_ascii_dtostr (buf[2], sizeof buf[2], pt->w[2]),
                             g_ascii_dtostr (buf[3], sizeof buf[3], pt->w[3]),
+                            g_ascii_dtostr (buf[8], sizeof buf[8], pt->w[4]),
                             g_ascii_dtostr (buf[4], sizeof buf[4], pt->obj[0]),
                             g_ascii_dtostr (buf[5], sizeof buf[5], pt->obj[1]),
                             g_ascii_dtostr (buf[6], sizeof buf[6], pt->obj[2]),
@@ -186,9 +194,9 @@ write_csv (const char *path, const ThPareto *p, const guint *front, guint n, gin
 static void
 json_weights (JsonBuilder *b, const double *w)
 {
-  static const char *const names[4] = { "wtc", "wcc", "wccf", "wccg" };
+  static const char *const names[TH_PARETO_N_WEIGHTS] = { "wtc", "wcc", "wccf", "wccg", "wtraj" };
   json_builder_begin_object (b);
-  for (guint k = 0; k < 4; k++) {
+  for (guint k = 0; k < TH_PARETO_N_WEIGHTS; k++) {
     json_builder_set_member_name (b, names[k]);
     json_builder_add_double_value (b, w[k]);
   }
@@ -210,10 +218,13 @@ json_objectives (JsonBuilder *b, const double *o)
 static void
 json_eval (JsonBuilder *b, const ThEvalResult *r)
 {
-  const double v[6] = { r->tc_avg, r->vc_avg, r->sl_avg, r->similarity, r->opening_rmse, r->closed_share };
-  static const char *const names[6] = { "tc_avg", "vc_avg", "sl_avg", "similarity", "opening_rmse", "closed_share" };
+  const double v[10] = { r->tc_avg, r->vc_avg, r->sl_avg, r->similarity, r->opening_rmse,
+                         r->closed_share, r->opening_corr, r->jerk, r->jump_rate, r->tj_avg };
+  static const char *const names[10] = { "tc_avg", "vc_avg", "sl_avg", "similarity", "opening_rmse",
+                                         "closed_share", "opening_corr", "jerk", "jump_rate",
+                                         "tj_avg" };
   json_builder_begin_object (b);
-  for (guint k = 0; k < 6; k++) {
+  for (guint k = 0; k < 10; k++) {
     json_builder_set_member_name (b, names[k]);
     if (isfinite (v[k]))
       json_builder_add_double_value (b, v[k]);
@@ -407,8 +418,9 @@ main (int argc, char **argv)
   ThParetoOptions po;
   ThCostParams base, chosen_p, default_p;
   ThEvalResult chosen_val, default_val;
-  double default_w[4] = { TH_COST_DEFAULT_WTC, TH_COST_DEFAULT_WEIGHT, TH_COST_DEFAULT_WEIGHT,
-                          TH_COST_DEFAULT_WEIGHT };
+  double default_w[TH_PARETO_N_WEIGHTS] = { TH_COST_DEFAULT_WTC, TH_COST_DEFAULT_WEIGHT,
+                                            TH_COST_DEFAULT_WEIGHT, TH_COST_DEFAULT_WEIGHT,
+                                            TH_COST_DEFAULT_WTRAJ };
   gint64 t_start = g_get_monotonic_time ();
   gboolean resumed = FALSE;
   guint n_front;
@@ -433,6 +445,8 @@ main (int argc, char **argv)
     po.grid_settings = opt_grid;
   if (!isnan (opt_grid_span))
     po.grid_span = opt_grid_span;
+  if (opt_traj_grid >= 0)
+    po.traj_settings = opt_traj_grid;
   if (opt_jobs < 1 || opt_jobs > 64 || opt_every < 2 || opt_k < 1 || opt_max_sentences < 0) {
     g_printerr ("th-train: --jobs must lie in 1 .. 64, --validation-every >= 2, --candidates >= 1\n");
     return 2;
@@ -527,8 +541,10 @@ main (int argc, char **argv)
   {
     const ThParetoPoint *ch = th_pareto_point (pareto, chosen);
     th_evaluator_params_with_weights (val, ch->w[0], ch->w[1], ch->w[2], ch->w[3], &chosen_p);
+    chosen_p.wtraj = ch->w[4];
     th_evaluator_params_with_weights (val, default_w[0], default_w[1], default_w[2], default_w[3],
                                       &default_p);
+    default_p.wtraj = default_w[4];
     if (!th_evaluator_run (val, &chosen_p, NULL, &chosen_val, &error)
         || !th_evaluator_run (val, &default_p, NULL, &default_val, &error)) {
       g_printerr ("th-train: %s\n", error->message);
@@ -542,14 +558,14 @@ main (int argc, char **argv)
               "(%d jobs)%s\n",
               (unsigned long long) total_evals, th_evaluator_n_sentences (train), total_eval_seconds,
               total_evals / total_eval_seconds, opt_jobs, resumed ? " (this session)" : "");
-    printf ("chosen: wtc %.6g wcc %.6g wccf %.6g wccg %.6g (point %d, generation %u)\n",
-            ch->w[0], ch->w[1], ch->w[2], ch->w[3], chosen, ch->generation);
+    printf ("chosen: wtc %.6g wcc %.6g wccf %.6g wccg %.6g wtraj %.6g (point %d, generation %u)\n",
+            ch->w[0], ch->w[1], ch->w[2], ch->w[3], ch->w[4], chosen, ch->generation);
     printf ("  training:   TC_avg %.4f VC_avg %.4f SL_avg %.2f similarity %.4f\n",
             ch->obj[0], ch->obj[1], ch->obj[2], ch->obj[3]);
     printf ("  validation: TC_avg %.4f VC_avg %.4f SL_avg %.2f similarity %.4f\n",
             chosen_val.tc_avg, chosen_val.vc_avg, chosen_val.sl_avg, chosen_val.similarity);
-    printf ("default: wtc %g wcc %g wccf %g wccg %g\n", default_w[0], default_w[1], default_w[2],
-            default_w[3]);
+    printf ("default: wtc %g wcc %g wccf %g wccg %g wtraj %g\n", default_w[0], default_w[1],
+            default_w[2], default_w[3], default_w[4]);
     printf ("  training:   TC_avg %.4f VC_avg %.4f SL_avg %.2f similarity %.4f\n",
             th_pareto_point (pareto, 0)->obj[0], th_pareto_point (pareto, 0)->obj[1],
             th_pareto_point (pareto, 0)->obj[2], th_pareto_point (pareto, 0)->obj[3]);
@@ -557,6 +573,11 @@ main (int argc, char **argv)
             default_val.tc_avg, default_val.vc_avg, default_val.sl_avg, default_val.similarity);
     printf ("validation similarity: chosen %.4f, default %.4f (%+.4f)\n", chosen_val.similarity,
             default_val.similarity, chosen_val.similarity - default_val.similarity);
+    printf ("validation motion (chosen / default / real): opening correlation %.4f / %.4f, jerk "
+            "%.3f / %.3f / %.3f px, jumps %.3f / %.3f / %.3f\n",
+            chosen_val.opening_corr, default_val.opening_corr, chosen_val.jerk, default_val.jerk,
+            chosen_val.jerk_real, chosen_val.jump_rate, default_val.jump_rate,
+            chosen_val.jump_rate_real);
   }
 
   if (opt_csv && !write_csv (opt_csv, pareto, front, n_front, chosen, &error)) {

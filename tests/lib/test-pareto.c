@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "th-check.h"
+#include "th-cost.h"
 #include "th-pareto.h"
 
 /* Random points with small integer coordinates (many ties and duplicates). */
@@ -139,15 +140,18 @@ START_TEST (test_hypervolume_brute_force)
 END_TEST
 
 /* A stand-in for unit selection: smooth conflicting objectives of the canonical
- * weights (x = ln wccf', y = ln wccg'). */
+ * weights (x = ln wccf', y = ln wccg'; the trajectory weight adds similarity up to
+ * wtraj' = 10 and costs TC). */
 static void
 objectives (const double *w, double *obj)
 {
-  double x = log (w[2]), y = log (w[3]);
+  double x = log (w[2]), y = log (w[3]), z = log1p (w[4] / 10.0);
   obj[0] = 0.01 * exp (0.3 * x + 0.2 * y);           /* TC grows with smoothness */
   obj[1] = 0.2 * exp (-0.4 * x) + 0.01 * y * y;      /* VC falls with wccf */
   obj[2] = 5 + 2 * tanh (0.5 * y);                   /* SL grows with wccg */
-  obj[3] = 0.5 - 0.02 * (x - 1) * (x - 1) - 0.03 * (y - 0.5) * (y - 0.5);
+  obj[3] = 0.5 - 0.02 * (x - 1) * (x - 1) - 0.03 * (y - 0.5) * (y - 0.5)
+           - 0.05 * (z - 0.7) * (z - 0.7);
+  obj[0] += 0.002 * z;
 }
 
 static void
@@ -160,7 +164,7 @@ run_generations (ThPareto *p)
     if (n == 0)
       break;
     for (guint i = 0; i < n; i++)
-      objectives (w + 4 * i, obj + 4 * i);
+      objectives (w + TH_PARETO_N_WEIGHTS * i, obj + 4 * i);
     ck_assert (th_pareto_complete (p, w, obj, n, NULL));
   }
 }
@@ -202,21 +206,39 @@ START_TEST (test_grid)
   th_pareto_options_init (&o);
   p = th_pareto_new (&o, NULL);
   w = th_pareto_propose (p, &n);
-  /* 10^4 combinations, two degrees of freedom: 442 distinct + the defaults */
-  ck_assert_uint_eq (n, 443);
+  /* 10^4 combinations, two degrees of freedom: 442 distinct + the defaults, each
+   * with the trajectory weight 0 and then 10 */
+  ck_assert_uint_eq (n, 2 * 443);
   ck_assert_double_eq (w[0], 10);
   ck_assert_double_eq (w[1], 1);
   ck_assert_double_eq (w[2], 1);
   ck_assert_double_eq (w[3], 1);
+  ck_assert_double_eq (w[4], 0);
   for (guint i = 0; i < n; i++) {
-    ck_assert_double_eq (w[4 * i], 10);
-    ck_assert_double_eq (w[4 * i + 1], 1);
+    const double *wi = w + TH_PARETO_N_WEIGHTS * i;
+    ck_assert_double_eq (wi[0], 10);
+    ck_assert_double_eq (wi[1], 1);
+    ck_assert_double_eq (wi[4], i < 443 ? 0.0 : TH_COST_TRAJECTORY_SCALE);
+    if (i >= 443) /* the same 443 again */
+      ck_assert_mem_eq (wi, w + TH_PARETO_N_WEIGHTS * (i - 443), 4 * sizeof (double));
   }
   {
-    double c[4] = { 20, 3, 2, 5 }; /* wcc wccf / wtc = 0.3 -> wccf' = 3 */
+    double c[5] = { 20, 3, 2, 5, 4 }; /* wcc wccf / wtc = 0.3 -> wccf' = 3 */
     th_pareto_canonical (c);
     ck_assert_double_eq_tol (c[2], 3.0, 1e-12);
     ck_assert_double_eq_tol (c[3], 7.5, 1e-12);
+    ck_assert_double_eq_tol (c[4], 2.0, 1e-12);
+  }
+  /* one trajectory setting: the paper's grid, the term off */
+  {
+    g_autoptr (ThPareto) q = NULL;
+    g_autofree double *v = NULL;
+    o.traj_settings = 1;
+    q = th_pareto_new (&o, NULL);
+    v = th_pareto_propose (q, &n);
+    ck_assert_uint_eq (n, 443);
+    for (guint i = 0; i < n; i++)
+      ck_assert_double_eq (v[TH_PARETO_N_WEIGHTS * i + 4], 0);
   }
 }
 END_TEST
@@ -242,7 +264,8 @@ START_TEST (test_same_seed_same_front)
   c = th_pareto_new (&o, NULL);
   run_generations (c);
   for (guint i = 0; i < MIN (th_pareto_n_points (a), th_pareto_n_points (c)); i++)
-    differs = differs || memcmp (th_pareto_point (a, i)->w, th_pareto_point (c, i)->w, sizeof (double[4]));
+    differs = differs || memcmp (th_pareto_point (a, i)->w, th_pareto_point (c, i)->w,
+                                 sizeof (double[TH_PARETO_N_WEIGHTS]));
   ck_assert_msg (differs, "another seed breeds other combinations");
 }
 END_TEST
@@ -251,10 +274,10 @@ START_TEST (test_stability)
 {
   ThParetoOptions o;
   g_autoptr (ThPareto) p = NULL;
-  const double w[4] = { 10, 1, 1, 1 };
+  const double w[TH_PARETO_N_WEIGHTS] = { 10, 1, 1, 1, 0 };
   const double good[4] = { 0.0, 0.0, 10.0, 1.0 }, bad[4] = { 1.0, 1.0, 0.0, 0.0 };
   const double worse[4] = { 2.0, 2.0, -1.0, -1.0 };
-  double ws[8], objs[8];
+  double ws[2 * TH_PARETO_N_WEIGHTS], objs[8];
 
   th_pareto_options_init (&o);
   o.stable_generations = 2;
@@ -264,7 +287,7 @@ START_TEST (test_stability)
   /* generation 0: two points spanning the normalisation; the good one maps to the
    * origin and dominates everything: HV = 1.1^4 */
   memcpy (ws, w, sizeof w);
-  memcpy (ws + 4, w, sizeof w);
+  memcpy (ws + TH_PARETO_N_WEIGHTS, w, sizeof w);
   memcpy (objs, good, sizeof good);
   memcpy (objs + 4, bad, sizeof bad);
   ck_assert (th_pareto_complete (p, ws, objs, 2, NULL));
@@ -290,7 +313,7 @@ START_TEST (test_not_stable_while_improving)
 {
   ThParetoOptions o;
   g_autoptr (ThPareto) p = NULL;
-  const double w[4] = { 10, 1, 1, 1 };
+  const double w[TH_PARETO_N_WEIGHTS] = { 10, 1, 1, 1, 0 };
   /* minimisation form (1, 0, .5, .5) and (0, 1, .5, .5) */
   const double a[4] = { 1, 0, -0.5, -0.5 }, b[4] = { 0, 1, -0.5, -0.5 };
 
@@ -299,9 +322,9 @@ START_TEST (test_not_stable_while_improving)
   o.max_generations = 100;
   p = th_pareto_new (&o, NULL);
   {
-    double ws[8], objs[8];
+    double ws[2 * TH_PARETO_N_WEIGHTS], objs[8];
     memcpy (ws, w, sizeof w);
-    memcpy (ws + 4, w, sizeof w);
+    memcpy (ws + TH_PARETO_N_WEIGHTS, w, sizeof w);
     memcpy (objs, a, sizeof a);
     memcpy (objs + 4, b, sizeof b);
     ck_assert (th_pareto_complete (p, ws, objs, 2, NULL));
@@ -385,7 +408,7 @@ START_TEST (test_choose)
 {
   ThParetoOptions o;
   g_autoptr (ThPareto) p = NULL;
-  const double w[12] = { 10, 1, 1, 1, 10, 1, 2, 1, 10, 1, 3, 1 };
+  const double w[15] = { 10, 1, 1, 1, 0, 10, 1, 2, 1, 0, 10, 1, 3, 1, 5 };
   /* point 1 and 2 tie on similarity (within 0.002); 2 has the lower TC */
   const double obj[12] = { 0.01, 0.1, 5, 0.3, 0.03, 0.2, 6, 0.5, 0.02, 0.3, 4, 0.499 };
 
