@@ -7,6 +7,7 @@
  * batch search for lookaheads L = 0, 2, 4, 8, 16. Single-threaded: one core.
  *
  *   th-bench [--sizes 1000,10000,100000] [--frames 1500] [--utterances 20] [--seed 1]
+ *            [--wtraj W] (the trajectory term, 0 = off as in the paper)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -111,13 +112,15 @@ main (int argc, char **argv)
   g_autofree char *sizes = g_strdup ("1000,10000,100000");
   int frames = 1500, utterances = 20, seed = 1, p = TH_COST_DEFAULT_P;
   double wtc = TH_COST_DEFAULT_WTC, wcc = TH_COST_DEFAULT_WEIGHT;
-  double wccf = TH_COST_DEFAULT_WEIGHT, wccg = TH_COST_DEFAULT_WEIGHT;
+  double wccf = TH_COST_DEFAULT_WEIGHT, wccg = TH_COST_DEFAULT_WEIGHT, wtraj = TH_COST_DEFAULT_WTRAJ;
   double beta2 = TH_COST_DEFAULT_BETA2;
   GOptionEntry entries[] = {
     { "wtc", 0, 0, G_OPTION_ARG_DOUBLE, &wtc, "Weight of the target cost", "W" },
     { "wcc", 0, 0, G_OPTION_ARG_DOUBLE, &wcc, "Weight of the concatenation cost", "W" },
     { "wccf", 0, 0, G_OPTION_ARG_DOUBLE, &wccf, "Weight of the visual cost", "W" },
     { "wccg", 0, 0, G_OPTION_ARG_DOUBLE, &wccg, "Weight of the skip cost", "W" },
+    { "wtraj", 0, 0, G_OPTION_ARG_DOUBLE, &wtraj,
+      "Weight of the trajectory term (random tables carry a predictor; default 0: off)", "W" },
     { "beta2", 0, 0, G_OPTION_ARG_DOUBLE, &beta2, "Skip cost growth", "B" },
     { "p", 0, 0, G_OPTION_ARG_INT, &p, "Skip cost saturation (frames)", "P" },
     { "sizes", 0, 0, G_OPTION_ARG_STRING, &sizes, "Table sizes, comma separated", "N,N" },
@@ -144,6 +147,7 @@ main (int argc, char **argv)
   bench_params.wcc = wcc;
   bench_params.wccf = wccf;
   bench_params.wccg = wccg;
+  bench_params.wtraj = wtraj;
   bench_params.beta2 = beta2;
   bench_params.p = p;
   if (!th_cost_params_validate (&bench_params, NULL, &error)) {
@@ -151,7 +155,7 @@ main (int argc, char **argv)
     return 2;
   }
   printf ("th-bench: unit selection on random tables (one thread); wtc %g wcc %g wccf %g"
-          " wccg %g beta2 %g p %d\n", wtc, wcc, wccf, wccg, beta2, p);
+          " wccg %g wtraj %g beta2 %g p %d\n", wtc, wcc, wccf, wccg, wtraj, beta2, p);
   list = g_strsplit (sizes, ",", -1);
   for (int i = 0; list[i]; i++) {
     guint64 n = g_ascii_strtoull (list[i], NULL, 10);
