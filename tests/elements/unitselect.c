@@ -139,6 +139,13 @@ GST_START_TEST (test_latency_query)
     gst_object_unref (e);
   }
   fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 2 * 40 * GST_MSECOND + 20 * GST_MSECOND);
+  /* the trajectory term's prediction reads 3 frames ahead, more than n = 2 */
+  {
+    GstElement *e = gst_harness_find_element (h, "unitselect");
+    g_object_set (e, "wtraj", 2.f, NULL);
+    gst_object_unref (e);
+  }
+  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 3 * 40 * GST_MSECOND + 20 * GST_MSECOND);
   gst_harness_teardown (h);
 }
 GST_END_TEST;
@@ -341,21 +348,23 @@ GST_START_TEST (test_database_weights_are_defaults)
   GError *error = NULL;
   ThCostParams trained;
   GstElement *e;
-  float wtc, wcc;
+  float wtc, wcc, wtraj;
 
   fail_unless (th_db_write_random (path, 300, 5, &error));
   th_cost_params_init (&trained);
   trained.wtc = 3.5f;
   trained.wcc = 0.25f;
+  trained.wtraj = 6.f;
   fail_unless (th_db_store_weights (path, &trained, &error));
 
   /* the stored weights replace the defaults ... */
   e = gst_element_factory_make ("unitselect", NULL);
   g_object_set (e, "database", path, NULL);
   fail_unless_equals_int (gst_element_set_state (e, GST_STATE_PAUSED), GST_STATE_CHANGE_SUCCESS);
-  g_object_get (e, "wtc", &wtc, "wcc", &wcc, NULL);
+  g_object_get (e, "wtc", &wtc, "wcc", &wcc, "wtraj", &wtraj, NULL);
   fail_unless_equals_float (wtc, 3.5f);
   fail_unless_equals_float (wcc, 0.25f);
+  fail_unless_equals_float (wtraj, 6.f);
   gst_element_set_state (e, GST_STATE_NULL);
   gst_object_unref (e);
 
