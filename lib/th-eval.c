@@ -177,7 +177,8 @@ jump_threshold (const ThEvaluator *ev)
       prev = o;
     }
   }
-  qsort (d->data, d->len, sizeof (float), compare_float);
+  if (d->len > 0)
+    qsort (d->data, d->len, sizeof (float), compare_float);
   t = d->len ? g_array_index (d, float, (gsize) (0.95 * (d->len - 1))) : 0.f;
   g_array_unref (d);
   return t;
