@@ -47,8 +47,8 @@ gboolean th_search_pop (ThSearch *search, ThDecision *decision);
 void th_search_reset (ThSearch *search);
 
 /* Frames between pushing a target and its decision at the latest: L + n, or
- * L + max (n, TH_TRAJECTORY_REACH) with the trajectory term on (its prediction of a
- * frame reads that far ahead). */
+ * L + max (n, TH_TRAJECTORY_REACH = 2) with the trajectory term on (its prediction of
+ * a frame reads that far ahead). */
 guint th_search_latency_frames (const ThSearch *search);
 /* Frames pushed in this utterance and not yet decided. */
 guint64 th_search_pending (const ThSearch *search);

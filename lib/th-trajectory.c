@@ -18,6 +18,8 @@ struct _ThTrajectory {
   /* the fitted terms, row-major with n_params innermost */
   float *base;                  /* [TH_N_PHONEMES][N_CELLS] */
   float *left, *right;          /* [TH_N_VISEMES][TH_N_VISEMES][N_DIST] */
+  /* variance compensation: 1 / the spread of the fitted predictions over the units */
+  float gv[TH_TRAJECTORY_MAX_PARAMS];
 };
 
 /* Where a frame lies in its phoneme, and its neighbours. */
@@ -59,7 +61,7 @@ context_index (guint vis, guint other, guint d)
   return ((gsize) vis * TH_N_VISEMES + other) * N_DIST + d;
 }
 
-/* The raw (unsmoothed) prediction of position P into OUT. */
+/* The prediction of position P into OUT. */
 static void
 predict_raw (const ThTrajectory *t, const Position *p, float *out)
 {
@@ -259,6 +261,24 @@ th_trajectory_new (const ThUnitTable *table, guint n_params, const float *params
     residual (t, pos, TRUE, TRUE, FALSE, r);
     fit_context (t, pos, r, FALSE, t->right);
   }
+  /* Means regress towards the mean: their spread over the units is below the
+   * parameters' (1). Scaled back up, the prediction moves as far as the speaker does
+   * (the "global variance" of HMM synthesis); unscaled it guided the search to motion
+   * a quarter smoother than the recordings' (docs/unit-selection.md). The fitted
+   * terms have zero mean over the units, so the scaling is about 0. */
+  {
+    double s2[TH_TRAJECTORY_MAX_PARAMS] = { 0 };
+    float y[TH_TRAJECTORY_MAX_PARAMS];
+    for (guint u = 0; u < N; u++) {
+      predict_raw (t, &pos[u], y);
+      for (guint k = 0; k < n_params; k++)
+        s2[k] += (double) y[k] * y[k];
+    }
+    for (guint k = 0; k < n_params; k++) {
+      double sd = sqrt (s2[k] / N);
+      t->gv[k] = sd > 1e-6 ? (float) (1.0 / sd) : 1.f;
+    }
+  }
   return t;
 }
 
@@ -304,15 +324,19 @@ th_trajectory_unit (const ThTrajectory *t, guint u)
 void
 th_trajectory_predict_window (const ThTrajectory *t, const guint8 *window, float *out)
 {
-  float raw[3][TH_TRAJECTORY_MAX_PARAMS];
+  Position p;
 
-  for (int o = -1; o <= 1; o++) {
-    Position p;
-    position_at (window + TH_TRAJECTORY_REACH + o, &p);
-    predict_raw (t, &p, raw[o + 1]);
-  }
+  position_at (window + TH_TRAJECTORY_REACH, &p);
+  predict_raw (t, &p, out);
   for (guint k = 0; k < t->n_params; k++)
-    out[k] = 0.25f * raw[0][k] + 0.5f * raw[1][k] + 0.25f * raw[2][k];
+    out[k] *= t->gv[k];
+}
+
+float
+th_trajectory_variance_gain (const ThTrajectory *t, guint k)
+{
+  g_return_val_if_fail (k < t->n_params, 1.f);
+  return t->gv[k];
 }
 
 void

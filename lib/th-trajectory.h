@@ -14,13 +14,17 @@
  *
  * Model (fitted by backfitting, three rounds of shrunk means):
  *
- *   raw(i) = base[phoneme, cell] + left[viseme, left viseme, s] + right[viseme, right viseme, e]
+ *   y(i) = base[phoneme, cell] + left[viseme, left viseme, s] + right[viseme, right viseme, e]
  *
  * base backs off from (phoneme, cell) to the phoneme, then to its viseme, then to the
  * mean, each level a mean shrunk towards its parent with the weight of
  * TH_TRAJECTORY_SHRINK units; the context terms are mean residuals, shrunk towards
- * the same term over all current visemes and that towards 0. The prediction of a
- * frame is raw smoothed over frames with (1 2 1) / 4, as recorded motion is smooth.
+ * the same term over all current visemes and that towards 0. Means regress towards
+ * the overall mean, so the prediction is then scaled by the inverse of its spread over
+ * the units (variance compensation, as the "global variance" of HMM synthesis): it
+ * moves as far as the speaker does. It is not smoothed over frames. Both measured on
+ * GRID (docs/unit-selection.md): without the scaling, and more so with a (1 2 1) / 4
+ * smoothing, the guided search chose motion a quarter smoother than the recordings'.
  *
  * A frame's prediction reads the targets of frames i-REACH .. i+REACH only (SIL
  * beyond the utterance), the same for the batch and the incremental search.
@@ -36,8 +40,8 @@
 G_BEGIN_DECLS
 
 #define TH_TRAJECTORY_MAX_PARAMS 8
-/* frames each side a prediction reads: 2 for the position and context, 1 for the smoothing */
-#define TH_TRAJECTORY_REACH 3
+/* frames each side a prediction reads: the position and context */
+#define TH_TRAJECTORY_REACH 2
 #define TH_TRAJECTORY_WINDOW (2 * TH_TRAJECTORY_REACH + 1)
 #define TH_TRAJECTORY_SHRINK 4.0
 
@@ -63,6 +67,8 @@ void th_trajectory_predict_window (const ThTrajectory *traj, const guint8 *windo
 /* Predictions of all N_FRAMES frames of TARGETS (n_frames x n_params). */
 void th_trajectory_predict (const ThTrajectory *traj, const guint8 *targets, guint n_frames,
                             float *out);
+/* The variance compensation of parameter K (>= 1 in practice). */
+float th_trajectory_variance_gain (const ThTrajectory *traj, guint k);
 /* Normalised values back to the parameters' own units, N rows in place. */
 void th_trajectory_denormalize (const ThTrajectory *traj, float *values, guint n);
 

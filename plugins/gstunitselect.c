@@ -10,7 +10,7 @@
  * incremental Viterbi search of the paper "Realistic Facial Animation System for
  * Interactive Services" (target cost eq. 1, concatenation cost eq. 2) with a
  * bounded lookahead: frame t is decided when the phonemes of frame
- * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived (n, or 3 if more,
+ * t + #GstThUnitSelect:lookahead + #GstThUnitSelect:n have arrived (n, or 2 if more,
  * with the trajectory term #GstThUnitSelect:wtraj on), so the element adds that many
  * frames of latency, and half a frame, which it reports in the LATENCY query. Each frame is targeted with the phoneme at its middle, where the
  * database's images were labelled: a frame is shown over its whole interval.
@@ -753,7 +753,7 @@ gst_th_unit_select_class_init (GstThUnitSelectClass *klass)
    * Weight of the trajectory term of the target cost (beyond the paper): the distance of
    * a unit's opening, width and leading texture parameters to those the database's
    * predictor expects at the frame (docs/unit-selection.md). 0 turns it off; while
-   * it is on the element looks max (n, 3) frames ahead instead of n. Defaults to the
+   * it is on the element looks max (n, 2) frames ahead instead of n. Defaults to the
    * database's trained weight (0 for databases trained without it).
    */
   install_float (gobject_class, PROP_WTRAJ, "wtraj",

@@ -139,13 +139,19 @@ GST_START_TEST (test_latency_query)
     gst_object_unref (e);
   }
   fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 2 * 40 * GST_MSECOND + 20 * GST_MSECOND);
-  /* the trajectory term's prediction reads 3 frames ahead, more than n = 2 */
+  /* the trajectory term's prediction reads 2 frames ahead, more than n = 1 */
+  {
+    GstElement *e = gst_harness_find_element (h, "unitselect");
+    g_object_set (e, "n", 1, NULL);
+    gst_object_unref (e);
+  }
+  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 1 * 40 * GST_MSECOND + 20 * GST_MSECOND);
   {
     GstElement *e = gst_harness_find_element (h, "unitselect");
     g_object_set (e, "wtraj", 2.f, NULL);
     gst_object_unref (e);
   }
-  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 3 * 40 * GST_MSECOND + 20 * GST_MSECOND);
+  fail_unless_equals_uint64 (gst_harness_query_latency (h), upstream + 2 * 40 * GST_MSECOND + 20 * GST_MSECOND);
   gst_harness_teardown (h);
 }
 GST_END_TEST;

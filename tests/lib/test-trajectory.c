@@ -75,16 +75,10 @@ START_TEST (test_recovers_known_trajectory)
   ck_assert_uint_eq (th_trajectory_n_params (traj), 2);
   th_trajectory_predict (traj, targets, n, pred);
   th_trajectory_denormalize (traj, pred, n);
-  /* the truth smoothed over frames as the predictor smooths: (1 2 1) / 4 */
   for (guint i = 0; i < n; i++) {
-    float a[2], b[2], c[2];
-    truth_window (targets, n, (gint64) i - 1, a);
-    truth_window (targets, n, i, b);
-    truth_window (targets, n, (gint64) i + 1, c);
-    for (guint k = 0; k < 2; k++) {
-      truth[i * 2 + k] = 0.25f * a[k] + 0.5f * b[k] + 0.25f * c[k];
+    truth_window (targets, n, i, truth + i * 2);
+    for (guint k = 0; k < 2; k++)
       mean[k] += truth[i * 2 + k] / n;
-    }
   }
   for (guint i = 0; i < n; i++)
     for (guint k = 0; k < 2; k++) {
@@ -97,6 +91,37 @@ START_TEST (test_recovers_known_trajectory)
     /* the shrinkage towards coarser means costs a little on rare contexts */
     ck_assert_msg (rmse < 0.05 * sd, "parameter %u: RMSE %g against a spread of %g", k, rmse, sd);
   }
+}
+END_TEST
+
+/* Means regress towards the mean: on a noisy speaker the raw prediction spreads less
+ * than the parameters; the variance compensation restores the spread. */
+START_TEST (test_variance_compensation)
+{
+  g_autofree float *params = NULL;
+  const guint n_seq = 120, len = 75;
+  g_autoptr (ThUnitTable) t = constructed_table (n_seq, &params);
+  g_autoptr (ThTrajectory) traj = NULL;
+  g_autofree float *pred = g_new (float, len * 2);
+  GRand *r = g_rand_new_with_seed (3);
+  double s2 = 0.0;
+
+  /* noise as large as the signal on parameter 0 */
+  for (guint u = 0; u < n_seq * len; u++)
+    params[u * 2] += (float) g_rand_double_range (r, -0.4, 0.4);
+  g_rand_free (r);
+  traj = th_trajectory_new (t, 2, params, NULL);
+  ck_assert_float_gt (th_trajectory_variance_gain (traj, 0), 1.2f);
+  for (guint s = 0; s < n_seq; s++) {
+    guint8 ph[75];
+    for (guint f = 0; f < len; f++)
+      ph[f] = th_unit_table_unit (t, s * len + f)->phoneme;
+    th_trajectory_predict (traj, ph, len, pred);
+    for (guint f = 0; f < len; f++)
+      s2 += (double) pred[f * 2] * pred[f * 2];
+  }
+  /* normalised: the units spread 1 */
+  ck_assert_double_eq_tol (sqrt (s2 / (n_seq * len)), 1.0, 0.03);
 }
 END_TEST
 
@@ -244,13 +269,14 @@ START_TEST (test_incremental_matches_batch)
   live = th_search_run (t, &p, targets, 120, 50, 200, NULL);
   ck_assert_mem_eq (batch->units, live->units, 120 * sizeof (guint32));
   ck_assert (batch->pc == live->pc);
-  /* the prediction reads 3 frames ahead, more than n = 2 */
+  /* the prediction reads 2 frames ahead, more than n = 1 */
+  p.n = 1;
   s = th_search_new (t, &p, 50, 5, NULL);
   ck_assert_uint_eq (th_search_latency_frames (s), 5 + TH_TRAJECTORY_REACH);
   th_search_free (g_steal_pointer (&s));
   p.wtraj = 0.f;
   s = th_search_new (t, &p, 50, 5, NULL);
-  ck_assert_uint_eq (th_search_latency_frames (s), 5 + 2);
+  ck_assert_uint_eq (th_search_latency_frames (s), 5 + 1);
 }
 END_TEST
 
@@ -410,6 +436,7 @@ trajectory_suite (void)
   TCase *tc = tcase_create ("core");
   tcase_set_timeout (tc, 120);
   tcase_add_test (tc, test_recovers_known_trajectory);
+  tcase_add_test (tc, test_variance_compensation);
   tcase_add_test (tc, test_bad_parameters);
   tcase_add_test (tc, test_term_changes_path);
   tcase_add_test (tc, test_weight_zero_is_the_paper);
