@@ -115,7 +115,7 @@ START_TEST (test_same_seed)
   tb = read_text (b);
   tc = read_text (c);
   ck_assert_str_eq (ta, tb);
-  ck_assert (g_str_has_prefix (ta, "index,generation,wtc,wcc,wccf,wccg,tc_avg,vc_avg,sl_avg,similarity,chosen\n"));
+  ck_assert (g_str_has_prefix (ta, "index,generation,wtc,wcc,wccf,wccg,wtraj,tc_avg,vc_avg,sl_avg,similarity,chosen\n"));
   ck_assert (strstr (ta, ",1\n") != NULL); /* one chosen row */
   ck_assert_msg (strcmp (ta, tc) != 0, "another seed, another front");
 }
@@ -187,6 +187,8 @@ START_TEST (test_store_and_outputs)
   ck_assert (th_db_get_weights (db, &p));
   ck_assert_float_eq_tol (p.wccf, json_object_get_double_member (w, "wccf"), 1e-5 * p.wccf);
   ck_assert_float_eq_tol (p.wccg, json_object_get_double_member (w, "wccg"), 1e-5 * p.wccg);
+  /* the trajectory weight is trained and stored with the others */
+  ck_assert_float_eq_tol (p.wtraj, json_object_get_double_member (w, "wtraj"), 1e-5 * p.wtraj);
   ck_assert (g_file_test (png, G_FILE_TEST_EXISTS));
   g_clear_pointer (&out, g_free);
 
