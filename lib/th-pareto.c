@@ -597,6 +597,7 @@ th_pareto_complete (ThPareto *p, const double *w, const double *obj, guint n, GE
       }
   for (guint i = 0; i < n; i++) {
     ThParetoPoint pt;
+    pt.motion[0] = pt.motion[1] = NAN;
     memcpy (pt.w, w + W * i, sizeof pt.w);
     memcpy (pt.obj, obj + 4 * i, sizeof pt.obj);
     pt.generation = p->generation;
@@ -606,22 +607,61 @@ th_pareto_complete (ThPareto *p, const double *w, const double *obj, guint n, GE
   return TRUE;
 }
 
+void
+th_pareto_set_motion (ThPareto *p, guint i, const double motion[2])
+{
+  g_return_if_fail (i < p->points->len);
+  memcpy (g_array_index (p->points, ThParetoPoint, i).motion, motion, 2 * sizeof (double));
+}
+
+/* The motion guard: point I moves at least as much like the speaker as point 0. */
+static gboolean
+passes_guard (const ThPareto *p, guint i)
+{
+  const ThParetoPoint *d = th_pareto_point (p, 0), *pt = th_pareto_point (p, i);
+  for (guint k = 0; k < 2; k++)
+    if (!(pt->motion[k] <= d->motion[k] + 1e-12))
+      return FALSE;
+  return TRUE;
+}
+
+/* The choice rule over the points CAND[0 .. n), those failing the guard left out
+ * when GUARD. */
+static gint
+choose_among (const ThPareto *p, const guint *cand, guint n, gboolean guard)
+{
+  double best_sim = -INFINITY;
+  gint best = -1;
+
+  for (guint i = 0; i < n; i++)
+    if (!guard || passes_guard (p, cand[i]))
+      best_sim = MAX (best_sim, th_pareto_point (p, cand[i])->obj[TH_PARETO_SIM]);
+  for (guint i = 0; i < n; i++) {
+    const ThParetoPoint *pt = th_pareto_point (p, cand[i]);
+    if ((guard && !passes_guard (p, cand[i]))
+        || pt->obj[TH_PARETO_SIM] < best_sim - p->options.choice_tolerance)
+      continue;
+    if (best < 0 || pt->obj[TH_PARETO_TC] < th_pareto_point (p, best)->obj[TH_PARETO_TC])
+      best = cand[i];
+  }
+  return best;
+}
+
 gint
 th_pareto_choose (const ThPareto *p)
 {
   guint n;
   g_autofree guint *front = th_pareto_front (p, &n);
-  double best_sim = -INFINITY;
-  gint best = -1;
+  gboolean guard = p->points->len > 0 && isfinite (th_pareto_point (p, 0)->motion[0])
+                   && isfinite (th_pareto_point (p, 0)->motion[1]);
+  gint best = choose_among (p, front, n, guard);
 
-  for (guint i = 0; i < n; i++)
-    best_sim = MAX (best_sim, th_pareto_point (p, front[i])->obj[TH_PARETO_SIM]);
-  for (guint i = 0; i < n; i++) {
-    const ThParetoPoint *pt = th_pareto_point (p, front[i]);
-    if (pt->obj[TH_PARETO_SIM] < best_sim - p->options.choice_tolerance)
-      continue;
-    if (best < 0 || pt->obj[TH_PARETO_TC] < th_pareto_point (p, best)->obj[TH_PARETO_TC])
-      best = front[i];
+  if (best < 0 && guard) {
+    /* no front member moves like the speaker: the best point that does */
+    g_autofree guint *all = g_new (guint, p->points->len);
+    for (guint i = 0; i < p->points->len; i++)
+      all[i] = i;
+    best = choose_among (p, all, p->points->len, TRUE);
   }
   return best;
 }
@@ -691,6 +731,8 @@ th_pareto_save (const ThPareto *p, const char *context, const char *path, GError
     json_builder_add_int_value (b, pt->generation);
     add_double_array (b, "weights", pt->w, TH_PARETO_N_WEIGHTS);
     add_double_array (b, "objectives", pt->obj, 4);
+    if (isfinite (pt->motion[0]) && isfinite (pt->motion[1]))
+      add_double_array (b, "motion", pt->motion, 2);
     json_builder_end_object (b);
   }
   json_builder_end_array (b);
@@ -830,6 +872,12 @@ th_pareto_load (const char *path, const ThParetoOptions *options, const char *co
       }
       if (!th_pareto_complete (p, w, obj, i - start, error))
         return NULL;
+      for (guint j = start; j < i; j++) {
+        double m[2];
+        JsonObject *po = json_node_get_object (json_array_get_element (points, j));
+        if (read_doubles (po, "motion", m, 2))
+          th_pareto_set_motion (p, j, m);
+      }
     }
     if (i != n) {
       g_set_error (error, TH_PARETO_ERROR, TH_PARETO_ERROR_STATE,

@@ -49,6 +49,13 @@
  * Choice: the front member with the highest similarity; among those within
  * `choice_tolerance` of it (practically equal), the one with the lowest TC_avg
  * (better lip sync), then the lowest index.
+ *
+ * Motion guard (trajectory-guided selection is kept only where it makes the motion
+ * more like the speaker's): a point may carry how far its motion is from the
+ * recordings' (ThParetoPoint.motion: |ln (jerk / real jerk)| and |ln (jump rate / real
+ * jump rate)|, th-eval.h; NaN when not measured). When point 0 (the defaults, the
+ * paper's cost) has them, only points whose two distances are each at most point 0's
+ * may be chosen: front members if any pass, else any point that passes (point 0 does).
  */
 #pragma once
 
@@ -98,6 +105,7 @@ void th_pareto_min_form (const double obj[TH_PARETO_N_OBJ], double out[TH_PARETO
 typedef struct {
   double w[TH_PARETO_N_WEIGHTS];  /* wtc, wcc, wccf, wccg, wtraj, canonical */
   double obj[TH_PARETO_N_OBJ];    /* TC_avg, VC_avg, SL_avg, similarity */
+  double motion[2];               /* |ln| jerk and jump-rate ratios to the recordings'; NaN */
   guint generation;
 } ThParetoPoint;
 
@@ -145,6 +153,9 @@ double *th_pareto_propose (ThPareto *pareto, guint *n);
  * objectives OBJ (N x 4, all finite). */
 gboolean th_pareto_complete (ThPareto *pareto, const double *w, const double *obj, guint n,
                              GError **error);
+
+/* The motion distances of point I (see the guard above); kept in the state. */
+void th_pareto_set_motion (ThPareto *pareto, guint i, const double motion[2]);
 
 guint th_pareto_n_points (const ThPareto *pareto);
 const ThParetoPoint *th_pareto_point (const ThPareto *pareto, guint i);

@@ -86,6 +86,7 @@ typedef struct {
   const ThEvaluator *ev;
   const double *w;      /* n x TH_PARETO_N_WEIGHTS */
   double *obj;          /* n x 4 */
+  double *motion;       /* n x 2: the motion distances of th_pareto_set_motion */
   guint n;
   gint next;            /* atomic */
   gint done;            /* atomic */
@@ -121,6 +122,8 @@ worker (gpointer data)
     b->obj[4 * i + TH_PARETO_VC] = mean.vc_avg;
     b->obj[4 * i + TH_PARETO_SL] = mean.sl_avg;
     b->obj[4 * i + TH_PARETO_SIM] = mean.similarity;
+    b->motion[2 * i] = fabs (log (mean.jerk / mean.jerk_real));
+    b->motion[2 * i + 1] = fabs (log (mean.jump_rate / mean.jump_rate_real));
     g_atomic_int_inc (&b->done);
   }
   return NULL;
@@ -130,10 +133,10 @@ static guint64 total_evals = 0;
 static double total_eval_seconds = 0;
 
 static gboolean
-evaluate_all (const ThEvaluator *ev, const double *w, double *obj, guint n, guint jobs,
-              guint generation, const ThPareto *pareto, GError **error)
+evaluate_all (const ThEvaluator *ev, const double *w, double *obj, double *motion, guint n,
+              guint jobs, guint generation, const ThPareto *pareto, GError **error)
 {
-  Batch b = { ev, w, obj, n, 0, 0, { 0 }, NULL };
+  Batch b = { ev, w, obj, motion, n, 0, 0, { 0 }, NULL };
   GThread *threads[64];
   gint64 t0 = g_get_monotonic_time ();
   guint n_threads = MIN (jobs, MAX (n, 1));
@@ -306,7 +309,9 @@ write_json (const char *path, const Summary *s, GError **error)
   json_builder_begin_object (b);
   json_builder_set_member_name (b, "rule");
   json_builder_add_string_value (b, "highest training similarity; within the choice tolerance of "
-                                    "it the lowest TC_avg");
+                                    "it the lowest TC_avg; only among points whose jerk and jump "
+                                    "rate are each no further from the recordings' than the "
+                                    "default weights'");
   json_builder_set_member_name (b, "index");
   json_builder_add_int_value (b, s->chosen);
   json_builder_set_member_name (b, "weights");
@@ -514,14 +519,19 @@ main (int argc, char **argv)
     guint n, g = th_pareto_generation (pareto);
     g_autofree double *w = th_pareto_propose (pareto, &n);
     g_autofree double *obj = NULL;
+    g_autofree double *motion = NULL;
+    guint first = th_pareto_n_points (pareto);
     if (n == 0)
       break;
     obj = g_new (double, 4 * (gsize) n);
-    if (!evaluate_all (train, w, obj, n, opt_jobs, g, pareto, &error)
+    motion = g_new (double, 2 * (gsize) n);
+    if (!evaluate_all (train, w, obj, motion, n, opt_jobs, g, pareto, &error)
         || !th_pareto_complete (pareto, w, obj, n, &error)) {
       g_printerr ("\nth-train: %s\n", error->message);
       return 1;
     }
+    for (guint i = 0; i < n; i++)
+      th_pareto_set_motion (pareto, first + i, motion + 2 * i);
     if (opt_state && !th_pareto_save (pareto, context, opt_state, &error)) {
       g_printerr ("\nth-train: %s\n", error->message);
       return 1;
@@ -563,6 +573,9 @@ main (int argc, char **argv)
               total_evals / total_eval_seconds, opt_jobs, resumed ? " (this session)" : "");
     printf ("chosen: wtc %.6g wcc %.6g wccf %.6g wccg %.6g wtraj %.6g (point %d, generation %u)\n",
             ch->w[0], ch->w[1], ch->w[2], ch->w[3], ch->w[4], chosen, ch->generation);
+    printf ("  motion guard (|ln| of jerk and jump rate against the recordings', training): "
+            "chosen %.3f %.3f, default %.3f %.3f\n", ch->motion[0], ch->motion[1],
+            th_pareto_point (pareto, 0)->motion[0], th_pareto_point (pareto, 0)->motion[1]);
     printf ("  training:   TC_avg %.4f VC_avg %.4f SL_avg %.2f similarity %.4f\n",
             ch->obj[0], ch->obj[1], ch->obj[2], ch->obj[3]);
     printf ("  validation: TC_avg %.4f VC_avg %.4f SL_avg %.2f similarity %.4f\n",

@@ -420,6 +420,39 @@ START_TEST (test_choose)
 }
 END_TEST
 
+/* The motion guard: a point whose motion is further from the speaker's than the
+ * defaults' is not chosen, however similar. */
+START_TEST (test_motion_guard)
+{
+  ThParetoOptions o;
+  g_autoptr (ThPareto) p = NULL;
+  g_autofree char *dir = g_dir_make_tmp ("test-pareto-XXXXXX", NULL);
+  g_autofree char *state = g_build_filename (dir, "state.json", NULL);
+  const double w[15] = { 10, 1, 1, 1, 0, 10, 1, 1, 1, 20, 10, 1, 1, 1, 2 };
+  /* mutually non-dominated: 1 the most similar, then 2 */
+  const double obj[12] = { 0.01, 0.3, 5, 0.5, 0.03, 0.1, 6, 0.7, 0.02, 0.2, 4, 0.65 };
+  const double motion[3][2] = { { 0.1, 0.5 }, { 0.4, 0.2 }, { 0.05, 0.3 } };
+
+  th_pareto_options_init (&o);
+  p = th_pareto_new (&o, NULL);
+  ck_assert (th_pareto_complete (p, w, obj, 3, NULL));
+  ck_assert_int_eq (th_pareto_choose (p), 1); /* not measured: no guard */
+  for (guint i = 0; i < 3; i++)
+    th_pareto_set_motion (p, i, motion[i]);
+  ck_assert_int_eq (th_pareto_choose (p), 2);
+  /* kept in the state */
+  ck_assert (th_pareto_save (p, "ctx", state, NULL));
+  {
+    g_autoptr (ThPareto) q = th_pareto_load (state, &o, "ctx", NULL);
+    ck_assert (q != NULL);
+    ck_assert_double_eq (th_pareto_point (q, 1)->motion[0], 0.4);
+    ck_assert_int_eq (th_pareto_choose (q), 2);
+  }
+  g_unlink (state);
+  g_rmdir (dir);
+}
+END_TEST
+
 START_TEST (test_bad_options)
 {
   ThParetoOptions o;
@@ -446,6 +479,7 @@ pareto_suite (void)
   tcase_add_test (tc, test_not_stable_while_improving);
   tcase_add_test (tc, test_resume);
   tcase_add_test (tc, test_choose);
+  tcase_add_test (tc, test_motion_guard);
   tcase_add_test (tc, test_bad_options);
   suite_add_tcase (s, tc);
   return s;
