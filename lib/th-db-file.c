@@ -1,4 +1,5 @@
-/* th-db-file.c: writing a database file atomically (th-atomic-file), buffered. */
+/* th-db-file.c: writing a database file atomically (th-atomic-file), buffered, or
+ * into memory (random databases: no temporary file). */
 #include "th-db-private.h"
 
 #include "th-atomic-file.h"
@@ -7,6 +8,7 @@
 #include <unistd.h>
 
 struct _ThDbOut {
+  GByteArray *memory;  /* in memory: everything goes here, file and stream NULL */
   ThAtomicFile *file;
   FILE *stream;    /* buffered, on a duplicate of the temporary's descriptor */
   int error_errno; /* first write error, 0 if none */
@@ -40,9 +42,33 @@ th_db_out_open (const char *path, GError **error)
   return out;
 }
 
+ThDbOut *
+th_db_out_new_memory (void)
+{
+  ThDbOut *out = g_new0 (ThDbOut, 1);
+
+  out->memory = g_byte_array_new ();
+  return out;
+}
+
+GBytes *
+th_db_out_steal_bytes (ThDbOut *out)
+{
+  GBytes *bytes;
+
+  g_return_val_if_fail (out->memory != NULL, NULL);
+  bytes = g_byte_array_free_to_bytes (out->memory);
+  g_free (out);
+  return bytes;
+}
+
 void
 th_db_out_write (ThDbOut *out, const void *data, gsize len)
 {
+  if (out->memory) {
+    g_byte_array_append (out->memory, data, len);
+    return;
+  }
   if (out->error_errno == 0 && len > 0 && fwrite (data, 1, len, out->stream) != len)
     out->error_errno = errno ? errno : EIO;
 }

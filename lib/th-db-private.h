@@ -68,5 +68,8 @@ void th_db_out_write (ThDbOut *out, const void *data, gsize len);
 void th_db_out_zeros (ThDbOut *out, gsize len);
 gboolean th_db_out_commit (ThDbOut *out, GError **error);
 void th_db_out_abort (ThDbOut *out);
+/* The same into memory; th_db_out_steal_bytes ends it with what was written. */
+ThDbOut *th_db_out_new_memory (void);
+GBytes *th_db_out_steal_bytes (ThDbOut *out);
 
 G_END_DECLS

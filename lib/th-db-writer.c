@@ -363,8 +363,9 @@ discrimination_weights (ThDbWriter *w, const guint *order, guint n_seqs, float *
   th_unit_table_discrimination_weights (table, k);
 }
 
-gboolean
-th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
+/* Writes to PATH, or into *BYTES when PATH is NULL. */
+static gboolean
+write_database (ThDbWriter *w, const char *path, GBytes **bytes, GError **error)
 {
   enum { N = TH_DB_N_SECTION_TYPES };
   g_autofree guint *order = NULL;
@@ -379,9 +380,6 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
   guint8 cost[TH_DB_COST_SIZE];
   ThDbOut *out;
   gboolean ok = FALSE;
-
-  g_return_val_if_fail (w != NULL && path != NULL, FALSE);
-  g_return_val_if_fail (error == NULL || *error == NULL, FALSE);
 
   /* held-out sequences last: the selectable units are then a prefix */
   order = g_new (guint, MAX (n_seqs, 1));
@@ -515,7 +513,7 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
   th_db_put_u32 (header + TH_DB_H_TABLE_CRC, th_db_crc32 (0, table, sizeof table));
   th_db_put_u32 (header + TH_DB_H_HEADER_CRC, th_db_crc32 (0, header, TH_DB_H_HEADER_CRC));
 
-  out = th_db_out_open (path, error);
+  out = path ? th_db_out_open (path, error) : th_db_out_new_memory ();
   if (out != NULL) {
     guint64 at = TH_DB_HEADER_SIZE + sizeof table;
     th_db_out_write (out, header, sizeof header);
@@ -538,9 +536,34 @@ th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
       }
       at = sec_offset[t] + sec_size[t];
     }
-    ok = th_db_out_commit (out, error);
+    if (path) {
+      ok = th_db_out_commit (out, error);
+    } else {
+      *bytes = th_db_out_steal_bytes (out);
+      ok = TRUE;
+    }
   }
   for (guint t = 1; t < N; t++)
     g_byte_array_unref (sec[t]);
   return ok;
+}
+
+gboolean
+th_db_writer_write (ThDbWriter *w, const char *path, GError **error)
+{
+  g_return_val_if_fail (w != NULL && path != NULL, FALSE);
+  g_return_val_if_fail (error == NULL || *error == NULL, FALSE);
+
+  return write_database (w, path, NULL, error);
+}
+
+GBytes *
+th_db_writer_to_bytes (ThDbWriter *w, GError **error)
+{
+  GBytes *bytes = NULL;
+
+  g_return_val_if_fail (w != NULL, NULL);
+  g_return_val_if_fail (error == NULL || *error == NULL, NULL);
+
+  return write_database (w, NULL, &bytes, error) ? bytes : NULL;
 }

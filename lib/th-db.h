@@ -208,6 +208,8 @@ guint th_db_writer_n_units (ThDbWriter *writer);
  * PATH). Needs at least one unit outside held-out sequences. The writer stays
  * usable (more units may be added and written again). */
 gboolean th_db_writer_write (ThDbWriter *writer, const char *path, GError **error);
+/* The same file's bytes in memory, for th_db_open_bytes (no file anywhere). */
+GBytes *th_db_writer_to_bytes (ThDbWriter *writer, GError **error);
 
 /* ---------------------------------------------------------------- random */
 

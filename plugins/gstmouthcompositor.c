@@ -1107,7 +1107,8 @@ gst_th_mouth_compositor_start (GstAggregator *agg)
   self->alpha_out = self->alpha;
   GST_OBJECT_UNLOCK (self);
 
-  self->db = gst_th_database_open (database, &error);
+  /* one database per pipeline: shared with the other elements on it */
+  self->db = gst_th_database_acquire (GST_ELEMENT (self), database, TRUE, &error);
   if (!self->db) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
                        ("Could not open the speaker database \"%s\"", database ? database : "(none)"),

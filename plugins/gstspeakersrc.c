@@ -408,7 +408,8 @@ gst_th_speaker_src_start (GstBaseSrc *bsrc)
   database = g_strdup (self->database);
   GST_OBJECT_UNLOCK (self);
 
-  self->db = gst_th_database_open (database, &error);
+  /* one database per pipeline: shared with the other elements on it */
+  self->db = gst_th_database_acquire (GST_ELEMENT (self), database, TRUE, &error);
   if (!self->db) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
                        ("Could not open the speaker database \"%s\"", database ? database : "(none)"),

@@ -1,56 +1,139 @@
-/* gstthdatabase.c: opening a speaker database by name (file or random:). */
+/* gstthdatabase.c: speaker databases shared through a GstContext. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
 
 #include "gstthdatabase.h"
 
-#include <glib/gstdio.h>
+#include "th-units-open.h"
 
-static ThDb *
-open_random (const char *name, GError **error)
+GST_DEBUG_CATEGORY_STATIC (gst_th_database_debug);
+#define GST_CAT_DEFAULT gst_th_database_debug
+
+G_DEFINE_BOXED_TYPE (ThDb, gst_th_db, th_db_ref, th_db_unref)
+
+static void
+init_debug (void)
 {
-  g_auto (GStrv) parts = g_strsplit (name, ":", -1);
-  guint n_parts = g_strv_length (parts);
-  guint64 n = 0, seed = 1;
-  ThDbRandomOptions options;
-  g_autoptr (ThDbWriter) writer = NULL;
-  g_autofree char *path = NULL;
-  ThDb *db;
-  int fd;
+  static gsize done;
 
-  if (n_parts < 2 || n_parts > 3
-      || !g_ascii_string_to_unsigned (parts[1], 10, 1, 10000000, &n, NULL)
-      || (n_parts == 3 && !g_ascii_string_to_unsigned (parts[2], 10, 0, G_MAXUINT32, &seed, NULL))) {
-    g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_INVALID,
-                 "Invalid random database \"%s\": expected random:UNITS[:SEED]", name);
-    return NULL;
+  if (g_once_init_enter (&done)) {
+    GST_DEBUG_CATEGORY_INIT (gst_th_database_debug, "thdatabase", 0,
+                             "talkinghead speaker databases shared in a pipeline");
+    g_once_init_leave (&done, 1);
   }
-  th_db_random_options_init (&options, (guint) n, (guint32) seed);
-  /* every unit selectable: the indices are those of th_unit_table_new_random */
-  options.held_out_every = 0;
-  writer = th_db_writer_new_random (&options);
-  fd = g_file_open_tmp ("th-random-XXXXXX.thdb", &path, error);
-  if (fd < 0)
-    return NULL;
-  g_close (fd, NULL);
-  db = th_db_writer_write (writer, path, error) ? th_db_open (path, error) : NULL;
-  /* the mapping stays valid without its name */
-  g_unlink (path);
-  return db;
+}
+
+static guint
+n_databases (const GstStructure *s)
+{
+  guint n = 0;
+
+  gst_structure_get_uint (s, "n-databases", &n);
+  return n;
 }
 
 ThDb *
-gst_th_database_open (const char *name, GError **error)
+gst_th_database_from_context (GstContext *context, const char *name)
 {
+  const GstStructure *s;
+  guint n;
+
+  g_return_val_if_fail (name != NULL, NULL);
+
+  if (!context || g_strcmp0 (gst_context_get_context_type (context),
+                             GST_TH_DATABASE_CONTEXT_TYPE) != 0)
+    return NULL;
+  s = gst_context_get_structure (context);
+  n = n_databases (s);
+  for (guint i = 0; i < n; i++) {
+    g_autofree char *name_field = g_strdup_printf ("name-%u", i);
+    g_autofree char *db_field = g_strdup_printf ("database-%u", i);
+    const GValue *v = gst_structure_get_value (s, db_field);
+
+    if (g_strcmp0 (gst_structure_get_string (s, name_field), name) == 0 && v
+        && G_VALUE_HOLDS (v, GST_TYPE_TH_DB) && g_value_get_boxed (v))
+      return th_db_ref (g_value_get_boxed (v));
+  }
+  return NULL;
+}
+
+/* The element's context of our type (a new reference), or NULL. */
+static GstContext *
+element_context (GstElement *element)
+{
+  return gst_element_get_context (element, GST_TH_DATABASE_CONTEXT_TYPE);
+}
+
+/* Asks the pipeline: a bin that holds our context sets it on ELEMENT at once. */
+static void
+post_need_context (GstElement *element)
+{
+  GstMessage *msg = gst_message_new_need_context (GST_OBJECT (element),
+                                                  GST_TH_DATABASE_CONTEXT_TYPE);
+  gst_element_post_message (element, msg);
+}
+
+/* OLD's databases plus DB as NAME, set on ELEMENT and offered to the pipeline. */
+static void
+offer (GstElement *element, GstContext *old, const char *name, ThDb *db)
+{
+  GstContext *context;
+  GstStructure *s;
+  guint n;
+
+  if (old) {
+    context = gst_context_copy (old);
+  } else {
+    context = gst_context_new (GST_TH_DATABASE_CONTEXT_TYPE, FALSE);
+  }
+  s = gst_context_writable_structure (context);
+  n = n_databases (s);
+  {
+    g_autofree char *name_field = g_strdup_printf ("name-%u", n);
+    g_autofree char *db_field = g_strdup_printf ("database-%u", n);
+    gst_structure_set (s, name_field, G_TYPE_STRING, name, db_field, GST_TYPE_TH_DB, db,
+                       "n-databases", G_TYPE_UINT, n + 1, NULL);
+  }
+  gst_element_set_context (element, context);
+  GST_INFO_OBJECT (element, "opened speaker database \"%s\": offered to the pipeline", name);
+  gst_element_post_message (element, gst_message_new_have_context (GST_OBJECT (element),
+                                                                   context));
+}
+
+ThDb *
+gst_th_database_acquire (GstElement *element, const char *name, gboolean create,
+                         GError **error)
+{
+  GstContext *context;
+  ThDb *db;
+
+  g_return_val_if_fail (GST_IS_ELEMENT (element), NULL);
   g_return_val_if_fail (error == NULL || *error == NULL, NULL);
 
-  if (name == NULL || *name == '\0') {
+  init_debug ();
+  if (!name || !*name) {
     g_set_error_literal (error, TH_DB_ERROR, TH_DB_ERROR_IO,
-                         "No database given (set the database property)");
+                         "No database given (set the database property: a speaker database "
+                         "file, or random:UNITS[:SEED])");
     return NULL;
   }
-  if (g_str_has_prefix (name, "random:"))
-    return open_random (name, error);
-  return th_db_open (name, error);
+  /* what the pipeline has set on us, else what it holds */
+  context = element_context (element);
+  db = gst_th_database_from_context (context, name);
+  if (!db) {
+    g_clear_pointer (&context, gst_context_unref);
+    post_need_context (element);
+    context = element_context (element);
+    db = gst_th_database_from_context (context, name);
+  }
+  if (db) {
+    GST_DEBUG_OBJECT (element, "speaker database \"%s\" shared from the pipeline", name);
+  } else if (create) {
+    db = th_db_open_name (name, error);
+    if (db)
+      offer (element, context, name, db);
+  }
+  g_clear_pointer (&context, gst_context_unref);
+  return db;
 }

@@ -48,6 +48,7 @@
 #include "th-search.h"
 #include "th-stream.h"
 #include "th-timing.h"
+#include "gstthdatabase.h"
 #include "th-units-open.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_th_unit_select_debug);
@@ -524,26 +525,31 @@ take_database_weights (GstThUnitSelect *self, const ThDb *db)
 }
 
 /* A database file gives units, weights and frame rate; "random:..." a random
- * table with no recorded rate (any output rate will do). */
+ * table with no recorded rate (any output rate will do). The database is the
+ * pipeline's (gstthdatabase.h): opened once, shared with speakersrc and
+ * mouthcompositor. A random one that no other element has built is only a unit
+ * table here: unitselect draws no mouth images. */
 static gboolean
 open_database (GstThUnitSelect *self)
 {
   GError *error = NULL;
   char *database;
+  ThDbName parsed;
 
   GST_OBJECT_LOCK (self);
   database = g_strdup (self->database);
   GST_OBJECT_UNLOCK (self);
   self->db_fps_n = 0;
   self->db_fps_d = 1;
-  if (database && !g_str_has_prefix (database, "random:")) {
-    g_autoptr (ThDb) db = th_db_open (database, &error);
-    if (db) {
+  if (th_db_name_parse (database, &parsed, &error)) {
+    g_autoptr (ThDb) db = gst_th_database_acquire (GST_ELEMENT (self), database, !parsed.random,
+                                                   &error);
+    if (db)
       self->table = th_db_unit_table (db);
+    else if (parsed.random && !error)
+      self->table = th_unit_table_open (database, &error);
+    if (db && !parsed.random)
       take_database_weights (self, db);
-    }
-  } else {
-    self->table = th_unit_table_open (database, &error);
   }
   if (!self->table) {
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,

@@ -153,6 +153,7 @@ if have_gst and gstcheck_dep.found()
     'avsync' : ['elements/avsync.c'],
     'speakersrc' : ['elements/speakersrc.c'],
     'mouthcompositor' : ['elements/mouthcompositor.c'],
+    'database-context' : ['elements/database-context.c'],
   }
   foreach name, srcs : element_tests
     exe = executable('test-element-' + name, srcs,

@@ -10,6 +10,7 @@
 #include "th-db-format.h"
 #include "th-db-image.h"
 #include "th-units-open.h"
+#include "th-units-random.h"
 
 #define MW 32
 #define MH 24
@@ -858,6 +859,44 @@ START_TEST (test_random_and_open)
 }
 END_TEST
 
+/* One parser of database names; a random database in memory has the units of the
+ * random unit table, index for index. */
+START_TEST (test_db_names)
+{
+  static const char *const bad[] = { "", "random:", "random:99", "random:10000001", "random:x",
+                                     "random:200:-1", "random:200:1:2", NULL };
+  g_autoptr (ThUnitTable) table = th_unit_table_new_random (300, 4);
+  g_autoptr (ThUnitTable) from_db = NULL;
+  g_autoptr (ThDb) db = NULL;
+  g_autoptr (GError) error = NULL;
+  ThDbName name;
+
+  ck_assert (th_db_name_parse ("random:300:4", &name, NULL));
+  ck_assert (name.random && name.n_units == 300 && name.seed == 4);
+  ck_assert (th_db_name_parse ("random:300", &name, NULL) && name.seed == 1);
+  ck_assert (th_db_name_parse ("speaker.thdb", &name, NULL) && !name.random);
+  for (guint i = 0; bad[i]; i++) {
+    ck_assert_msg (!th_db_name_parse (bad[i], &name, &error), "accepted \"%s\"", bad[i]);
+    ck_assert_error_matches (error, TH_UNITS_ERROR, TH_UNITS_ERROR_OPEN);
+    g_clear_error (&error);
+  }
+  /* too many units for images in memory: a clear error, nothing built */
+  ck_assert (th_db_open_name ("random:200000", &error) == NULL);
+  ck_assert_msg (strstr (error->message, "at most"), "%s", error->message);
+  g_clear_error (&error);
+
+  db = th_db_open_name ("random:300:4", &error);
+  ck_assert_msg (db != NULL, "%s", error ? error->message : "");
+  ck_assert_uint_eq (th_db_n_selectable_units (db), 300);
+  from_db = th_db_unit_table (db);
+  ck_assert_uint_eq (th_unit_table_size (from_db), th_unit_table_size (table));
+  for (guint u = 0; u < th_unit_table_size (table); u++) {
+    ck_assert_int_eq (th_unit_table_unit (from_db, u)->phoneme, th_unit_table_unit (table, u)->phoneme);
+    ck_assert_float_eq (th_unit_table_features (from_db, u)[0], th_unit_table_features (table, u)[0]);
+  }
+}
+END_TEST
+
 static Suite *
 db_suite (void)
 {
@@ -875,6 +914,7 @@ db_suite (void)
   tcase_add_test (tc, test_forged);
   tcase_add_test (tc, test_image_codec);
   tcase_add_test (tc, test_random_and_open);
+  tcase_add_test (tc, test_db_names);
   suite_add_tcase (s, tc);
   return s;
 }
