@@ -10,6 +10,7 @@ lib_sources = files(
   'th-av-offset.c',
   'th-units-random.c',
   'th-units-open.c',
+  'th-default-speaker.c',
   # timing sequences: core, one file per format, the reader table
   'th-timing.c',
   'th-timing-textgrid.c',

@@ -1,5 +1,6 @@
-/* gstavsync.c: audio and video in sync, continuous, ending together.
- *
+/* gstavsync.c: audio and video in sync, continuous, ending together. */
+
+/**
  * SECTION:element-avsync
  * @title: avsync
  *

@@ -1,5 +1,6 @@
-/* gstmouthcompositor.c: the mouth compositor of the talking head.
- *
+/* gstmouthcompositor.c: the mouth compositor of the talking head. */
+
+/**
  * SECTION:element-mouthcompositor
  * @title: mouthcompositor
  *

@@ -1,5 +1,6 @@
-/* gstphonemesrc.c: the phoneme source of the talking head.
- *
+/* gstphonemesrc.c: the phoneme source of the talking head. */
+
+/**
  * SECTION:element-phonemesrc
  * @title: phonemesrc
  *

@@ -1,5 +1,6 @@
-/* gstspeakersrc.c: the background track of a speaker database as video.
- *
+/* gstspeakersrc.c: the background track of a speaker database as video. */
+
+/**
  * SECTION:element-speakersrc
  * @title: speakersrc
  *

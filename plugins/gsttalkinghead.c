@@ -1,6 +1,8 @@
 /* gsttalkinghead.c: phonemesrc ! unitselect ! mouthcompositor (+ speakersrc) !
  * avsync in one bin with an audio and a video source pad.
- *
+ */
+
+/**
  * SECTION:element-talkinghead
  * @title: talkinghead
  *
@@ -12,19 +14,29 @@
  * mouthcompositor stitches the mouth in, and avsync delivers both in sync.
  * "interrupt" (barge-in) stops the current utterance within a frame.
  *
+ * Without #GstThTalkingHead:database it uses the default speaker, the synthetic
+ * speaker that `th-say --default-speaker` makes once and caches ($TH_CACHE_DIR, else
+ * $XDG_CACHE_HOME/talkinghead); with none there, going to PAUSED fails with an
+ * error that says so.
+ *
  * ## Example launch lines
  * |[
- * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
- * ]| Says one sentence in a window.
+ * gst-launch-1.0 talkinghead name=th text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
+ * ]| Says one sentence in a window, with the default speaker.
  * |[
- * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
- * ]| To an MP4 file.
+ * gst-launch-1.0 -e talkinghead name=th text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
+ * ]| To an MP4 file (H.264 and Opus).
+ * |[
+ * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Another speaker." th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
+ * ]| A speaker database of your own (th-build-db makes one from recordings).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
 #endif
 
 #include "gsttalkinghead.h"
+
+#include "th-default-speaker.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_th_talking_head_debug);
 #define GST_CAT_DEFAULT gst_th_talking_head_debug
@@ -135,6 +147,40 @@ gst_th_talking_head_get_property (GObject *object, guint prop_id, GValue *value,
   g_object_get_property (G_OBJECT (child), name, value);
 }
 
+/* No database set: the default speaker, which `th-say --default-speaker` makes once
+ * (the bin does not make it: that takes a minute or more). */
+static gboolean
+ensure_database (GstThTalkingHead *self)
+{
+  g_autofree char *database = NULL;
+  g_autofree char *path = NULL;
+
+  g_object_get (self->units, "database", &database, NULL);
+  if (database && *database)
+    return TRUE;
+  path = th_default_speaker_path ();
+  if (!g_file_test (path, G_FILE_TEST_IS_REGULAR)) {
+    GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND,
+                       ("No speaker database: set database=FILE (or random:UNITS), or make the "
+                        "default speaker once with th-say --default-speaker"),
+                       ("no default speaker at %s", path));
+    return FALSE;
+  }
+  GST_INFO_OBJECT (self, "no database set: the default speaker %s", path);
+  g_object_set (self, "database", path, NULL);
+  return TRUE;
+}
+
+static GstStateChangeReturn
+gst_th_talking_head_change_state (GstElement *element, GstStateChange transition)
+{
+  GstThTalkingHead *self = GST_TH_TALKING_HEAD (element);
+
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED && !ensure_database (self))
+    return GST_STATE_CHANGE_FAILURE;
+  return GST_ELEMENT_CLASS (parent_class)->change_state (element, transition);
+}
+
 static void
 gst_th_talking_head_say (GstThTalkingHead *self, const char *text)
 {
@@ -196,6 +242,7 @@ gst_th_talking_head_class_init (GstThTalkingHeadClass *klass)
 
   gobject_class->set_property = gst_th_talking_head_set_property;
   gobject_class->get_property = gst_th_talking_head_get_property;
+  element_class->change_state = GST_DEBUG_FUNCPTR (gst_th_talking_head_change_state);
 
   /* The properties are the children's, under the same names (see phonemesrc,
    * unitselect, speakersrc and mouthcompositor). */

@@ -1,5 +1,6 @@
-/* gstunitselect.c: the unit-selection element.
- *
+/* gstunitselect.c: the unit-selection element. */
+
+/**
  * SECTION:element-unitselect
  * @title: unitselect
  *

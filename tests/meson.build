@@ -209,6 +209,11 @@ if is_variable('th_say') and is_variable('th_avcheck')
       env : shell_env, suite : 'tools', timeout : 180,
       depends : [gst_plugin, th_avcheck, th_db_exe, th_record_synthetic])
   endif
+  # every gst-launch-1.0 example of the element docs, as written
+  test('doc-examples', find_program('tools/test-doc-examples.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    env : shell_env, suite : 'pipelines', timeout : 600,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe], is_parallel : false)
   test('th-say', find_program('tools/test-th-say.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
