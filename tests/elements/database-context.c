@@ -167,7 +167,8 @@ GST_START_TEST (test_bad_name)
   msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
   fail_unless (msg != NULL);
   gst_message_parse_error (msg, &error, &debug);
-  fail_unless (strstr (debug, "random:UNITS[:SEED]") != NULL, "%s", debug);
+  /* the reason is in the message itself, which is what a user sees */
+  fail_unless (strstr (error->message, "random:UNITS[:SEED]") != NULL, "%s", error->message);
   g_error_free (error);
   g_free (debug);
   gst_message_unref (msg);
