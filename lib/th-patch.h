@@ -7,10 +7,10 @@
  *                       feathered mask
  *   th_warp_patch       (th-warp.h) the mouth image resampled into the patch, in
  *                       the frame's colour space, in one step
- *   th_color_match      (th-color-match.h) contrast and a membrane matched to the
- *                       background under the mask's edge
  *   th_sharpness_match  (th-sharpness.h) the patch's fine detail matched to the
  *                       background's in the border ring
+ *   th_color_match      (th-color-match.h) contrast and a membrane matched to the
+ *                       background under the mask's edge
  *   th_blend_patch      (th-blend.h) the patch blended into the planes, each
  *                       component on its own (subsampled) grid
  *

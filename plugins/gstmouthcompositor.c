@@ -29,17 +29,21 @@
  * default; a 1:1 placement at a whole-pixel offset copies the image exactly) and
  * blends it in under an elliptical mask inscribed in the mouth image, with a soft
  * edge #GstThMouthCompositor:feather pixels wide.
- * With #GstThMouthCompositor:color-match (the default) the patch is first
+ * With #GstThMouthCompositor:sharpness-match (the default) the patch's fine
+ * detail is first matched to the background's over the border ring of the mask
+ * (its outer max (feather, 2) + 1 pixels, the skin around the mouth): an unsharp
+ * mask whose amount makes the Laplacian energy of the patch's luma there equal
+ * to the background's (never a blur, at most 2.5 times the detail), which puts
+ * back what resampling took, so the mouth is as sharp in the face as recorded.
+ * With #GstThMouthCompositor:color-match (the default) the patch is then
  * matched to the background, per colour channel of the frame's format: its
  * contrast is scaled by the ratio of the standard deviations of background and
- * patch over the border ring of the mask (its outer feather + 3 pixels; the gain
- * bounded to 2/3 .. 3/2), then the difference that remains on the mask's edge is
- * interpolated into the patch as a smooth membrane (pull-push, as in seamless
- * cloning) and added: this matches the means, the shading and even a background
- * that changes along the edge, so no seam shows. With
- * #GstThMouthCompositor:sharpness-match (the default) the patch's fine detail is
- * then matched to the background's over the same ring (a bounded unsharp mask,
- * never a blur), so the mouth is as sharp in the face as it was recorded.
+ * patch over the same ring (the gain bounded to 2/3 .. 3/2), then the difference
+ * that remains on the mask's edge is interpolated into the patch as a smooth
+ * membrane (pull-push, as in seamless cloning) and added: this matches the
+ * means, the shading and even a background that changes along the edge, so no
+ * seam shows. (In the other order the membrane would carry the background's own
+ * grain into the ring and the detail would be matched short.)
  * Subsampled chroma is blended with the mean mask and premultiplied patch colour
  * of the pixels it covers. The pixel algorithms are plain C over planes in lib/
  * (th-patch, th-warp, th-color-match, th-sharpness, th-blend); this element maps
@@ -672,10 +676,13 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
                  && th_warp_patch (&self->patch, self->mouth_rgb, self->mouth_w, self->mouth_h,
                                    affine, kernel, &self->color);
     if (have_patch) {
+      if (sharpen) {
+        float k = th_sharpness_match (&self->patch, planes, feather, self->luma,
+                                      TH_SHARPNESS_MAX_AMOUNT);
+        GST_LOG_OBJECT (self, "unit %u: detail amplified by %.2f", shown, 1.f + k);
+      }
       if (match)
         th_color_match (&self->patch, planes, feather);
-      if (sharpen)
-        th_sharpness_match (&self->patch, planes, feather, self->luma, TH_SHARPNESS_MAX_AMOUNT);
       th_blend_patch (&self->patch, planes);
     }
   }

@@ -1,7 +1,7 @@
 /* th-bench-sharpness: how sharp the composited mouth is in the face, against
  * the recording itself, for mouthcompositor's kernels and detail matching.
  *
- *   th-bench-sharpness DATABASE [--frames N] [--png PREFIX]
+ *   th-bench-sharpness DATABASE [--frames N] [--own SEQUENCE] [--png PREFIX]
  *
  * The figure is the focus measure of the realism evaluation: the variance of
  * the 4-neighbour Laplacian of the luma over the mouth (an ellipse of 0.64 x
@@ -15,7 +15,11 @@
  * - then each setting of mouthcompositor on the same frames (speakersrc, RGB,
  *   with the placement of each frame), the mouth of another unit every frame
  *   (unit 7919 i + 13 modulo the selectable units, as in speech), and the rest
- *   mouth.
+ *   mouth;
+ * - with --own SEQUENCE, the recorded sentence whose frames the background
+ *   track is (th-build-db's reference clip, e.g. GRID's bbaf2n): frame i gets
+ *   that sentence's unit of frame i, its own mouth, so that what is lost is
+ *   only what the analysis and the compositor's resampling lose.
  *
  * It prints each setting's ratio and its fraction of the recording's (the
  * target: 1, i.e. the mouth as sharp relative to the cheek as recorded). With
@@ -38,29 +42,38 @@
 
 static int n_frames = 150;
 static char *png_prefix = NULL;
+static char *own = NULL;
 
 static GOptionEntry entries[] = {
   { "frames", 'n', 0, G_OPTION_ARG_INT, &n_frames,
     "Background frames measured (150; at most the track's)", "N" },
+  { "own", 0, 0, G_OPTION_ARG_STRING, &own,
+    "Also composite this sequence's own units (the background track's sentence)", "SEQUENCE" },
   { "png", 0, 0, G_OPTION_ARG_FILENAME, &png_prefix,
     "Write the first frame's mouth of each setting to PREFIX-SETTING.png", "PREFIX" },
   { NULL }
 };
 
+typedef enum { OTHER, REST, OWN } Mouths;
+
 typedef struct {
   const char *name;
   const char *kernel;      /* mouthcompositor's kernel property */
   gboolean sharpness;      /* its sharpness-match */
-  gboolean rest;           /* the rest mouth instead of speech */
+  Mouths mouths;           /* which units */
 } Setting;
 
 static const Setting settings[] = {
-  { "bilinear", "bilinear", FALSE, FALSE },
-  { "bicubic", "bicubic", FALSE, FALSE },
-  { "lanczos3", "lanczos3", FALSE, FALSE },
-  { "bicubic+match", "bicubic", TRUE, FALSE },
-  { "lanczos3+match", "lanczos3", TRUE, FALSE },
-  { "rest bicubic+match", "bicubic", TRUE, TRUE },
+  { "bilinear", "bilinear", FALSE, OTHER },
+  { "bicubic", "bicubic", FALSE, OTHER },
+  { "lanczos3", "lanczos3", FALSE, OTHER },
+  { "bicubic+match", "bicubic", TRUE, OTHER },
+  { "lanczos3+match", "lanczos3", TRUE, OTHER },
+  { "rest bicubic+match", "bicubic", TRUE, REST },
+  { "own bilinear", "bilinear", FALSE, OWN },
+  { "own bicubic", "bicubic", FALSE, OWN },
+  { "own bicubic+match", "bicubic", TRUE, OWN },
+  { "own lanczos3+match", "lanczos3", TRUE, OWN },
 };
 
 /* Region masks of one frame from its placement: 1 mouth, 2 cheek, 0 neither. */
@@ -146,8 +159,8 @@ make (GstElement *bin, const char *factory, const char *name)
 
 /* Runs one setting over N frames; mean mouth and cheek variances. */
 static gboolean
-run_setting (const Setting *s, const char *database, const ThDb *db, guint n, double *mouth,
-             double *cheek)
+run_setting (const Setting *s, const char *database, const ThDb *db, guint n, guint own_first,
+             double *mouth, double *cheek)
 {
   GstElement *pipeline = gst_pipeline_new (NULL);
   GstElement *src = make (pipeline, "speakersrc", NULL);
@@ -183,7 +196,9 @@ run_setting (const Setting *s, const char *database, const ThDb *db, guint n, do
     ThMouthUnitRecord r = { .unit = (guint) (((guint64) i * 7919 + 13) % MAX (n_sel, 1)),
                             .phoneme = TH_PH_AA };
     GstBuffer *buf;
-    if (s->rest) {
+    if (s->mouths == OWN)
+      r.unit = own_first + i;
+    if (s->mouths == REST) {
       r.unit = TH_UNIT_REST;
       r.flags = TH_MOUTH_UNIT_REST;
       r.phoneme = TH_PH_SIL;
@@ -254,7 +269,7 @@ main (int argc, char **argv)
   GOptionContext *context = g_option_context_new ("DATABASE - mouth sharpness against the cheek");
   GError *error = NULL;
   g_autoptr (ThDb) db = NULL;
-  guint n, w, h, mw, mh;
+  guint n, w, h, mw, mh, own_first = 0, own_n = 0;
   double rec_mouth = 0, rec_cheek = 0, rec_ratio;
   g_autofree guint8 *rgb = NULL;
 
@@ -274,6 +289,19 @@ main (int argc, char **argv)
   if (n == 0) {
     g_printerr ("th-bench-sharpness: %s has no background frames to measure on\n", argv[1]);
     return 1;
+  }
+  if (own) {
+    gint s = th_db_find_sequence (db, own);
+    if (s < 0) {
+      g_printerr ("th-bench-sharpness: no sequence %s in %s\n", own, argv[1]);
+      return 1;
+    }
+    th_db_sequence_units (db, (guint) s, &own_first, &own_n);
+    if (own_n < n) {
+      g_printerr ("th-bench-sharpness: %s has %u units, fewer than the %u frames measured\n",
+                  own, own_n, n);
+      return 1;
+    }
   }
   th_db_background_size (db, &w, &h);
   th_db_mouth_size (db, &mw, &mh);
@@ -300,7 +328,9 @@ main (int argc, char **argv)
   gst_init (NULL, NULL);
   for (guint k = 0; k < G_N_ELEMENTS (settings); k++) {
     double m, c, ratio;
-    if (!run_setting (&settings[k], argv[1], db, n, &m, &c))
+    if (settings[k].mouths == OWN && !own)
+      continue;
+    if (!run_setting (&settings[k], argv[1], db, n, own_first, &m, &c))
       return 1;
     ratio = m / MAX (c, 1e-9);
     g_print ("  %-20s mouth %8.1f  cheek %8.1f  ratio %6.3f  (%.2f)\n", settings[k].name, m, c,

@@ -746,6 +746,86 @@ GST_START_TEST (test_flush)
 }
 GST_END_TEST;
 
+/* ---- sharpness -------------------------------------------------------------- */
+
+/* RGB frame of grain: the sharp skin of a real recording. */
+static GstBuffer *
+grain_frame (const GstVideoInfo *info)
+{
+  GstBuffer *buf = gst_buffer_new_allocate (NULL, GST_VIDEO_INFO_SIZE (info), NULL);
+  GstMapInfo map;
+
+  gst_buffer_map (buf, &map, GST_MAP_WRITE);
+  for (gint y = 0; y < GST_VIDEO_INFO_HEIGHT (info); y++)
+    for (gint x = 0; x < GST_VIDEO_INFO_WIDTH (info); x++)
+      for (guint c = 0; c < 3; c++) {
+        guint32 h = (guint32) (x * 73856093u) ^ (guint32) (y * 19349663u) ^ (c * 83492791u);
+        h ^= h >> 13;
+        h *= 0x5bd1e995;
+        h ^= h >> 15;
+        map.data[y * GST_VIDEO_INFO_PLANE_STRIDE (info, 0) + x * 3 + c] = 140 + h % 41 - 20;
+      }
+  gst_buffer_unmap (buf, &map);
+  GST_BUFFER_PTS (buf) = 0;
+  GST_BUFFER_DURATION (buf) = FRAME;
+  return buf;
+}
+
+/* Laplacian variance of the red channel inside the middle of the mouth. */
+static double
+mouth_detail (GstBuffer *buf, const GstVideoInfo *info)
+{
+  gint stride = GST_VIDEO_INFO_PLANE_STRIDE (info, 0);
+  double s = 0, ss = 0;
+  GstMapInfo map;
+  guint n = 0;
+
+  gst_buffer_map (buf, &map, GST_MAP_READ);
+  for (gint y = 100; y < 140; y++)
+    for (gint x = 120; x < 200; x++) {
+      const guint8 *p = map.data + y * stride + x * 3;
+      double l = (double) p[-3] + p[3] + p[-stride] + p[stride] - 4.0 * p[0];
+      s += l;
+      ss += l * l;
+      n++;
+    }
+  gst_buffer_unmap (buf, &map);
+  return ss / n - (s / n) * (s / n);
+}
+
+/* sharpness-match puts the detail that a 2x warp loses back, to the grain of
+ * the background; on a flat background it changes nothing. */
+GST_START_TEST (test_sharpness_match)
+{
+  const char *caps_str = "video/x-raw, format=RGB, width=320, height=240, framerate=25/1";
+  static const guint8 color[3] = { 100, 110, 140 };
+  GstBuffer *out[2][2];
+  GstVideoInfo info;
+
+  info_from_string (&info, caps_str);
+  for (guint m = 0; m < 2; m++) {
+    g_autofree char *props = g_strdup_printf ("mouth-x=160 mouth-y=120 mouth-width=128 "
+                                              "sharpness-match=%s", m ? "true" : "false");
+    for (guint b = 0; b < 2; b++) {
+      Comp c;
+      comp_new (&c, props, caps_str);
+      gst_harness_push (c.u, unit_buffer (5, 0));
+      gst_harness_push (c.v, b ? grain_frame (&info) : solid_frame (&info, 0, color));
+      out[m][b] = gst_harness_pull (c.v);
+      comp_free (&c);
+    }
+  }
+  fail_unless (buffers_equal (out[0][0], out[1][0]), "a flat background: nothing to match");
+  {
+    double plain = mouth_detail (out[0][1], &info), matched = mouth_detail (out[1][1], &info);
+    fail_unless (matched > 1.5 * plain, "detail %.1f matched, %.1f plain", matched, plain);
+  }
+  for (guint m = 0; m < 2; m++)
+    for (guint b = 0; b < 2; b++)
+      gst_buffer_unref (out[m][b]);
+}
+GST_END_TEST;
+
 /* ---- alpha and the overlay ------------------------------------------------ */
 
 GST_START_TEST (test_alpha)
@@ -1213,6 +1293,7 @@ mouthcompositor_suite (void)
   tcase_add_test (tc, test_live_late_units);
   tcase_add_test (tc, test_caps_change);
   tcase_add_test (tc, test_flush);
+  tcase_add_test (tc, test_sharpness_match);
   tcase_add_test (tc, test_alpha);
   tcase_add_test (tc, test_debug_overlay);
   tcase_add_test (tc, test_seam_speakersrc_random);
