@@ -35,28 +35,41 @@ th_pull_push (float *d, float *wt, gint w, gint h)
       cwt[ck] = MIN (cwt[ck], 1.f);
     }
   th_pull_push (cd, cwt, cw, ch);
-  /* push: bilinear from the coarse level where the fine one is not known */
-  for (gint j = 0; j < h; j++) {
-    float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
-    gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
-    float ay = fy - y0;
+  /* push: bilinear from the coarse level where the fine one is not known (the
+   * columns' coarse neighbours and weights once per level) */
+  {
+    gint *cx0 = g_new (gint, w), *cx1 = g_new (gint, w);
+    float *cax = g_new (float, w);
     for (gint i = 0; i < w; i++) {
-      gsize k = (gsize) j * w + i;
       float fx = CLAMP ((i + 0.5f) / 2.f - 0.5f, 0.f, (float) (cw - 1));
-      gint x0 = (gint) fx, x1 = MIN (x0 + 1, cw - 1);
-      float ax = fx - x0, keep = MIN (wt[k], 1.f);
-      if (keep >= 1.f)
-        continue;
-      for (guint c = 0; c < 3; c++) {
-        float top = cd[((gsize) y0 * cw + x0) * 3 + c] * (1 - ax)
-                    + cd[((gsize) y0 * cw + x1) * 3 + c] * ax;
-        float bottom = cd[((gsize) y1 * cw + x0) * 3 + c] * (1 - ax)
-                       + cd[((gsize) y1 * cw + x1) * 3 + c] * ax;
-        float coarse = top * (1 - ay) + bottom * ay;
-        d[k * 3 + c] = keep > 0.f ? keep * d[k * 3 + c] + (1 - keep) * coarse : coarse;
-      }
-      wt[k] = 1.f;
+      cx0[i] = (gint) fx;
+      cx1[i] = MIN (cx0[i] + 1, cw - 1);
+      cax[i] = fx - cx0[i];
     }
+    for (gint j = 0; j < h; j++) {
+      float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
+      gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
+      float ay = fy - y0;
+      const float *top_row = cd + (gsize) y0 * cw * 3, *bottom_row = cd + (gsize) y1 * cw * 3;
+      for (gint i = 0; i < w; i++) {
+        gsize k = (gsize) j * w + i;
+        float ax = cax[i], keep = MIN (wt[k], 1.f);
+        const float *t0 = top_row + cx0[i] * 3, *t1 = top_row + cx1[i] * 3;
+        const float *b0 = bottom_row + cx0[i] * 3, *b1 = bottom_row + cx1[i] * 3;
+        if (keep >= 1.f)
+          continue;
+        for (guint c = 0; c < 3; c++) {
+          float top = t0[c] + ax * (t1[c] - t0[c]);
+          float bottom = b0[c] + ax * (b1[c] - b0[c]);
+          float coarse = top + ay * (bottom - top);
+          d[k * 3 + c] = keep > 0.f ? keep * d[k * 3 + c] + (1 - keep) * coarse : coarse;
+        }
+        wt[k] = 1.f;
+      }
+    }
+    g_free (cx0);
+    g_free (cx1);
+    g_free (cax);
   }
   g_free (cd);
   g_free (cwt);
@@ -69,27 +82,32 @@ th_color_match (ThPatch *p, const ThPlane planes[3], float feather)
   float ring = th_patch_ring_width (feather), gain[3], mean_v[3];
   guint known = 0;
 
-  for (guint c = 0; c < 3; c++) {
-    double sv = 0, svv = 0, sb = 0, sbb = 0, cnt = 0, var_v, var_b;
+  {
+    double sv[3] = { 0 }, svv[3] = { 0 }, sb[3] = { 0 }, sbb[3] = { 0 };
+    guint cnt = 0;
     for (gint j = 0; j < p->h; j++)
       for (gint i = 0; i < p->w; i++) {
         gsize k = (gsize) j * p->w + i;
-        float v, b;
         if (p->alpha[k] <= 0.f || p->dist[k] > ring)
           continue;
-        v = p->val[k * 3 + c];
-        b = *th_plane_at (&planes[c], p->x0 + i, p->y0 + j);
-        sv += v; svv += (double) v * v;
-        sb += b; sbb += (double) b * b;
+        for (guint c = 0; c < 3; c++) {
+          double v = p->val[k * 3 + c], b = *th_plane_at (&planes[c], p->x0 + i, p->y0 + j);
+          sv[c] += v;
+          svv[c] += v * v;
+          sb[c] += b;
+          sbb[c] += b * b;
+        }
         cnt++;
       }
     if (cnt < 8)
       return;
-    mean_v[c] = (float) (sv / cnt);
-    var_v = svv / cnt - (sv / cnt) * (sv / cnt);
-    var_b = sbb / cnt - (sb / cnt) * (sb / cnt);
-    gain[c] = var_v > 0.25 ? (float) sqrt (MAX (var_b, 0.0) / var_v) : 1.f;
-    gain[c] = CLAMP (gain[c], TH_COLOR_MATCH_MIN_GAIN, TH_COLOR_MATCH_MAX_GAIN);
+    for (guint c = 0; c < 3; c++) {
+      double var_v = svv[c] / cnt - (sv[c] / cnt) * (sv[c] / cnt);
+      double var_b = sbb[c] / cnt - (sb[c] / cnt) * (sb[c] / cnt);
+      mean_v[c] = (float) (sv[c] / cnt);
+      gain[c] = var_v > 0.25 ? (float) sqrt (MAX (var_b, 0.0) / var_v) : 1.f;
+      gain[c] = CLAMP (gain[c], TH_COLOR_MATCH_MIN_GAIN, TH_COLOR_MATCH_MAX_GAIN);
+    }
   }
 
   /* the difference on the edge (the outer 1.5 pixels of the mask) */

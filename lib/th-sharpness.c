@@ -27,73 +27,129 @@ background_luma (const ThPlane planes[3], gint x, gint y, const float luma[3])
   return l;
 }
 
+/* The detail layer at (i, j) into corr: val minus its 1-2-1 binomial blur over
+ * the mask's pixels (renormalized where neighbours lie outside); weight marks it
+ * done. */
+static inline void
+detail_at (ThPatch *p, gint i, gint j)
+{
+  gsize q = (gsize) j * p->w + i;
+  const float *v = p->val + q * 3;
+  float sum[3] = { 0.f, 0.f, 0.f }, wsum = 0.f;
+
+  if (p->weight[q] > 0.f)
+    return;
+  p->weight[q] = 1.f;
+  if (p->dist[q] > 2.f && i > 0 && j > 0 && i + 1 < p->w && j + 1 < p->h) {
+    /* deep inside: every neighbour is in the mask */
+    gsize row = (gsize) p->w * 3;
+    for (guint c = 0; c < 3; c++) {
+      const float *m = v + c;
+      float t = m[-(gssize) row - 3] + 2.f * m[-(gssize) row] + m[-(gssize) row + 3]
+                + 2.f * (m[-3] + m[3]) + 4.f * m[0]
+                + m[row - 3] + 2.f * m[row] + m[row + 3];
+      p->corr[q * 3 + c] = v[c] - t * (1.f / 16.f);
+    }
+    return;
+  }
+  for (gint dj = -1; dj <= 1; dj++)
+    for (gint di = -1; di <= 1; di++) {
+      float w = (di == 0 ? 2.f : 1.f) * (dj == 0 ? 2.f : 1.f);
+      const float *n;
+      if (!inside (p, i + di, j + dj))
+        continue;
+      n = p->val + ((gsize) (j + dj) * p->w + i + di) * 3;
+      sum[0] += w * n[0];
+      sum[1] += w * n[1];
+      sum[2] += w * n[2];
+      wsum += w;
+    }
+  for (guint c = 0; c < 3; c++)
+    p->corr[q * 3 + c] = v[c] - sum[c] / wsum;
+}
+
+/* Is (i, j) a ring pixel the fit measures on: in the ring, its 4-neighbours
+ * in the mask, the background's 4-neighbours in the frame? */
+static inline gboolean
+ring_pixel (const ThPatch *p, const ThPlane planes[3], float ring, gint i, gint j)
+{
+  gsize q = (gsize) j * p->w + i;
+  gint x = p->x0 + i, y = p->y0 + j;
+
+  return p->alpha[q] > 0.f && p->dist[q] <= ring && inside (p, i - 1, j)
+         && inside (p, i + 1, j) && inside (p, i, j - 1) && inside (p, i, j + 1) && x >= 1
+         && y >= 1 && x + 1 < planes[0].width << planes[0].ws
+         && y + 1 < planes[0].height << planes[0].hs;
+}
+
+static inline float
+laplacian (const float *v3, const ThPatch *p, gint i, gint j, const float luma[3])
+{
+  return luma_at (v3, p, i - 1, j, luma) + luma_at (v3, p, i + 1, j, luma)
+         + luma_at (v3, p, i, j - 1, luma) + luma_at (v3, p, i, j + 1, luma)
+         - 4.f * luma_at (v3, p, i, j, luma);
+}
+
 float
 th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const float luma[3],
                     float max_amount)
 {
   float ring = th_patch_ring_width (feather);
+  gsize n_px = (gsize) p->w * p->h;
   double a = 0, b = 0, c = 0, e = 0, k;
   guint n = 0;
 
-  /* the detail layer: val minus its binomial blur over the mask's pixels */
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++) {
-      gsize q = (gsize) j * p->w + i;
-      float sum[3] = { 0.f, 0.f, 0.f }, wsum = 0.f;
-      if (p->alpha[q] <= 0.f)
-        continue;
-      for (gint dj = -1; dj <= 1; dj++)
-        for (gint di = -1; di <= 1; di++) {
-          float w = (di == 0 ? 2.f : 1.f) * (dj == 0 ? 2.f : 1.f);
-          const float *v;
-          if (!inside (p, i + di, j + dj))
-            continue;
-          v = p->val + ((gsize) (j + dj) * p->w + i + di) * 3;
-          sum[0] += w * v[0];
-          sum[1] += w * v[1];
-          sum[2] += w * v[2];
-          wsum += w;
-        }
-      for (guint ch = 0; ch < 3; ch++)
-        p->corr[q * 3 + ch] = p->val[q * 3 + ch] - sum[ch] / wsum;
-    }
-
-  /* Laplacian energies over the ring: of val (a), of the detail (c), their
-   * cross term (b) and of the background (e); the sharpened patch's is
+  /* Laplacian energies over the ring: of val (a) and of the background (e)
+   * first (a background no sharper than the patch ends it here, cheaply), then
+   * of the detail (c) and the cross term (b): the sharpened patch's is
    * a + 2 k b + k^2 c */
   for (gint j = 0; j < p->h; j++)
     for (gint i = 0; i < p->w; i++) {
-      gsize q = (gsize) j * p->w + i;
-      float lv, lh, lb;
       gint x = p->x0 + i, y = p->y0 + j;
-      if (p->alpha[q] <= 0.f || p->dist[q] > ring || !inside (p, i - 1, j)
-          || !inside (p, i + 1, j) || !inside (p, i, j - 1) || !inside (p, i, j + 1)
-          || x < 1 || y < 1 || x + 1 >= planes[0].width << planes[0].ws
-          || y + 1 >= planes[0].height << planes[0].hs)
+      float lv, lb;
+      if (!ring_pixel (p, planes, ring, i, j))
         continue;
-      lv = luma_at (p->val, p, i - 1, j, luma) + luma_at (p->val, p, i + 1, j, luma)
-           + luma_at (p->val, p, i, j - 1, luma) + luma_at (p->val, p, i, j + 1, luma)
-           - 4.f * luma_at (p->val, p, i, j, luma);
-      lh = luma_at (p->corr, p, i - 1, j, luma) + luma_at (p->corr, p, i + 1, j, luma)
-           + luma_at (p->corr, p, i, j - 1, luma) + luma_at (p->corr, p, i, j + 1, luma)
-           - 4.f * luma_at (p->corr, p, i, j, luma);
+      lv = laplacian (p->val, p, i, j, luma);
       lb = background_luma (planes, x - 1, y, luma) + background_luma (planes, x + 1, y, luma)
            + background_luma (planes, x, y - 1, luma) + background_luma (planes, x, y + 1, luma)
            - 4.f * background_luma (planes, x, y, luma);
       a += (double) lv * lv;
-      b += (double) lv * lh;
-      c += (double) lh * lh;
       e += (double) lb * lb;
       n++;
     }
-  if (n < 8 || e <= a || c <= 0)
+  if (n < 8 || e <= a)
+    return 0.f;
+  /* the detail is needed at the ring pixels and their 4-neighbours */
+  for (gsize q = 0; q < n_px; q++)
+    p->weight[q] = 0.f;
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++) {
+      float lv, lh;
+      if (!ring_pixel (p, planes, ring, i, j))
+        continue;
+      detail_at (p, i, j);
+      detail_at (p, i - 1, j);
+      detail_at (p, i + 1, j);
+      detail_at (p, i, j - 1);
+      detail_at (p, i, j + 1);
+      lv = laplacian (p->val, p, i, j, luma);
+      lh = laplacian (p->corr, p, i, j, luma);
+      b += (double) lv * lh;
+      c += (double) lh * lh;
+    }
+  if (c <= 0)
     return 0.f;
   /* the root k >= 0 of c k^2 + 2 b k + (a - e) = 0 (a - e < 0: one of each sign) */
   k = (-b + sqrt (b * b - c * (a - e))) / c;
   k = CLAMP (k, 0.0, (double) max_amount);
   if (k <= 0)
     return 0.f;
-  for (gsize q = 0; q < (gsize) p->w * p->h; q++)
+  /* the detail everywhere else, from the values before any is changed */
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++)
+      if (p->alpha[(gsize) j * p->w + i] > 0.f)
+        detail_at (p, i, j);
+  for (gsize q = 0; q < n_px; q++)
     if (p->alpha[q] > 0.f)
       for (guint ch = 0; ch < 3; ch++)
         p->val[q * 3 + ch] += (float) k * p->corr[q * 3 + ch];

@@ -25,7 +25,7 @@ G_BEGIN_DECLS
  * binomial over the mask's pixels. The patch is never blurred (k >= 0) and k is
  * at most MAX_AMOUNT (sharpening beyond that only amplifies noise). A ring of
  * fewer than 8 measurable pixels, or a background no sharper than the patch,
- * leaves it unchanged. Uses patch->corr as scratch. Returns k.
+ * leaves it unchanged. Uses patch->corr and patch->weight as scratch. Returns k.
  * Run it before th_color_match: the membrane makes the ring's edge equal to the
  * background, grain included, and the detail would then be matched short. */
 float th_sharpness_match (ThPatch *patch, const ThPlane planes[3], float feather,

@@ -237,7 +237,7 @@ struct _GstThMouthCompositor {
   guint held;                 /* frames it was held since its end (units late) */
   guint8 *mouth_rgb;          /* the mouth image being drawn, 3 W H */
   ThPatch patch;
-  gboolean have_rest;         /* rest_unit chosen (on the first frame) */
+  gboolean have_rest;         /* rest_unit chosen (in start ()) */
   guint rest_unit;            /* th_db_rest_unit of the database */
 };
 
@@ -606,7 +606,6 @@ frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean re
     if (!self->have_rest) {
       self->rest_unit = th_db_rest_unit (self->db);
       self->have_rest = TRUE;
-      GST_INFO_OBJECT (self, "rest mouth: unit %u", self->rest_unit);
     }
     u = self->rest_unit;
   } else {
@@ -1131,11 +1130,14 @@ gst_th_mouth_compositor_start (GstAggregator *agg)
     return FALSE;
   }
   self->mouth_rgb = g_malloc ((gsize) self->mouth_w * self->mouth_h * 3);
+  /* chosen now, not on the first rest frame: a live stream starts in silence */
+  self->rest_unit = th_db_rest_unit (self->db);
+  self->have_rest = TRUE;
   self->have_info = FALSE;
   self->units_fps_n = self->units_fps_d = 0;
   reset_units (self);
-  GST_INFO_OBJECT (self, "%u units with %ux%u mouth images from %s", self->n_units, self->mouth_w,
-                   self->mouth_h, database);
+  GST_INFO_OBJECT (self, "%u units with %ux%u mouth images from %s, rest mouth: unit %u",
+                   self->n_units, self->mouth_w, self->mouth_h, database, self->rest_unit);
   return TRUE;
 }
 

@@ -19,12 +19,16 @@
  *     bounding box) -> compositor (the patch at the mouth's place, alpha 1: a
  *     copy; and alpha 0.5: a blend) -> fakesink
  *
- * Each pipeline runs --repeat times (default 3); the fastest run counts.
+ * Each pipeline runs --repeat times (default 3); the fastest run counts. Besides
+ * the wall clock, the process's CPU time (all its threads) is measured per run
+ * and its least is reported the same way: on a shared machine wall time swings
+ * with the other processes' load, CPU time much less.
  */
 #define _GNU_SOURCE
 #include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include <gst/gst.h>
 
@@ -48,17 +52,26 @@ static GOptionEntry entries[] = {
   { NULL }
 };
 
-/* Plays DESCRIPTION to EOS; returns the seconds it took, or -1. With N_UNITS,
- * first queues FRAMES unit records into the appsrc called "u". */
 static double
-run (const char *description, guint n_units)
+cpu_seconds (void)
+{
+  struct timespec ts;
+  clock_gettime (CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec / 1e9;
+}
+
+/* Plays DESCRIPTION to EOS; returns the seconds it took, or -1, and the CPU
+ * seconds in *CPU_S. With N_UNITS, first queues FRAMES unit records into the
+ * appsrc called "u". */
+static double
+run (const char *description, guint n_units, double *cpu_s)
 {
   GError *error = NULL;
   GstElement *pipeline = gst_parse_launch (description, &error);
   GstBus *bus;
   GstMessage *msg;
   gint64 t0, t1;
-  double seconds = -1;
+  double seconds = -1, c0, c1;
 
   if (!pipeline) {
     g_printerr ("th-bench-compositor: %s\n", error->message);
@@ -83,9 +96,12 @@ run (const char *description, guint n_units)
   }
   bus = gst_element_get_bus (pipeline);
   t0 = g_get_monotonic_time ();
+  c0 = cpu_seconds ();
   gst_element_set_state (pipeline, GST_STATE_PLAYING);
   msg = gst_bus_timed_pop_filtered (bus, GST_CLOCK_TIME_NONE, GST_MESSAGE_EOS | GST_MESSAGE_ERROR);
   t1 = g_get_monotonic_time ();
+  c1 = cpu_seconds ();
+  *cpu_s = c1 - c0;
   if (GST_MESSAGE_TYPE (msg) == GST_MESSAGE_ERROR) {
     char *debug = NULL;
     gst_message_parse_error (msg, &error, &debug);
@@ -103,15 +119,18 @@ run (const char *description, guint n_units)
 }
 
 static double
-best (const char *description, guint n_units)
+best (const char *description, guint n_units, double *cpu_s)
 {
   double min = -1;
+  *cpu_s = -1;
   for (int r = 0; r < repeat; r++) {
-    double t = run (description, n_units);
+    double c, t = run (description, n_units, &c);
     if (t < 0)
       return -1;
     if (min < 0 || t < min)
       min = t;
+    if (*cpu_s < 0 || c < *cpu_s)
+      *cpu_s = c;
   }
   return min;
 }
@@ -124,6 +143,7 @@ main (int argc, char **argv)
   cpu_set_t set;
   char *bg, *patch, *ours, *copy, *blend;
   double t_bg, t_patch, t_ours, t_copy, t_blend, e_ours, e_copy, e_blend;
+  double c_bg, c_patch, c_ours, c_copy, c_blend, ec_ours, ec_copy, ec_blend;
   int patch_w, patch_h, mouth_height, x, y;
   char *tmp_database = NULL;
 
@@ -205,11 +225,11 @@ main (int argc, char **argv)
     }
     n_units = th_db_n_selectable_units (db);
     th_db_unref (db);
-    t_bg = best (bg_only, 0);
-    t_patch = best (patch_only, 0);
-    t_ours = best (ours, MAX (n_units, 1));
-    t_copy = best (copy, 0);
-    t_blend = best (blend, 0);
+    t_bg = best (bg_only, 0, &c_bg);
+    t_patch = best (patch_only, 0, &c_patch);
+    t_ours = best (ours, MAX (n_units, 1), &c_ours);
+    t_copy = best (copy, 0, &c_copy);
+    t_blend = best (blend, 0, &c_blend);
   }
   if (tmp_database) {
     g_unlink (tmp_database);
@@ -230,6 +250,13 @@ main (int argc, char **argv)
            frames / t_blend, frames / e_blend, 1e3 * e_blend / frames);
   g_print ("ratio (element frames/s, mouthcompositor / compositor): %.2f against the copy, "
            "%.2f against the blend\n", e_copy / e_ours, e_blend / e_ours);
+  ec_ours = MAX (c_ours - c_bg, 1e-9);
+  ec_copy = MAX (c_copy - c_bg - c_patch, 1e-9);
+  ec_blend = MAX (c_blend - c_bg - c_patch, 1e-9);
+  g_print ("CPU time, element alone:  mouthcompositor %.3f ms/frame, compositor copy %.3f, "
+           "blend %.3f; ratio %.2f against the copy, %.2f against the blend\n",
+           1e3 * ec_ours / frames, 1e3 * ec_copy / frames, 1e3 * ec_blend / frames,
+           ec_copy / ec_ours, ec_blend / ec_ours);
   g_free (bg);
   g_free (patch);
   g_free (ours);
