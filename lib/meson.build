@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # libtalkinghead: the algorithms, plain C + GLib (no GStreamer here).
 lib_sources = files(
   'th-phoneme.c',

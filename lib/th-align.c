@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-align.c: phoneme alignment by TTS + MFCC + DTW, refined on spectral change. */
 #include "th-align.h"
 

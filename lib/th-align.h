@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-align.h: aligning a transcript's phonemes to recorded speech.
  *
  * The transcript is spoken by espeak-ng (th-tts), whose phoneme timing is exact;

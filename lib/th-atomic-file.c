@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-atomic-file.c: temporary file next to the target, fsync, rename. */
 #include "th-atomic-file.h"
 

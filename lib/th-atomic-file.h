@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-atomic-file.h: writing a file so that it is either complete or absent.
  *
  * The data go to a temporary file next to the target (NAME.tmp-XXXXXX, same folder so

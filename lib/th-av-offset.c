@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-av-offset.c: A/V offset from a mouth-opening signal and the audio envelope
  * (see th-av-offset.h). */
 #include "th-av-offset.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-av-offset.h: the audio/video offset of a talking-head clip, estimated from the
  * clip alone: a mouth-opening signal (one value per video frame) cross-correlated
  * with the audio amplitude envelope.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-blend.c: the patch blended into the frame's planes. */
 #include "th-blend.h"
 

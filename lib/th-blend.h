@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-blend.h: the patch blended into the frame's planes. */
 #pragma once
 

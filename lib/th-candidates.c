@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-candidates.c: candidate lists by viseme, pruned by target cost. */
 #include "th-candidates.h"
 #include "th-trajectory.h"

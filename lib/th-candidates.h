@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-candidates.h: the candidate list of one frame (paper section 2.2.1): the
  * units of the target's viseme, pruned to the K best by target cost, plus the
  * recorded continuations of the previous frame's best partial paths.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-classifier.c: logistic regression, cross-validated by group (th-classifier.h). */
 #include "th-classifier.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-classifier.h: a simple classifier for the machine Turing test: L2-regularised
  * logistic regression on standardised features, cross-validated by group.
  *

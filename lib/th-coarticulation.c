@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-coarticulation.c: targets, dominance parameters and the blending. */
 #include "th-coarticulation.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-coarticulation.h: articulator trajectories from timed phonemes by the
  * dominance model of Cohen and Massaro (1993).
  *

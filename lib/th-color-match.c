@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-color-match.c: contrast gain and pull-push membrane against the background. */
 #include "th-color-match.h"
 

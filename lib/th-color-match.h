@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-color-match.h: the patch matched to the background, so that no seam shows. */
 #pragma once
 

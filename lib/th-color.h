@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-color.h: R'G'B' to the colour components of a video format. */
 #pragma once
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-cost.c: eqs. (1)-(4) of the paper. */
 #include "th-cost.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-cost.h: the cost functions of unit selection, paper section 2.2.1.
  *
  *   TC(i,u)   eq. (1)  target cost: context-weighted phoneme distance

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-access.c: reading an open speaker database: units, sequences, tracks,
  * images, weights, and the complete check. */
 #include "th-db.h"

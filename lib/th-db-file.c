@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-file.c: writing a database file atomically (th-atomic-file), buffered, or
  * into memory (random databases: no temporary file). */
 #include "th-db-private.h"

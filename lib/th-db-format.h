@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-format.h: the byte layout of a speaker database file, version 1.
  *
  * Private to lib/ (and the tests that forge files): docs/database-format.md is

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-image.c: PNG-style row filters + zlib for database images. */
 #include "th-db-image.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-image.h: the lossless image coding of speaker databases (private to lib/).
  *
  * An RGB24 image of W x H pixels (rows of 3 W bytes, no padding) is stored as one

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-private.h: what the database reader, writer and store share (lib/ only). */
 #pragma once
 

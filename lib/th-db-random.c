@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-random.c: random speaker databases with procedurally drawn mouths. */
 #include "th-db.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-store.c: replacing the unit-selection weights of a database file. */
 #include "th-db-private.h"
 

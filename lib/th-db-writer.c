@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-writer.c: collecting a speaker database and writing the file. */
 #include "th-db.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db.c: opening a speaker database and validating all of it. */
 #include "th-db.h"
 

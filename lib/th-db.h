@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db.h: the speaker database file: reader, writer and a random generator.
  *
  * One file per speaker (docs/database-format.md has the byte layout): the unit

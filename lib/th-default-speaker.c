@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-default-speaker.c: the default speaker's place in the cache. */
 #include "th-default-speaker.h"
 

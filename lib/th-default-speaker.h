@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-default-speaker.h: where the default speaker's database is cached.
  *
  * th-say makes the default speaker (the synthetic speaker, analysed) on first use

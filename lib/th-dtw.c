@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-dtw.c: banded DTW with step patterns. */
 #include "th-dtw.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-dtw.h: dynamic time warping of two sequences, with step patterns that limit
  * the slope, a Sakoe-Chiba band and optional open begin / end.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval.c: FIDM on held-out sentences (paper section 3). */
 #include "th-eval.h"
 #include "th-metrics.h"

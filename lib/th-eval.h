@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval.h: objective evaluation of unit selection on held-out recordings, the
  * paper's FIDM (section 3).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-model.c: procedural geometry of the synthetic speaker's head. */
 #include "th-head-model.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-model.h: the synthetic speaker's head as triangle meshes, built from an
  * articulation state. Plain C: the OSMesa renderer (th-head-render) draws them.
  *

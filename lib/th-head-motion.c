@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-motion.c: sums of slow sinusoids with random phases; blinks at
  * random intervals with a fast close and a slower opening. */
 #include "th-head-motion.h"

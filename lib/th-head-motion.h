@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-motion.h: natural idle motion of the synthetic speaker: small smooth
  * head rotations and shifts, brow movement and blinks, all from a seed. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-render.c: OSMesa context, fixed-function lighting, truth pass. */
 #include "th-head-render.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-head-render.h: offscreen OpenGL (OSMesa, llvmpipe) rendering of the
  * synthetic speaker, with the frame's exact ground truth.
  *

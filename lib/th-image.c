@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-image.c: PNG output, bitmap text and scaling for contact sheets. */
 #include "th-image.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-image.h: the little image handling the synthetic speaker's tools need:
  * PNG writing (libpng), a built-in 5x7 bitmap font, box scaling. BGRA, top-down. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-landmarks.cpp: dlib's HOG face detector and 68-point shape predictor behind
  * the C API of th-landmarks.h.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-landmarks.h: 68 facial landmarks (dlib's shape predictor, iBUG 300-W
  * markup) and the lip geometry measured on them.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-metrics.c: TC_avg, VC_avg, SL_avg and cross-correlation. */
 #include "th-metrics.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-metrics.h: the objective criteria of paper section 3 (FIDM). */
 #pragma once
 

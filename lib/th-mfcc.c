@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mfcc.c: MFCC features with a radix-2 FFT of our own. */
 #include "th-mfcc.h"
 

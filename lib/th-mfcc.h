@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mfcc.h: mel-frequency cepstral features of mono audio, for alignment.
  *
  * Frames of FRAME_MS every HOP_MS (times in ms, so that audio at different rates

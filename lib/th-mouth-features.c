@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mouth-features.c: PCA texture parameters and measured mouth geometry
  * (see th-mouth-features.h). */
 #include "th-mouth-features.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mouth-features.h: visual features of normalized mouth images: texture
  * parameters by principal component analysis, and geometry measured from the
  * image (mouth opening, width, inner mouth area, teeth area). Plain C.

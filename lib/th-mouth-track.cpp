@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mouth-track.cpp: face finding (Haar), head-motion compensation (ECC) and
  * normalized mouth extraction over OpenCV, behind the C API of th-mouth-track.h. */
 #include "th-mouth-track.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mouth-track.h: finding the face and mouth of a speaker, compensating head
  * motion and cutting out normalized mouth images (a C API over OpenCV).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-pareto.c: non-dominated sorting, hypervolume, and the optimizer of
  * th-pareto.h. */
 #include "th-pareto.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-pareto.h: Pareto optimization of the unit-selection weights (paper section 3,
  * Fig. 4): non-dominated sorting, the hypervolume indicator, the generation
  * operator, the stopping rule and the choice rule, plus a resumable state.

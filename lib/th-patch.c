@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-patch.c: the patch's box in the frame and its elliptical, feathered mask. */
 #include "th-patch.h"
 

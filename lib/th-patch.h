@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-patch.h: the mouth patch of one video frame, and the planes it goes into.
  *
  * The compositor's pixel path is plain C over planes (the element only maps its

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-phoneme.c: phoneme table, alphabets, visemes and the distance matrix M. */
 #include "th-phoneme.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-phoneme.h: the internal English phoneme set, its visemes and the phoneme
  * distance matrix M of eq. (1), with mappings from the alphabets other programs use.
  *

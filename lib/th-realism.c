@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-realism.c: realism measures on video frames (see th-realism.h). */
 #include "th-realism.h"
 

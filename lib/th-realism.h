@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-realism.h: how real a talking-head video looks, measured on its frames (what
  * the viewer sees), against a real recording of the same sentence.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-rest-unit.c: the database's mouth at rest. */
 #include "th-rest-unit.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-rest-unit.h: the database's mouth at rest, shown in every silence. */
 #pragma once
 

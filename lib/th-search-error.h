@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-search-error.h: errors of the unit-selection search. */
 #pragma once
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-search.c: incremental Viterbi with fixed lag and early emission. */
 #include "th-search.h"
 #include "th-trajectory.h"

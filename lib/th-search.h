@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-search.h: incremental (live) unit selection with a bounded lookahead.
  *
  * Target phonemes arrive one video frame at a time. Frame i is scored once the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-sharpness.c: detail matching in the border ring; the Laplacian focus measure. */
 #include "th-sharpness.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-sharpness.h: fine detail of the patch matched to the background's, and
  * the sharpness measure it is judged by.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-stream.h: the payloads of the project's own GStreamer streams, as plain C so
  * that tools and tests read them without GStreamer. Host byte order: the streams
  * do not leave a process (serialise them through the timing formats instead).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-synth-take.c: from a sentence to everything a frame needs. */
 #include "th-synth-take.h"
 

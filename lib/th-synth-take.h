@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-synth-take.h: one recording ("take") of the synthetic speaker reading a
  * sentence: espeak-ng audio padded to whole video frames, the true phoneme
  * timing, articulators per frame (coarticulated) and idle head motion. The

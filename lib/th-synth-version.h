@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-synth-version.h: the version of what a synthetic recording holds. Bumped
  * when rendering or labelling changes (2: articulation taken at frame middles; 3:
  * frames labelled at their middles), so that cached

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-azure.c: Azure Speech viseme and word-boundary events, as the Speech
  * SDK reports them (VisemeReceived, WordBoundary) and programs save them: a JSON
  * array of event objects, or JSON lines (one event a line).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-elevenlabs.c: ElevenLabs "text to speech with timestamps" character
  * alignment, the JSON response of /v1/text-to-speech/{voice_id}/with-timestamps:
  *

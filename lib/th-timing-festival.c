@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-festival.c: segment files of Festival and MaryTTS (xwaves label format).
  *
  *   separator ;        <- header lines, anything, up to a line "#"

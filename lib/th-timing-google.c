@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-google.c: Google Cloud Text-to-Speech timepoints, the JSON response of
  * text:synthesize (v1beta1) with enableTimePointing ["SSML_MARK"]:
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-grid.c: word alignments of the GRID audio-visual corpus (.align).
  *
  * One word a line: "start end word", times as integers in 1/25000 s. "sil" and "sp"

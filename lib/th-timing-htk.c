@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-htk.c: HTK label files (.lab), as HVite, HLEd and most aligners write.
  *
  * One segment a line: "start end label [score [auxiliary ...]]", times as integers

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-json-check.c: strict JSON syntax (RFC 8259) before json-glib sees it.
  *
  * json-glib recurses once per nesting level (a 200 KB file of '[' overflows the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-json.c: the project's own timing format (docs/timing-json.md).
  *
  * Times are written twice: "start"/"end" in seconds for people and other programs,

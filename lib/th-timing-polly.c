@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-polly.c: Amazon Polly speech marks (JSON lines).
  *
  *   {"time":6,"type":"word","start":0,"end":4,"value":"Mary"}

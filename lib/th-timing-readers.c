@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-readers.c: the table of timing readers, format detection, file I/O.
  *
  * Each reader is a const descriptor in its own file (th-timing-<format>.c), as

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-textgrid.c: Praat TextGrid, read in the long and the short text form,
  * written in the long form.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-vendor-json.c: JSON access for the cloud TTS timing readers. */
 #include "th-timing-vendor-json.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing-vendor-json.h: JSON access shared by the readers of cloud TTS timing
  * responses (Azure, ElevenLabs, Google): errors in TH_TIMING_ERROR, member names
  * matched as each vendor's SDKs spell them. Private to lib/.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing.c: timed segment sequences, their checks, and the video frame grid.
  *
  * Times are integer ns. Everything that turns text into times goes through the exact

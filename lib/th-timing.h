@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-timing.h: timed phoneme (or word, or viseme) sequences, the readers and
  * writers of the timing formats people have, and sampling onto a video frame grid.
  *

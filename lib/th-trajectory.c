@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-trajectory.c: the visual-parameter predictor of trajectory-guided selection. */
 #include "th-trajectory.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-trajectory.h: a predictor of the speaker's visual parameters from the phoneme
  * context and the position within the phoneme, learned from the unit table itself
  * (beyond the paper; after Wang, Qian, Soong et al., "trajectory-guided sample

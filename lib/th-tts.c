@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-tts.c: espeak-ng synthesis into memory, timed by its phoneme events. */
 #include "th-tts.h"
 

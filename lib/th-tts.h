@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-tts.h: espeak-ng text to speech with exact phoneme timings.
  *
  * One call synthesizes a whole text into memory: 22050 Hz mono S16 samples and a

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units-open.c: speaker databases and unit tables by name. */
 #include "th-units-open.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units-open.h: a speaker database by name, for elements and tools: the one
  * parser of database names.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units-private.h: the unit table's layout, for the search's inner loops in
  * lib/ only (the public API keeps the table opaque). */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units-random.c: random speech-like unit tables. */
 #include "th-units-random.h"
 #include "th-trajectory.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units-random.h: random but speech-like unit tables, for tests and benchmarks. */
 #pragma once
 

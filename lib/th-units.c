@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units.c: the unit table. */
 #include "th-units.h"
 #include "th-units-private.h"

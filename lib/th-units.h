@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-units.h: the abstract unit table that unit selection searches.
  *
  * A unit is one recorded video frame of the speaker database: which sequence

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-viterbi.c: the column step and the batch search. */
 #include "th-viterbi.h"
 #include "th-units-private.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-viterbi.h: the Viterbi search of unit selection (paper section 2.2.1) over a
  * whole utterance (batch), and the column step that the incremental search
  * (th-search.h) shares.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-warp.c: the mouth image resampled into the patch, in one step.
  *
  * Two loops compute the same resampling: axis-aligned placements (no rotation,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-warp.h: the mouth image resampled into the patch, in one step.
  *
  * Each patch pixel's centre is mapped back into the mouth image through the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Shared by the example pipelines: where the elements and the speaker are.
 #   TH_DATABASE   the speaker database (default: the embedded default speaker)
 #   TH_BUILD      the build folder (default: build/ of this checkout)

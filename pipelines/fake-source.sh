@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Test pipeline with fake sources: a phoneme file drives the mouth, videotestsrc is
 # the background (placement from mouthcompositor's properties), and a 1 s beep of
 # audiotestsrc stands in for the speech. avsync ends the two together: the beep is

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Text to an MP4 file (H.264 + Opus), with gst-launch-1.0 and the talkinghead bin.
 # (Opus, not AAC: mp4mux 1.22 leaves the AAC encoder's 46 ms delay in the file.)
 #   pipelines/file.sh "Hello there" hello.mp4

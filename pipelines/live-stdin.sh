@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # A live talking head that says each line read from stdin (or a FIFO), in a window;
 # between lines it keeps looking at you. -o FILE.mkv records instead.
 #   echo "Hello there" | pipelines/live-stdin.sh

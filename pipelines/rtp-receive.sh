@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Receives pipelines/rtp-send.sh: shows it, or with OUT records it to a Matroska file.
 #   pipelines/rtp-receive.sh            # window + speakers
 #   OUT=received.mkv TIMEOUT=10 pipelines/rtp-receive.sh

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Text to RTP on 127.0.0.1: H.264 on port 5000, Opus on port 5002 (pipelines/rtp-receive.sh
 # plays it). Live: the talking head says the text, then keeps streaming (silence and
 # the resting face, paced by the clock) until Ctrl-C, or for DURATION seconds; either

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Text to a window and the speakers. VIDEOSINK / AUDIOSINK replace the sinks
 # (the test runs it with fakesink).
 #   pipelines/window.sh "Hello there"

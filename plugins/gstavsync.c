@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstavsync.c: audio and video in sync, continuous, ending together. */
 
 /**

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstavsync.h: delivers the talking head's audio and video in sync and ending
  * together (in the manner of avwait: audio and video sink and source pads). */
 #pragma once

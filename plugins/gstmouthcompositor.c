@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstmouthcompositor.c: the mouth compositor of the talking head. */
 
 /**

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstmouthcompositor.h: the selected mouth images of a speaker database
  * warped into a background video and blended in without a seam. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstphonemesrc.c: the phoneme source of the talking head. */
 
 /**

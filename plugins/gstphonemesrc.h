@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstphonemesrc.h: text (espeak-ng) or a phoneme timing file in, timed phonemes
  * and speech audio out, on two source pads, offline or live. */
 #pragma once

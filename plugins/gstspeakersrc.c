@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstspeakersrc.c: the background track of a speaker database as video. */
 
 /**

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstspeakersrc.h: the background track of a speaker database as video, looping
  * without a jump, each frame with its mouth placement (GstThPlacementMeta). */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gsttalkinghead.c: phonemesrc ! unitselect ! mouthcompositor (+ speakersrc) !
  * avsync in one bin with an audio and a video source pad.
  */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gsttalkinghead.h: the whole talking head in one bin, for applications. */
 #pragma once
 

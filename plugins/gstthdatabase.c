@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstthdatabase.c: speaker databases shared through a GstContext. */
 #ifdef HAVE_CONFIG_H
 #include "config.h"

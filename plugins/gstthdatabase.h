@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstthdatabase.h: one speaker database per pipeline, shared through a GstContext.
  *
  * The elements that read a speaker database (unitselect, speakersrc,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstthplacementmeta.c: the mouth placement meta of background frames.
  *
  * Tagged "video", "size" and "orientation": elements that keep the geometry

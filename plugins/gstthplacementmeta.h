@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstthplacementmeta.h: where the mouth lies in a background video frame.
  *
  * GstThPlacementMeta carries the 2x3 affine map of the speaker database

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstunitselect.c: the unit-selection element. */
 
 /**

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gstunitselect.h: phonemes in, one mouth unit of the speaker database per video
  * frame out, chosen by the incremental Viterbi search of lib/th-search.h. */
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The talkinghead GStreamer plugin: one element per gst<element>.c/.h.
 plugin_sources = files(
   'plugin.c',

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The main job: sets everything up (scripts/setup.sh: packages, build) and runs
 # th-say, text in, talking-head video out, on the embedded default speaker
 # (made on first use and cached). Arguments go to th-say:

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Installs the Debian packages that are missing (as root, or through sudo) and
 # configures and builds the project in build/ (or the directory given).
 #   scripts/setup.sh [BUILD_DIR [meson setup options...]]

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Sets everything up (scripts/setup.sh) and runs every test.
 #   scripts/test.sh              build/ , the normal build
 #   scripts/test.sh --sanitize   build-asan/ , the whole suite under ASan + UBSan

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Lib tests use Debian's static Check. Element tests (tests/elements) must use
 # gstcheck instead: libgstcheck bundles its own Check, and mixing both makes a
 # test run zero checks (see ../shared/STYLE.md).
@@ -124,6 +125,10 @@ if is_variable('th_build_db')
   test('build-db', exe, env : build_db_env, suite : 'tools', timeout : 900,
     depends : th_build_db)
 endif
+
+# Every source file carries the SPDX licence identifier (COPYING has the text)
+test('spdx', find_program('tools/test-spdx.sh'), args : [meson.project_source_root()],
+  suite : 'lib')
 
 # Meant to fail: proves that the runner counts checks (a runner linked wrongly
 # against two Check copies runs zero checks and "passes").

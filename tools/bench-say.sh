@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The main command's real-time factor: th-say on a ~10 s text into MP4 at the default
 # speaker's 640x480, wall time over the output's duration (target <= 0.2).
 #   tools/bench-say.sh [BUILD_DIR] [-- th-say options, e.g. --database DB]

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Command-line programs on top of lib/.
 if get_option('bench').allowed()
   th_bench = executable('th-bench', 'th-bench.c',

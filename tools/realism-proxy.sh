@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Does th-train's parameter-level objective agree with realism on the output video?
 # For a handful of weight settings: th-eval's parameter-level similarity (what
 # th-train optimizes) and th-eval --video's opening correlation and machine-Turing

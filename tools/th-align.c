@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-align: aligns the phonemes of a transcript to a recording (TextGrid or JSON
  * out), or evaluates the alignment over a recordings directory.
  *

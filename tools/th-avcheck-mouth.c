@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-avcheck-mouth.c: the mouth-opening signal of a video (see th-avcheck-mouth.h). */
 #include "th-avcheck-mouth.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-avcheck-mouth.h: the mouth-opening signal of a talking-head video, one value
  * per frame, measured on the file alone (th-avcheck).
  *

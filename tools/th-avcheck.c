@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-avcheck: the acceptance checks of a talking-head video, measured on the output
  * file alone.
  *

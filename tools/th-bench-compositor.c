@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench-compositor: mouthcompositor alone at 1280x720 on one core, against
  * GStreamer's own compositor overlaying a patch of the same size, in one run.
  *

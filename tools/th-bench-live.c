@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench-live: live latency from "say" to the first speaking frame at the sink.
  *
  *   th-bench-live [--database DB] [--text TEXT] [--repeat N]

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench-select: unit selection on a speaker database, as unitselect runs it.
  *
  * For the database's held-out sentences (never offered as units) it takes the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench-sharpness: how sharp the composited mouth is in the face, against
  * the recording itself, for mouthcompositor's kernels and detail matching.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench: speed and search quality of unit selection on random unit tables.
  *
  * Prints, for tables of 1k, 10k and 100k units (15 visemes, 24 feature

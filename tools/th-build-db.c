@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-build-db: the analysis. Turns a directory of recordings of one speaker into
  * a speaker database (paper section 2.1).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-corpus.c: corpus files, coverage counts and greedy selection. */
 #include "th-corpus.h"
 

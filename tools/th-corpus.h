@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-corpus.h: sentence lists (the embedded English corpus or a file), their
  * phoneme and diphone coverage, and greedy selection for coverage. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-png.c: PNG output (libpng's simplified API) and a 3x5 bitmap font. */
 #include "th-db-png.h"
 

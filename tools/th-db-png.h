@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-png.h: PNG output and a tiny bitmap font for th-db (RGB24 images). */
 #pragma once
 

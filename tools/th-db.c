@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db: looking inside a speaker database.
  *
  *   th-db info DB                  counts, sizes, weights, per-viseme units

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval-measure.c: the realism measures of every frame of a video file, with
  * facial landmarks tracked from frame to frame (th-eval --video). */
 #include <string.h>

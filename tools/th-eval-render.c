@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval-render.c: a held-out sentence through the real elements, into a file
  * (th-eval --video; see th-eval-video.h). The pipeline is built from objects:
  *

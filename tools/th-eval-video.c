@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval-video.c: th-eval --video, realism measured on what the viewer sees.
  *
  * Each held-out sentence of the database is rendered through the real elements

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval-video.h: the parts of th-eval's output-video mode (th-eval --video):
  * rendering a held-out sentence through the elements, and measuring a video's
  * frames with facial landmarks. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-eval: objective evaluation (the paper's FIDM, section 3) of unit selection on
  * a speaker database's held-out sentences.
  *

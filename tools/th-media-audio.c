@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-media-audio.c: uridecodebin ! audioconvert ! audioresample ! appsink. */
 #include "th-media-audio.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-media-audio.h: the audio track of a recording, decoded by GStreamer.
  *
  * Any file or URI GStreamer can read (uridecodebin): the first audio stream,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-media-video.c: video decoding through GStreamer (see th-media-video.h). */
 #include "th-media-video.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-media-video.h: decoding the video of any recording GStreamer reads into
  * RGB frames (filesrc ! decodebin ! videoconvert ! video/x-raw,format=RGB ! appsink).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mkv-writer.c: appsrc ! avenc_ffv1 / flacenc ! matroskamux ! filesink. */
 #include "th-mkv-writer.h"
 

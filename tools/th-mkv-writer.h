@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-mkv-writer.h: writes BGRx video frames and S16 mono audio into Matroska
  * (FFV1, lossless, and FLAC) through a GStreamer appsrc pipeline. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-plot.c: see th-plot.h. */
 #include "th-plot.h"
 #include "th-db-png.h"

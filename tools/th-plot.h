@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-plot.h: line and scatter plots into RGB24 images, written as PNG (th-db-png),
  * for th-eval and th-train. Text uses th-db-png's 3x5 font; '.' is drawn here. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-record-synthetic: records the synthetic speaker reading a corpus.
  *
  * Writes the recording layout of DESIGN.md: OUT/ID.mkv (FFV1 + FLAC in

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-speaker.c: the default speaker's database in the cache. */
 #include "th-say-speaker.h"
 #include "th-synth-version.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-speaker.h: the embedded default speaker, made on first use and cached. */
 #pragma once
 

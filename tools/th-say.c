@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say: text in, a talking-head video out (a file, or a window with --play).
  *
  *   th-say "Hello, how are you?" -o hello.mp4

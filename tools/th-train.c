@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-train: Pareto optimization of the unit-selection weights on a speaker
  * database's held-out sentences (paper section 3, Fig. 4 and 5).
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of avsync: ending together on the frame grid, starting
  * together when a live video starts off the audio's start, gaps filled, fade
  * after a flush, the measured offset. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of the speaker database shared in a pipeline (plugins/gstthdatabase.h):
  * unitselect, speakersrc and mouthcompositor on one database use one ThDb, opened
  * once; elements on different databases do not share; a random database lives in

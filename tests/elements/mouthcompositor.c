@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of mouthcompositor: negotiation of every format, the mouth at
  * its placement, rest units and gaps, holes, EOS, live lag, alpha output, no
  * seam (on speakersrc's backgrounds and on videotestsrc patterns), bad input. */

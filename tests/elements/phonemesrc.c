@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of phonemesrc: caps, speech from text, timing files, bad input,
  * the live source with the test clock (say, interrupt, EOS), state changes. */
 #include <gst/check/gstcheck.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of speakersrc: formats, ping-pong and restart looping, exact
  * timestamps, the placement meta, live mode with the test clock, bad input. */
 #include <gst/check/gstcheck.h>

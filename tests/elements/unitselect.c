@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Element tests of unitselect: negotiation, the frame grid, latency, gaps,
  * flushes, EOS, bad input. */
 #include <gst/check/gstcheck.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-mfcc, th-dtw and th-align (TTS audio aligned to itself). */
 #include <math.h>
 #include <string.h>

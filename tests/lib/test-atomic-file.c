@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-atomic-file: complete or absent, stale temporaries removed (and live
  * ones kept), signals leave no temporary, folders and devices handled. */
 #include <errno.h>

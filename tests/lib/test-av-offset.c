@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-av-offset: the A/V offset estimate follows known shifts, on made-up
  * syllables and on real speech (espeak-ng with the synthetic speaker's
  * articulation); pooling; bad input. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-patch and th-blend: the box and its alignment, the elliptical
  * mask and its feather, blending into full-resolution, chroma-subsampled and
  * packed planes, the alpha plane. */

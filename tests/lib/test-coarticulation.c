@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-coarticulation: targets are reached where they must be, and the
  * context changes a phoneme's shape. */
 #include "th-check.h"

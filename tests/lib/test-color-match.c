@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-color-match and th-sharpness: the pull-push membrane, colour
  * matching that removes a seam, detail matching that restores a blurred
  * patch's sharpness without over-sharpening, and the Laplacian focus measure. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-cost: eqs. (1)-(6) against values worked out by hand. */
 #include <math.h>
 

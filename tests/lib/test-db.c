@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-db: the speaker database file round trip, the unit table it gives,
  * stored weights, held-out sequences, and damaged files (flipped bytes, truncation,
  * forged counts and offsets) that must give errors, never crashes. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-eval on small random databases: the precomputed search is exactly
  * th_viterbi_search, the split, the measures' ranges, and bad input. */
 #include <glib/gstdio.h>

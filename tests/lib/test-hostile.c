@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Regression tests of issue 14 (hostile input): every reproducer fails with its own
  * clear message (what, where), through auto-detection and its forced reader, never
  * a crash (run under UBSan/ASan in CI), a hang or json-glib's raw text. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-landmarks (dlib's 68 points, lip geometry): known polygons, bad
  * model files, a face-less image, the synthetic speaker against its truth and a
  * GRID frame (TH_GRID_DIR, default $TH_SOURCE_DIR/../shared/grid-s1; that test

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-metrics: eqs. (7)-(9) and the cross-correlation. */
 #include <math.h>
 

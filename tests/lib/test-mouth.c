@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-mouth-features (PCA, geometry) and th-mouth-track (head-motion
  * compensation) on synthetic data with known answers. */
 #include <math.h>

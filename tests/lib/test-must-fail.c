@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Meant to fail (meson: should_fail): if this "passes", the runner counts nothing. */
 #include "th-check.h"
 

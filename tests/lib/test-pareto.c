@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-pareto: non-dominated sorting against brute force, the hypervolume
  * against inclusion-exclusion, the stability criterion, determinism, resuming. */
 #include <glib/gstdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-phoneme: mappings, visemes and the distance matrix M. */
 #include <math.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-realism (measures on frames) and th-classifier (the machine Turing test). */
 #include <math.h>
 #include <string.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th_db_rest_unit: the closed, typical silence frame away from speech,
  * never a held-out unit, fallbacks without silence, random databases. */
 #include <glib/gstdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of the synthetic speaker: ground truth against its own pixels,
  * determinism and the frame grid. */
 #include <math.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* test-timing-vendors.c: the readers of cloud TTS timings (Azure Speech events,
  * ElevenLabs character alignment, Google Cloud TTS timepoints) on fixtures written
  * after the vendors' published examples, their auto-detection, malformed input,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* test-timing.c: timing sequences, the frame grid, and every timing-file reader on
  * real samples (../shared/formats, GRID alignments) and hand-written fixtures. */
 #include <check.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* test-trajectory.c: the visual-parameter predictor and the trajectory term of the
  * target cost (trajectory-guided selection). */
 #include <glib/gstdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-tts: the timings are espeak-ng's events to the sample. */
 #include <string.h>
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of the batch and incremental searches: brute force on random small
  * graphs, incremental against batch, latency, reset and fallbacks. */
 #include <math.h>

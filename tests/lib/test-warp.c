@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* Tests of th-warp and th-color: kernel properties, exact copies at 1:1,
  * accuracy against an analytic image under scale and rotation, detail kept on a
  * half-pixel shift, no aliasing when shrinking, the colour components. */

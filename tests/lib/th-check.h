@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-check.h: the main() of a Check test of lib/. Every suite runs forked, and
  * the exit status is the number of failed checks; a suite that ran no check at
  * all fails too (a wrongly linked Check runs zero checks and exits 0). */

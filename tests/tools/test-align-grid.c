@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-align on real speech: a few GRID clips (speaker s1; M. Cooke, J. Barker,
  * S. Cunningham, X. Shao, J. Acoust. Soc. Am. 120(5), 2006, CC BY 4.0), aligned
  * from the transcript alone, word boundaries against the .align files; and the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # th-avcheck's A/V offset on real recordings of the synthetic speaker, which are in
 # sync by construction: the estimate's own lag is small, a known shift of the audio
 # moves the estimate by that shift, the recordings pooled as --reference cancel it,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-build-db end to end on three GRID clips (TH_GRID_DIR, default
  * $TH_SOURCE_DIR/../shared/grid-s1; skipped with a message where absent), plus a
  * clip with a corrupt video and one without a transcript, which must be reported

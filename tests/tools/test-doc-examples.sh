@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Runs every gst-launch-1.0 example of the elements' gtk-doc blocks
 # (/** SECTION:element-NAME ... */ in plugins/*.c) as written, in a folder that has
 # what they name: speaker.thdb (a random database), speech.TextGrid, hello.wav,

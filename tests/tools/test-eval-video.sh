@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # th-eval --video end to end: a database of a few GRID clips with two held out, the
 # held-out sentences rendered through the elements and measured on their frames
 # against their recordings with dlib's landmarks. Checks that the figures are what

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-media-audio / th-media-video: the first timestamps of each stream, so that a
  * recording whose audio starts after its video is measured on one clock. */
 #include <gio/gio.h>

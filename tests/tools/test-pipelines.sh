@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Runs every example in pipelines/ as it stands, on a small random speaker database,
 # and checks what each produced: exit status 0, a non-empty file, video frames and
 # audio (th-avcheck, gst-launch-1.0 decoding).

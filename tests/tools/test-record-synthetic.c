@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* End-to-end test of th-record-synthetic: two short sentences into a temporary
  * directory, then the files and their frame counts; and the errors it gives. */
 #include <glib/gstdio.h>

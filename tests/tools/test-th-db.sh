@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The th-db tool end to end: make-random, info, verify, export, contact-sheet, bench,
 # and clear failures (exit 1 or 2 with a message) on bad input.
 #   test-th-db.sh PATH/TO/th-db

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # th-say end to end on a small random speaker database: MP4, WebM, Matroska and MOV
 # outputs with their durations checked by th-avcheck, and clear errors (message and
 # nonzero exit) on bad input: no database file, empty text, an unknown output

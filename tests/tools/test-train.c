@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-train and th-eval end to end on a small random database: the same seed gives
  * the same front, a resumed run the front of an uninterrupted one, --store stores
  * the chosen weights, and bad input (no held-out sentences, another frame rate,

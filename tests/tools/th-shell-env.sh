@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Sourced by the shell tests that run GStreamer pipelines (test-pipelines.sh,
 # test-th-say.sh): a private registry, our plugin, a small random speaker database,
 # and what a sanitizer build needs.
