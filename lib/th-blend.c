@@ -1,5 +1,6 @@
 /* th-blend.c: the patch blended into the frame's planes. */
 #include "th-blend.h"
+#include <math.h>
 
 static inline guint8
 to_u8 (float v)
@@ -84,4 +85,12 @@ th_blend_write_alpha (const ThPatch *p, const ThPlane *alpha)
     for (gint i = 0; i < p->w; i++, a += alpha->pstride)
       *a = to_u8 (p->alpha[(gsize) j * p->w + i] * 255.f);
   }
+}
+
+void
+th_blend_mix_images (guint8 *a, const guint8 *b, gsize n, float w)
+{
+  int wb = (int) lrintf (CLAMP (w, 0.f, 1.f) * 256.f), wa = 256 - wb;
+  for (gsize i = 0; i < n; i++)
+    a[i] = (guint8) ((wa * a[i] + wb * b[i] + 128) >> 8);
 }

@@ -18,4 +18,7 @@ void th_blend_patch (const ThPatch *patch, const ThPlane planes[3]);
  * (PATCH NULL: all transparent). ALPHA must be a full-resolution plane. */
 void th_blend_write_alpha (const ThPatch *patch, const ThPlane *alpha);
 
+/* A = (1 - W) A + W B over N bytes (8-bit images of the same size), rounded. */
+void th_blend_mix_images (guint8 *a, const guint8 *b, gsize n, float w);
+
 G_END_DECLS

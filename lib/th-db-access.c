@@ -68,6 +68,17 @@ th_db_get_unit (const ThDb *db, guint u, ThDbUnit *unit)
   unit->viseme = th_phoneme_viseme (unit->phoneme);
 }
 
+gboolean
+th_db_units_consecutive (const ThDb *db, guint a, guint b)
+{
+  ThDbUnit ua, ub;
+  if (a >= db->n_units || b >= db->n_units)
+    return FALSE;
+  th_db_get_unit (db, a, &ua);
+  th_db_get_unit (db, b, &ub);
+  return ua.sequence == ub.sequence && ub.frame == ua.frame + 1;
+}
+
 guint
 th_db_dim (const ThDb *db)
 {

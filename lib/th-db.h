@@ -86,6 +86,8 @@ void th_db_fps (const ThDb *db, guint *fps_n, guint *fps_d);
 guint th_db_n_units (const ThDb *db);
 guint th_db_n_selectable_units (const ThDb *db);
 void th_db_get_unit (const ThDb *db, guint u, ThDbUnit *unit);
+/* Whether unit B is the frame recorded right after unit A (same sequence). */
+gboolean th_db_units_consecutive (const ThDb *db, guint a, guint b);
 guint th_db_dim (const ThDb *db);
 guint th_db_n_groups (const ThDb *db);
 guint th_db_group_size (const ThDb *db, guint g);

@@ -145,6 +145,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
 #define DEFAULT_KERNEL GST_TH_MOUTH_COMPOSITOR_KERNEL_BICUBIC
 #define DEFAULT_SHARPNESS_MATCH TRUE
 #define DEFAULT_REST_MOUTH TRUE
+#define DEFAULT_JOIN_BLEND 0.5
 
 /* frames a unit is held when the next one is late (live) */
 #define MAX_HOLD_FRAMES 2
@@ -167,6 +168,7 @@ enum {
   PROP_KERNEL,
   PROP_SHARPNESS_MATCH,
   PROP_REST_MOUTH,
+  PROP_JOIN_BLEND,
 };
 
 #define VIDEO_FORMATS \
@@ -211,6 +213,7 @@ struct _GstThMouthCompositor {
   guint cache_size;                                   /* decoded images kept */
   GstThMouthCompositorKernel kernel;                  /* of the warp */
   gboolean sharpness_match, rest_mouth;
+  double join_blend;                                  /* 0 .. 1 */
 
   /* from start () to stop (): the database (immutable, any thread) */
   ThDb *db;
@@ -234,6 +237,8 @@ struct _GstThMouthCompositor {
   ThMouthUnitRecord shown;    /* that unit */
   guint held;                 /* frames it was held since its end (units late) */
   guint8 *mouth_rgb;          /* the mouth image being drawn, 3 W H */
+  guint8 *join_rgb;           /* the other image of a join, 3 W H */
+  guint last_drawn;           /* the unit drawn on the last frame, G_MAXUINT: none */
   ThPatch patch;
   gboolean have_rest;         /* the rest run chosen (on the first frame) */
   guint rest_first, rest_n;   /* th_db_rest_run of the database */
@@ -630,6 +635,30 @@ frame_mouth (GstThMouthCompositor *self, const ThMouthUnitRecord *r, gboolean re
 
 static GstClockTime units_frame_duration (GstThMouthCompositor *self);
 
+/* At a join of speaking units (SHOWN is not the recorded frame after the last
+ * one drawn), mixes the last unit's recorded continuation (itself where it has
+ * none) into self->mouth_rgb with weight W. Remembers SHOWN when SPEAKING (rest
+ * frames are neither joined nor joined to: the rest run is a recording of its own). */
+static void
+join_mix (GstThMouthCompositor *self, guint shown, gboolean speaking, float w)
+{
+  guint last = self->last_drawn, other;
+  GError *error = NULL;
+
+  self->last_drawn = speaking && shown < self->n_units ? shown : G_MAXUINT;
+  if (w <= 0.f || last == G_MAXUINT || self->last_drawn == G_MAXUINT || shown == last
+      || th_db_units_consecutive (self->db, last, shown))
+    return;
+  other = last + 1 < self->n_units && th_db_units_consecutive (self->db, last, last + 1)
+              ? last + 1 : last;
+  if (!get_mouth (self, other, self->join_rgb, &error)) {
+    g_clear_error (&error); /* (its own frame reports a damaged image) */
+    return;
+  }
+  th_blend_mix_images (self->mouth_rgb, self->join_rgb,
+                       (gsize) self->mouth_w * self->mouth_h * 3, w);
+}
+
 /* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
  * (BUF itself, made writable when something is drawn), or NULL on an error
  * already posted. */
@@ -638,7 +667,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
 {
   gboolean overlay, match, sharpen, rest_mouth, have_patch = FALSE;
   ThWarpKernel kernel;
-  float feather, affine[6];
+  float feather, join_blend, affine[6];
   GstVideoFrame frame;
   ThPlane planes[4];
   guint shown;
@@ -650,6 +679,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   rest_mouth = self->rest_mouth;
   feather = (float) self->feather;
   kernel = (ThWarpKernel) self->kernel;
+  join_blend = (float) self->join_blend;
   GST_OBJECT_UNLOCK (self);
 
   /* the frame number on the units' grid: where a rest frame is in the rest run */
@@ -660,6 +690,8 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     gst_buffer_unref (buf);
     return NULL;
   }
+  join_mix (self, shown, r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST),
+            join_blend);
   if (shown == G_MAXUINT && !overlay && !self->alpha_out)
     return buf; /* the background unchanged */
 
@@ -943,6 +975,7 @@ reset_units (GstThMouthCompositor *self)
 {
   self->have_shown = FALSE;
   self->held = 0;
+  self->last_drawn = G_MAXUINT;
 }
 
 static gboolean
@@ -1133,6 +1166,7 @@ gst_th_mouth_compositor_start (GstAggregator *agg)
     return FALSE;
   }
   self->mouth_rgb = g_malloc ((gsize) self->mouth_w * self->mouth_h * 3);
+  self->join_rgb = g_malloc ((gsize) self->mouth_w * self->mouth_h * 3);
   self->have_info = FALSE;
   self->units_fps_n = self->units_fps_d = 0;
   reset_units (self);
@@ -1148,6 +1182,7 @@ gst_th_mouth_compositor_stop (GstAggregator *agg)
 
   cache_clear (self);
   g_clear_pointer (&self->mouth_rgb, g_free);
+  g_clear_pointer (&self->join_rgb, g_free);
   th_patch_clear (&self->patch);
   self->have_rest = FALSE;
   g_clear_pointer (&self->db, th_db_unref);
@@ -1184,6 +1219,7 @@ gst_th_mouth_compositor_set_property (GObject *object, guint prop_id, const GVal
     case PROP_KERNEL: self->kernel = g_value_get_enum (value); break;
     case PROP_SHARPNESS_MATCH: self->sharpness_match = g_value_get_boolean (value); break;
     case PROP_REST_MOUTH: self->rest_mouth = g_value_get_boolean (value); break;
+    case PROP_JOIN_BLEND: self->join_blend = g_value_get_double (value); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1214,6 +1250,7 @@ gst_th_mouth_compositor_get_property (GObject *object, guint prop_id, GValue *va
     case PROP_KERNEL: g_value_set_enum (value, self->kernel); break;
     case PROP_SHARPNESS_MATCH: g_value_set_boolean (value, self->sharpness_match); break;
     case PROP_REST_MOUTH: g_value_set_boolean (value, self->rest_mouth); break;
+    case PROP_JOIN_BLEND: g_value_set_double (value, self->join_blend); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1383,6 +1420,19 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
       "the units end; FALSE: leave the background unchanged there",
       DEFAULT_REST_MOUTH, GST_PARAM_MUTABLE_PLAYING);
   /**
+   * GstThMouthCompositor:join-blend:
+   *
+   * Where the speaking units jump (the frame's unit is not the recorded frame
+   * after the last frame's: a join of two recorded segments), the mouth
+   * image is mixed with the recorded continuation of the last unit by this
+   * weight, so the join spreads over two frames as the real mouth's motion
+   * does (a camera integrates over the exposure); a jump of the lips in one
+   * frame is what gives a concatenated mouth away. 0: no mixing.
+   */
+  install_double (gobject_class, PROP_JOIN_BLEND, "join-blend", "Join blend",
+      "Weight of the last unit's recorded continuation mixed into the mouth where the "
+      "units jump (0: off)", 0.0, 1.0, DEFAULT_JOIN_BLEND);
+  /**
    * GstThMouthCompositor:kernel:
    *
    * The interpolation kernel of the warp from the mouth image into the frame
@@ -1473,6 +1523,7 @@ gst_th_mouth_compositor_init (GstThMouthCompositor *self)
   self->kernel = DEFAULT_KERNEL;
   self->sharpness_match = DEFAULT_SHARPNESS_MATCH;
   self->rest_mouth = DEFAULT_REST_MOUTH;
+  self->join_blend = DEFAULT_JOIN_BLEND;
   th_patch_init (&self->patch);
   g_mutex_init (&self->cache_lock);
   self->cache = g_hash_table_new_full (g_direct_hash, g_direct_equal, NULL, cached_mouth_free);

@@ -421,6 +421,68 @@ GST_START_TEST (test_rotation)
 }
 GST_END_TEST;
 
+/* BACKGROUND with unit U composited alone (no last frame to join from). */
+static GstBuffer *
+single_composite (const char *props, const char *caps_str, GstBuffer *background, guint u)
+{
+  GstBuffer *in = gst_buffer_copy_deep (background), *out;
+  Comp c;
+
+  GST_BUFFER_PTS (in) = 0;
+  comp_new (&c, props, caps_str);
+  gst_harness_push (c.u, unit_buffer (u, 0));
+  gst_harness_push (c.v, in);
+  out = gst_harness_pull (c.v);
+  comp_free (&c);
+  return out;
+}
+
+/* A unit that continues the last one's recording is drawn as it is; at a join
+ * the last unit's recorded continuation is mixed in (join-blend), unless off. */
+GST_START_TEST (test_join_blend)
+{
+  const char *caps_str = "video/x-raw, format=I420, width=320, height=240, framerate=25/1";
+  static const guint8 color[3] = { 100, 110, 140 };
+  const char *const props[2] = { NULL, "join-blend=0" };
+  GstVideoInfo info;
+  guint a = G_MAXUINT, b;
+
+  for (guint u = 0; u + 2 < th_db_n_units (db) && a == G_MAXUINT; u++)
+    if (th_db_units_consecutive (db, u, u + 1) && th_db_units_consecutive (db, u + 1, u + 2))
+      a = u;
+  fail_unless (a != G_MAXUINT, "no recorded run of three frames in the random database");
+  b = a + 40;  /* another place of the database: no continuation of a + 1 */
+  fail_if (th_db_units_consecutive (db, a + 1, b));
+
+  for (guint p = 0; p < 2; p++) {
+    GstBuffer *in[3], *out[3], *alone1, *alone2;
+    Comp c;
+    info_from_string (&info, caps_str);
+    comp_new (&c, props[p], caps_str);
+    for (guint f = 0; f < 3; f++) {
+      in[f] = solid_frame (&info, f, color);
+      gst_harness_push (c.u, unit_buffer (f == 2 ? b : a + f, f));
+      gst_harness_push (c.v, gst_buffer_ref (in[f]));
+      out[f] = gst_harness_pull (c.v);
+    }
+    alone1 = single_composite (props[p], caps_str, in[1], a + 1);
+    alone2 = single_composite (props[p], caps_str, in[2], b);
+    fail_unless (buffers_equal (alone1, out[1]), "a recorded continuation is drawn as it is");
+    if (p == 0)
+      fail_if (buffers_equal (alone2, out[2]), "a join mixes in the continuation");
+    else
+      fail_unless (buffers_equal (alone2, out[2]), "join-blend=0: no mixing");
+    for (guint f = 0; f < 3; f++) {
+      gst_buffer_unref (in[f]);
+      gst_buffer_unref (out[f]);
+    }
+    gst_buffer_unref (alone1);
+    gst_buffer_unref (alone2);
+    comp_free (&c);
+  }
+}
+GST_END_TEST;
+
 /* ---- rest, gaps, holes, EOS ---------------------------------------------- */
 
 /* Rest units and GAP events show the rest mouth: exactly the rest unit
@@ -1214,6 +1276,7 @@ mouthcompositor_suite (void)
   tcase_add_test (tc, test_placement_meta);
   tcase_add_test (tc, test_rotation);
   tcase_add_test (tc, test_rest_mouth);
+  tcase_add_test (tc, test_join_blend);
   tcase_add_test (tc, test_hole_and_rates);
   tcase_add_test (tc, test_units_eos);
   tcase_add_test (tc, test_video_eos);
