@@ -248,6 +248,12 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
       add_series (b, "opening_real", s->real, s->n, G_STRUCT_OFFSET (ThFrameMeasure, opening));
       add_series (b, "width", s->anim, s->n, G_STRUCT_OFFSET (ThFrameMeasure, width));
       add_series (b, "width_real", s->real, s->n, G_STRUCT_OFFSET (ThFrameMeasure, width));
+      add_series (b, "mouth_change", s->anim, s->n, G_STRUCT_OFFSET (ThFrameMeasure, mouth_change));
+      add_series (b, "mouth_change_real", s->real, s->n,
+                  G_STRUCT_OFFSET (ThFrameMeasure, mouth_change));
+      add_series (b, "face_change", s->anim, s->n, G_STRUCT_OFFSET (ThFrameMeasure, face_change));
+      add_series (b, "face_change_real", s->real, s->n,
+                  G_STRUCT_OFFSET (ThFrameMeasure, face_change));
     }
     json_builder_end_object (b);
   }
