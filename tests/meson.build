@@ -24,6 +24,7 @@ lib_tests = {
   'db' : ['lib/test-db.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
+  'trajectory' : ['lib/test-trajectory.c'],
   'realism' : ['lib/test-realism.c'],
   'atomic-file' : ['lib/test-atomic-file.c'],
   'hostile' : ['lib/test-hostile.c'],
