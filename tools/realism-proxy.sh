@@ -3,9 +3,9 @@
 # For a handful of weight settings: th-eval's parameter-level similarity (what
 # th-train optimizes) and th-eval --video's opening correlation and machine-Turing
 # CIR on the rendered frames, then the rank correlation of the two over the settings.
-#   tools/realism-proxy.sh DB RECORDINGS_DIR [BUILD_DIR]
+#   tools/realism-proxy.sh DB RECORDINGS_DIR [BUILD_DIR [MAX_SENTENCES]]
 set -euo pipefail
-db=$1 rec=$2 build=${3:-build}
+db=$1 rec=$2 build=${3:-build} max=${4:-0}
 eval=$build/tools/th-eval
 export GST_PLUGIN_PATH=$build/plugins
 settings=(
@@ -21,9 +21,10 @@ trap 'rm -rf "$tmp"' EXIT
 printf '%-40s %10s %10s %8s\n' "weights" "param_sim" "video_r" "CIR"
 for i in "${!settings[@]}"; do
   # shellcheck disable=SC2086
-  "$eval" "$db" ${settings[i]} --json "$tmp/p$i.json" >/dev/null
+  "$eval" "$db" ${settings[i]} --max-sentences "$max" --json "$tmp/p$i.json" >/dev/null
   # shellcheck disable=SC2086
-  "$eval" "$db" ${settings[i]} --video "$rec" --json "$tmp/v$i.json" >/dev/null 2>&1
+  "$eval" "$db" ${settings[i]} --max-sentences "$max" --video "$rec" --json "$tmp/v$i.json" \
+    >/dev/null 2>&1
   python3 - "$tmp/p$i.json" "$tmp/v$i.json" "${settings[i]}" >>"$tmp/rows" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1])); v = json.load(open(sys.argv[2]))["summary"]

@@ -167,17 +167,19 @@ add_classifier (JsonBuilder *b, const char *name, const ThClassifierResult *r)
   json_builder_end_object (b);
 }
 
-/* One field of the frames' measures (NULL where no face was found). */
+/* One field of the frames' measures (null where no face was found or it is undefined). */
 static void
 add_series (JsonBuilder *b, const char *name, const ThFrameMeasure *m, guint n, gsize offset)
 {
   json_builder_set_member_name (b, name);
   json_builder_begin_array (b);
-  for (guint i = 0; i < n; i++)
-    if (m[i].valid)
-      json_builder_add_double_value (b, *(const float *) ((const char *) &m[i] + offset));
+  for (guint i = 0; i < n; i++) {
+    float v = *(const float *) ((const char *) &m[i] + offset);
+    if (m[i].valid && isfinite (v))
+      json_builder_add_double_value (b, v);
     else
       json_builder_add_null_value (b);
+  }
   json_builder_end_array (b);
 }
 
