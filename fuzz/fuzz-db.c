@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* fuzz-db.c: the database opener (th_db_open_bytes) and its accessors on arbitrary
  * bytes. Each input is opened as it is, and again with its checksums made right, so
  * that mutations get past the CRCs into the checks of the structure behind them. */

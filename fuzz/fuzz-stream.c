@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* fuzz-stream.c: the element streams' payload readers (lib/th-stream.h) on arbitrary
  * bytes, and what unitselect does with a phoneme record's symbol (the lookup in
  * every alphabet). The first byte picks the record type and the database size. */

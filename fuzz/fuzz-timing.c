@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* fuzz-timing.c: one timing reader (TH_FUZZ_READER, "auto" for the detection) on
  * arbitrary bytes; what it reads is written as TextGrid and JSON and read back, and
  * the read-back must succeed (the writers' output is always readable). */

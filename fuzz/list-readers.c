@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* list-readers.c: prints the library's timing reader names, one a line (scripts/fuzz.sh
  * checks that each has a fuzz target). */
 #include <stdio.h>

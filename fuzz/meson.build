@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Fuzz targets (-Dfuzz=enabled; scripts/fuzz.sh builds and runs them, docs/fuzzing.md).
 # Under clang each target is a libFuzzer binary (the project is then built with
 # -fsanitize=fuzzer-no-link for coverage, see scripts/fuzz.sh); elsewhere it links

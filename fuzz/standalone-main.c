@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* standalone-main.c: replays files (and the files of folders) through a fuzz target,
  * where there is no libFuzzer (gcc). Exit 0 when every input passed; a finding aborts. */
 #include <glib/gstdio.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-fuzz.h: what every fuzz target shares. A target defines LLVMFuzzerTestOneInput;
  * libFuzzer (clang) or standalone-main.c (any compiler: replays files) calls it. */
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-stream.c: checked reading of the element streams' payloads. */
 #include "th-stream.h"
 

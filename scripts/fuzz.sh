@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Builds the fuzz targets (fuzz/) in build-fuzz/, replays the seed corpus through every
 # target, then (with clang's libFuzzer) fuzzes each one for a bounded time.
 #   scripts/fuzz.sh                 corpus replay + 12 s per target (what CI runs)

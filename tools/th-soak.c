@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-soak: the live talking head for a long time, as a benchmark of memory and sync.
  *
  *   th-soak [--minutes 10] [--database DB] [--seed 1] [--every 30]
