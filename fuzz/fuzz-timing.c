@@ -12,15 +12,17 @@
 #error "TH_FUZZ_READER names the reader (meson passes it)"
 #endif
 
-/* Segments with a label. The formats differ in what else they keep: a TextGrid has no
- * flags (a "pause" flag is lost, the label's mapping decides) and writes an empty
- * label as a gap, not a segment. */
+/* Segments with a label that is not blank. The formats differ in what else they
+ * keep: a TextGrid has no flags (a "pause" flag is lost, the label's mapping decides),
+ * strips a label's spaces and reads an empty label as a gap, not a segment. */
 static guint
 count_labelled (const ThTiming *timing)
 {
   guint n = 0;
-  for (guint i = 0; i < th_timing_n_segments (timing); i++)
-    n += th_timing_segment (timing, i)->symbol[0] != '\0';
+  for (guint i = 0; i < th_timing_n_segments (timing); i++) {
+    g_autofree char *label = g_strstrip (g_strdup (th_timing_segment (timing, i)->symbol));
+    n += label[0] != '\0';
+  }
   return n;
 }
 
