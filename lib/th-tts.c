@@ -56,12 +56,41 @@ ensure_init_locked (GError **error)
   return TRUE;
 }
 
+/* Whether espeak-ng-data has the variant NAME (voices/!v/NAME): espeak-ng takes
+ * "en+nonsense" without a word and speaks plain "en". */
+static gboolean
+variant_exists_locked (const char *name)
+{
+  const char *data = NULL;
+  g_autofree char *path = NULL;
+
+  if (*name == '\0' || strchr (name, '/') || strcmp (name, "..") == 0)
+    return FALSE;
+  espeak_Info (&data);
+  if (data == NULL)
+    return FALSE;
+  path = g_build_filename (data, "voices", "!v", name, NULL);
+  return g_file_test (path, G_FILE_TEST_IS_REGULAR);
+}
+
 static gboolean
 set_voice_locked (const char *voice, GError **error)
 {
-  if (espeak_SetVoiceByName (voice) != EE_OK) {
+  const char *plus = strchr (voice, '+');
+  espeak_VOICE *current;
+
+  if (plus && !variant_exists_locked (plus + 1)) {
     g_set_error (error, TH_TTS_ERROR, TH_TTS_ERROR_VOICE,
-                 "espeak-ng has no voice \"%s\" (see espeak-ng --voices)", voice);
+                 "espeak-ng has no voice variant \"%s\" (in \"%s\"; variants: m1..m7, "
+                 "f1..f5, croak, klatt, whisper ...)", plus + 1, voice);
+    return FALSE;
+  }
+  /* a variant alone ("m1") is accepted by espeak-ng but has no language */
+  if (espeak_SetVoiceByName (voice) != EE_OK || (current = espeak_GetCurrentVoice ()) == NULL
+      || current->languages == NULL || current->languages[0] == '\0') {
+    g_set_error (error, TH_TTS_ERROR, TH_TTS_ERROR_VOICE,
+                 "espeak-ng has no language or voice \"%s\" (e.g. en, en-us, de, fr, es, "
+                 "cmn, ja; see espeak-ng --voices)", voice);
     return FALSE;
   }
   return TRUE;
@@ -131,23 +160,59 @@ event_id (const espeak_EVENT *ev, char out[9])
   out[8] = '\0';
 }
 
-/* The word's text: espeak counts text_position in characters from 1. */
-static char *
-word_text (const char *text, const espeak_EVENT *ev)
+/* Where each character of a text starts: espeak counts text_position in
+ * characters from 1, and a long text has many words, so the offsets are found
+ * once (a search from the start per word would be quadratic). */
+typedef struct {
+  const char *text;
+  GArray *offsets;   /* gsize: byte offset of character i, then the text's length */
+} CharIndex;
+
+static void
+char_index_init (CharIndex *ci, const char *text)
 {
-  glong n_chars = g_utf8_strlen (text, -1);
+  ci->text = text;
+  ci->offsets = g_array_new (FALSE, FALSE, sizeof (gsize));
+  for (const char *p = text; *p; p = g_utf8_next_char (p)) {
+    gsize off = p - text;
+    g_array_append_val (ci->offsets, off);
+  }
+  {
+    gsize end = strlen (text);
+    g_array_append_val (ci->offsets, end);
+  }
+}
+
+/* The word's text: LENGTH characters from TEXT_POSITION (from 1). */
+static char *
+word_text (const CharIndex *ci, const espeak_EVENT *ev)
+{
+  glong n_chars = ci->offsets->len - 1;
   glong pos = MAX (ev->text_position - 1, 0);
   glong len = MAX (ev->length, 1);
+  gsize from, to;
 
   if (pos >= n_chars)
     return g_strdup ("?");
-  return g_utf8_substring (text, pos, MIN (pos + len, n_chars));
+  from = g_array_index (ci->offsets, gsize, pos);
+  to = g_array_index (ci->offsets, gsize, MIN (pos + len, n_chars));
+  return g_strndup (ci->text + from, to - from);
+}
+
+/* espeak-ng's language switches ("(en)", "(fr)": a word spoken with another
+ * language's rules) come as phoneme events: they are no sound. */
+static gboolean
+is_language_switch (const char *id)
+{
+  gsize len = strlen (id);
+  return len >= 3 && id[0] == '(' && id[len - 1] == ')';
 }
 
 typedef struct {
   gint64 sample;
   char symbol[9];
   gboolean word_start;
+  gboolean pause;
 } Phone;
 
 /* Segments from the phoneme events: each lasts until the next one starts. */
@@ -159,6 +224,9 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
   g_autoptr (GPtrArray) words = g_ptr_array_new_with_free_func (g_free);
   const espeak_EVENT *pending_word = NULL;
   gboolean carry_word_start = FALSE;
+  CharIndex ci;
+
+  char_index_init (&ci, text);
 
   for (guint i = 0; i < events->len; i++) {
     const espeak_EVENT *ev = &g_array_index (events, espeak_EVENT, i);
@@ -176,13 +244,15 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
     if (type == NULL)
       continue;
     th_timing_add_event (timing, type, ev->sample, ev->text_position, *id ? id : NULL);
-    if (ev->type == espeakEVENT_PHONEME && *id) {
+    if (ev->type == espeakEVENT_PHONEME && *id && !is_language_switch (id)) {
       Phone ph = { .sample = CLAMP (ev->sample, 0, total) };
-      gboolean pause = id[0] == '_';
+      gboolean pause = id[0] == '_' && th_phoneme_lookup_fallback (TH_ALPHABET_ESPEAK, id,
+                                                                   NULL) == TH_PH_SIL;
       g_strlcpy (ph.symbol, id, sizeof ph.symbol);
+      ph.pause = pause;
       ph.word_start = pending_word != NULL && !pause;
       if (ph.word_start) {
-        g_ptr_array_add (words, word_text (text, pending_word));
+        g_ptr_array_add (words, word_text (&ci, pending_word));
         pending_word = NULL;
       }
       g_array_append_val (phones, ph);
@@ -191,7 +261,7 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
 
   /* the lead-in before the first phoneme is silence */
   if (phones->len == 0 || g_array_index (phones, Phone, 0).sample > 0) {
-    Phone lead = { .sample = 0, .symbol = "_" };
+    Phone lead = { .sample = 0, .symbol = "_", .pause = TRUE };
     g_array_prepend_val (phones, lead);
   }
   for (guint i = 0; i < phones->len; i++) {
@@ -206,15 +276,17 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
       carry_word_start |= ph->word_start;
       continue;
     }
-    if (ph->symbol[0] == '_')
+    if (ph->pause)
       flags |= TH_SEGMENT_PAUSE;
     else if (ph->word_start || carry_word_start)
       flags |= TH_SEGMENT_WORD_START;
     if (!(flags & TH_SEGMENT_PAUSE))
       carry_word_start = FALSE;
     if (!th_timing_append (timing, start_ns, sample_to_ns (end) - start_ns, ph->symbol,
-                           flags, error))
+                           flags, error)) {
+      g_array_unref (ci.offsets);
       return FALSE;
+    }
   }
 
   /* words: from their first phoneme to the end of their last spoken one */
@@ -234,10 +306,13 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
     }
     if (w < words->len &&
         !th_timing_append_word (timing, first->start, end - first->start,
-                                g_ptr_array_index (words, w), error))
+                                g_ptr_array_index (words, w), error)) {
+      g_array_unref (ci.offsets);
       return FALSE;
+    }
     w++;
   }
+  g_array_unref (ci.offsets);
   return TRUE;
 }
 
@@ -300,4 +375,55 @@ fail:
   g_array_unref (c.samples);
   g_array_unref (c.events);
   return FALSE;
+}
+
+/* Ends a sentence: . ! ? and their CJK and Devanagari/Arabic forms. */
+static gboolean
+ends_sentence (gunichar c)
+{
+  return c == '.' || c == '!' || c == '?' || c == 0x3002 /* 。 */ || c == 0xFF01 /* ！ */
+         || c == 0xFF1F /* ？ */ || c == 0x0964 /* । */ || c == 0x061F /* ؟ */ || c == 0x2026;
+}
+
+static void
+add_piece (GPtrArray *pieces, const char *from, const char *to)
+{
+  char *piece = g_strstrip (g_strndup (from, to - from));
+  if (*piece)
+    g_ptr_array_add (pieces, piece);
+  else
+    g_free (piece);
+}
+
+GPtrArray *
+th_tts_split_sentences (const char *text, gsize max_bytes)
+{
+  GPtrArray *pieces = g_ptr_array_new_with_free_func (g_free);
+  const char *start = text, *last_space = NULL;
+
+  g_return_val_if_fail (text != NULL && g_utf8_validate (text, -1, NULL), pieces);
+  max_bytes = MAX (max_bytes, 16);
+  for (const char *p = text; *p; p = g_utf8_next_char (p)) {
+    gunichar c = g_utf8_get_char (p);
+    const char *next = g_utf8_next_char (p);
+    gunichar after = g_utf8_get_char (next);
+
+    if (g_unichar_isspace (c))
+      last_space = p;
+    /* a sentence ends at its mark followed by a space or the end; CJK marks
+     * need no space */
+    if (ends_sentence (c) && (after == 0 || g_unichar_isspace (after) || c >= 0x3000)) {
+      add_piece (pieces, start, next);
+      start = next;
+      last_space = NULL;
+    } else if ((gsize) (next - start) >= max_bytes) {
+      /* a sentence too long to wait for: cut at its last space (or here) */
+      const char *cut = last_space && last_space > start ? last_space : next;
+      add_piece (pieces, start, cut);
+      start = cut;
+      last_space = NULL;
+    }
+  }
+  add_piece (pieces, start, start + strlen (start));
+  return pieces;
 }

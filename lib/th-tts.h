@@ -46,7 +46,15 @@ gboolean th_tts_synthesize (const ThTtsOptions *opts, const char *text,
                             gint16 **samples, gsize *n_samples, ThTiming **timing,
                             GError **error);
 
-/* Whether espeak-ng knows VOICE (a name as ThTtsOptions.voice takes). */
+/* Whether espeak-ng knows VOICE (a name as ThTtsOptions.voice takes): its
+ * language, and the variant after a "+" (espeak-ng itself ignores an unknown one). */
 gboolean th_tts_voice_exists (const char *voice, GError **error);
+
+/* TEXT (UTF-8) cut into sentences (after . ! ? and their CJK, Devanagari and
+ * Arabic forms), each stripped of surrounding space; a sentence longer than
+ * MAX_BYTES (at least 16) is cut at its last space before that. Long texts are
+ * spoken piece by piece, so the first is heard before the last is synthesized.
+ * Linear in the text's length. Empty pieces are left out. */
+GPtrArray *th_tts_split_sentences (const char *text, gsize max_bytes);
 
 G_END_DECLS
