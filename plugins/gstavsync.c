@@ -17,13 +17,16 @@
  *   frames before that point dropped); audio after the video starts with it
  *   (silence before its first sample, or what lies before the first frame cut).
  * - Ending together: the EOS of the first stream to end is held back until the
- *   other ends; then the shorter one is padded (silence, or the last frame
+ *   other ends, and the ended one is padded alongside the other as it goes on
+ *   (so a muxer never waits for it); at the second EOS the shorter one is padded (silence, or the last frame
  *   repeated) up to the end of the longer one rounded up to a whole frame of the
  *   video's grid, and both end. Audio and video durations then differ by at most
  *   half a frame.
  * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
  *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
- *   cut does not click.
+ *   cut does not click. The flush stops at avsync: downstream (encoders,
+ *   muxers, filesink, which truncates its file on FLUSH_STOP) sees one
+ *   continuous stream, so recordings stay valid.
  * - #GstThAvSync:av-offset reports the offset it measured: the running time of
  *   the first video frame minus that of the first audio sample of the stream
  *   (or since the last flush); 0 when both are on one grid.
@@ -362,6 +365,11 @@ gst_th_av_sync_audio_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
     buf = gst_buffer_make_writable (buf);
     fade_in (self, buf);
   }
+  /* the video has ended (its EOS held back): its last frame goes on alongside,
+   * or a muxer would wait for video that never comes while the audio fills
+   * the queues before it */
+  if (self->video_eos && !self->finished && GST_CLOCK_TIME_IS_VALID (self->audio_end))
+    repeat_frame (self, frame_ceil (self, self->audio_end));
   g_mutex_unlock (&self->lock);
   return gst_pad_push (self->asrc, buf);
 }
@@ -393,6 +401,9 @@ gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
                                                                 : frame_duration (self));
   }
   gst_buffer_replace (&self->last_frame, buf);
+  /* the audio has ended: silence alongside (see the audio chain) */
+  if (self->audio_eos && !self->finished && GST_CLOCK_TIME_IS_VALID (self->video_end))
+    push_silence (self, self->video_end);
   g_mutex_unlock (&self->lock);
   return gst_pad_push (self->vsrc, buf);
 }
@@ -545,11 +556,19 @@ gst_th_av_sync_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
     case GST_EVENT_EOS:
       gst_event_unref (event);
       return handle_eos (self, audio);
+    /* A flush (phonemesrc's barge-in) ends here: downstream the timeline goes on
+     * unbroken. Passed on, it would empty the sticky segment of a muxer and
+     * filesink would truncate its file (FLUSH_STOP rewinds it): Matroska and
+     * WebM recordings lost their header at the first interrupt. */
+    case GST_EVENT_FLUSH_START:
+      gst_event_unref (event);
+      return TRUE;
     case GST_EVENT_FLUSH_STOP:
       g_mutex_lock (&self->lock);
       reset_branch (self, audio);
       g_mutex_unlock (&self->lock);
-      break;
+      gst_event_unref (event);
+      return TRUE;
     default:
       break;
   }

@@ -993,16 +993,13 @@ post_utterance_end (GstThPhonemeSrc * self, gboolean interrupted)
       gst_message_new_element (GST_OBJECT (self), s));
 }
 
+/* INTERRUPTED: by a barge-in (the loop has taken the request off
+ * self->interrupt before it gets here). */
 static void
-finish_utterance (GstThPhonemeSrc * self)
+finish_utterance (GstThPhonemeSrc * self, gboolean interrupted)
 {
-  if (self->current) {
-    gboolean interrupted;
-    GST_OBJECT_LOCK (self);
-    interrupted = self->interrupt;
-    GST_OBJECT_UNLOCK (self);
+  if (self->current)
     post_utterance_end (self, interrupted);
-  }
   g_clear_pointer (&self->current, utterance_free);
   GST_OBJECT_LOCK (self);
   self->speaking = FALSE;
@@ -1039,7 +1036,7 @@ do_interrupt (GstThPhonemeSrc * self)
 {
   GST_INFO_OBJECT (self, "interrupted at %" GST_TIME_FORMAT,
       GST_TIME_ARGS (self->position));
-  finish_utterance (self);
+  finish_utterance (self, TRUE);
   if (!flush_pad (self, self->phonemes_pad, self->phonemes_queue) ||
       !flush_pad (self, self->audio_pad, self->audio_queue))
     return;                     /* stopping */
@@ -1281,7 +1278,7 @@ gst_th_phoneme_src_loop (gpointer user_data)
   if (self->current && self->position >= self->current->end) {
     GST_DEBUG_OBJECT (self, "utterance done at %" GST_TIME_FORMAT,
         GST_TIME_ARGS (self->position));
-    finish_utterance (self);
+    finish_utterance (self, FALSE);
   }
   return;
 

@@ -12,6 +12,13 @@
  * mouthcompositor stitches the mouth in, and avsync delivers both in sync.
  * "interrupt" (barge-in) stops the current utterance within a frame.
  *
+ * Speech of another TTS: #GstThTalkingHead:audio-location names its audio (WAV or
+ * any file decodebin reads) and #GstThTalkingHead:location its phoneme timing
+ * (any format phonemesrc reads); the bin then plays that audio instead of
+ * espeak-ng's, with the mouth following the timing. When the two differ in
+ * length, the shorter is padded (silence, or the resting mouth) to the longer on
+ * the frame grid, so the streams end together.
+ *
  * ## Example launch lines
  * |[
  * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
@@ -19,6 +26,9 @@
  * |[
  * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
  * ]| To an MP4 file.
+ * |[
+ * gst-launch-1.0 -e talkinghead name=th database=speaker.thdb location=speech.TextGrid audio-location=speech.wav th.video ! queue ! videoconvert ! vp8enc ! webmmux name=mux ! filesink location=speech.webm th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
+ * ]| The talking head of a recording and its timing (th-say --audio does this too).
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -38,6 +48,8 @@ enum {
   PROP_RATE,
   PROP_IS_LIVE,
   PROP_LOOKAHEAD,
+  PROP_LOCATION,
+  PROP_AUDIO_LOCATION,
 };
 
 enum {
@@ -55,6 +67,11 @@ struct _GstThTalkingHead {
   GstElement *phonemes, *units, *background, *compositor, *sync;
   GstElement *audio_queue, *phoneme_queue;
   GstPad *audio_pad, *video_pad;  /* ghost pads */
+
+  /* audio-location: its file branch (filesrc ! decodebin ! audioconvert !
+   * audioresample) replaces phonemesrc's audio, made on NULL -> READY */
+  gchar *audio_location;          /* object lock */
+  GstElement *file_src, *file_decode, *file_convert, *file_resample, *tts_audio_sink;
 };
 
 static GstStaticPadTemplate audio_template = GST_STATIC_PAD_TEMPLATE ("audio",
@@ -79,6 +96,7 @@ child_for (GstThTalkingHead *self, guint prop_id, const char **name)
     case PROP_LANGUAGE: *name = "language"; return self->phonemes;
     case PROP_RATE: *name = "rate"; return self->phonemes;
     case PROP_LOOKAHEAD: *name = "lookahead"; return self->units;
+    case PROP_LOCATION: *name = "location"; return self->phonemes;
     default: return NULL;
   }
 }
@@ -103,6 +121,13 @@ gst_th_talking_head_set_property (GObject *object, guint prop_id, const GValue *
     g_object_set_property (G_OBJECT (self->background), "is-live", value);
     return;
   }
+  if (prop_id == PROP_AUDIO_LOCATION) {
+    GST_OBJECT_LOCK (self);
+    g_free (self->audio_location);
+    self->audio_location = g_value_dup_string (value);
+    GST_OBJECT_UNLOCK (self);
+    return;
+  }
   child = child_for (self, prop_id, &name);
   if (!child) {
     G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -125,6 +150,12 @@ gst_th_talking_head_get_property (GObject *object, guint prop_id, GValue *value,
   }
   if (prop_id == PROP_IS_LIVE) {
     g_object_get_property (G_OBJECT (self->phonemes), "is-live", value);
+    return;
+  }
+  if (prop_id == PROP_AUDIO_LOCATION) {
+    GST_OBJECT_LOCK (self);
+    g_value_set_string (value, self->audio_location);
+    GST_OBJECT_UNLOCK (self);
     return;
   }
   child = child_for (self, prop_id, &name);
@@ -188,6 +219,88 @@ install_from (GObjectClass *klass, guint id, const char *factory, const char *pr
   gst_object_unref (gst_object_ref_sink (e));
 }
 
+static GstElement *add_child (GstThTalkingHead *self, const char *factory, const char *name);
+
+static void
+gst_th_talking_head_finalize (GObject *object)
+{
+  GstThTalkingHead *self = GST_TH_TALKING_HEAD (object);
+  g_free (self->audio_location);
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+on_decoded_pad (GstElement *decodebin, GstPad *pad, gpointer data)
+{
+  GstThTalkingHead *self = data;
+  GstCaps *caps = gst_pad_get_current_caps (pad);
+  GstPad *sink = gst_element_get_static_pad (self->file_convert, "sink");
+
+  if (!caps)
+    caps = gst_pad_query_caps (pad, NULL);
+  if (g_str_has_prefix (gst_structure_get_name (gst_caps_get_structure (caps, 0)), "audio/")
+      && !gst_pad_is_linked (sink))
+    gst_pad_link (pad, sink);
+  gst_caps_unref (caps);
+  gst_object_unref (sink);
+}
+
+static void
+on_decoded_all (GstElement *decodebin, gpointer data)
+{
+  GstThTalkingHead *self = data;
+  GstPad *sink = gst_element_get_static_pad (self->file_convert, "sink");
+
+  if (!gst_pad_is_linked (sink))
+    GST_ELEMENT_ERROR (self, STREAM, WRONG_TYPE,
+        ("The audio file \"%s\" has no audio stream", self->audio_location), (NULL));
+  gst_object_unref (sink);
+}
+
+/* audio-location set: the file's audio goes to avsync, phonemesrc's (none: it
+ * plays a timing file) to a fakesink. Once; NULL -> READY. */
+static gboolean
+make_file_audio (GstThTalkingHead *self)
+{
+  g_autofree gchar *location = NULL;
+
+  GST_OBJECT_LOCK (self);
+  location = g_strdup (self->audio_location);
+  GST_OBJECT_UNLOCK (self);
+  if (!location || !*location || self->file_src)
+    return TRUE;
+  self->file_src = add_child (self, "filesrc", "audio-file");
+  self->file_decode = add_child (self, "decodebin", "audio-decode");
+  self->file_convert = add_child (self, "audioconvert", "audio-convert");
+  self->file_resample = add_child (self, "audioresample", "audio-resample");
+  self->tts_audio_sink = add_child (self, "fakesink", "tts-audio");
+  if (!self->file_src || !self->file_decode || !self->file_convert || !self->file_resample
+      || !self->tts_audio_sink)
+    return FALSE;
+  g_object_set (self->file_src, "location", location, NULL);
+  g_object_set (self->tts_audio_sink, "sync", FALSE, "async", FALSE, NULL);
+  g_signal_connect (self->file_decode, "pad-added", G_CALLBACK (on_decoded_pad), self);
+  g_signal_connect (self->file_decode, "no-more-pads", G_CALLBACK (on_decoded_all), self);
+  gst_element_unlink_pads (self->phonemes, "audio", self->audio_queue, "sink");
+  return gst_element_link_pads (self->phonemes, "audio", self->tts_audio_sink, "sink")
+      && gst_element_link (self->file_src, self->file_decode)
+      && gst_element_link_many (self->file_convert, self->file_resample, self->audio_queue, NULL);
+}
+
+static GstStateChangeReturn
+gst_th_talking_head_change_state (GstElement *element, GstStateChange transition)
+{
+  GstThTalkingHead *self = GST_TH_TALKING_HEAD (element);
+
+  if (transition == GST_STATE_CHANGE_NULL_TO_READY && !make_file_audio (self)) {
+    GST_ELEMENT_ERROR (self, CORE, MISSING_PLUGIN,
+        ("Cannot play the audio file: an element is missing (filesrc, decodebin, "
+         "audioconvert or audioresample)"), (NULL));
+    return GST_STATE_CHANGE_FAILURE;
+  }
+  return GST_ELEMENT_CLASS (parent_class)->change_state (element, transition);
+}
+
 static void
 gst_th_talking_head_class_init (GstThTalkingHeadClass *klass)
 {
@@ -206,6 +319,22 @@ gst_th_talking_head_class_init (GstThTalkingHeadClass *klass)
   install_from (gobject_class, PROP_IS_LIVE, "phonemesrc", "is-live", "is-live");
   install_from (gobject_class, PROP_DATABASE, "unitselect", "database", "database");
   install_from (gobject_class, PROP_LOOKAHEAD, "unitselect", "lookahead", "lookahead");
+  install_from (gobject_class, PROP_LOCATION, "phonemesrc", "location", "location");
+
+  /**
+   * GstThTalkingHead:audio-location:
+   *
+   * Speech of another TTS to play instead of espeak-ng's: a WAV (or any file
+   * decodebin reads), with its phoneme timing in #GstThTalkingHead:location. The
+   * shorter of the two is padded to the longer on the frame grid. Set in NULL.
+   */
+  g_object_class_install_property (gobject_class, PROP_AUDIO_LOCATION,
+      g_param_spec_string ("audio-location", "Audio file",
+          "Speech of another TTS (WAV or any file decodebin reads) to play instead of "
+          "espeak-ng's, its phoneme timing in location; the shorter is padded to the longer",
+          NULL, G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS));
+  gobject_class->finalize = gst_th_talking_head_finalize;
+  element_class->change_state = GST_DEBUG_FUNCPTR (gst_th_talking_head_change_state);
 
   /**
    * GstThTalkingHead::say:

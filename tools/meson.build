@@ -35,11 +35,12 @@ if have_gst and espeak_dep.found()
     install : true)
 endif
 
-# th-say: the main command, text in, talking-head video out
-if have_gst
-  th_say = executable('th-say', 'th-say.c', 'th-say-speaker.c',
-    dependencies : [gst_dep, gio_dep],
-    include_directories : include_directories('../lib'),
+# th-say: the main command, text in, talking-head video out (espeak-ng for the
+# voices it checks, th-align for --audio with --transcript)
+if have_gst and espeak_dep.found()
+  th_say = executable('th-say', 'th-say.c', 'th-say-speaker.c', 'th-say-input.c',
+    'th-say-pipeline.c', 'th-say-run.c', 'th-say-mp4.c',
+    dependencies : [th_dep, th_media_audio_dep, gst_dep, gio_dep],
     install : true)
 endif
 

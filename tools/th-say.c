@@ -2,63 +2,36 @@
  *
  *   th-say "Hello, how are you?" -o hello.mp4
  *   th-say "Hello" --play
- *   th-say "Hello" -o hello.webm --database speaker.thdb --voice en-us
- *   some-dialog-system | th-say --live --play
+ *   th-say "Guten Tag" -o hallo.webm --language de --voice f2 --database speaker.thdb
+ *   th-say --audio speech.wav --transcript "Hello there" -o hello.mp4
+ *   th-say --audio speech.wav --timing speech.json -o hello.mp4
+ *   some-dialog-system | th-say --live --play     (a line "/stop" or SIGUSR1 interrupts)
  *
  * Without --database it uses the embedded default speaker: the synthetic speaker
  * of th-record-synthetic, analysed by th-build-db, made on first use and cached
  * ($TH_CACHE_DIR, else $XDG_CACHE_HOME/talkinghead).
+ *
+ * The output is written to a temporary file beside it and renamed when complete:
+ * a failed or killed run leaves an existing file as it was. Exit status: 0 done,
+ * 1 the run failed, 2 the command line is wrong (th-say-input.h); after SIGINT or
+ * SIGTERM the file holds what was said until then and the status is 128 + signal.
  */
 #include <gio/gio.h>
+#include <glib/gstdio.h>
 #include <gst/gst.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "th-atomic-file.h"
+#include "th-say-input.h"
+#include "th-say-mp4.h"
+#include "th-say-pipeline.h"
+#include "th-say-run.h"
 #include "th-say-speaker.h"
+#include "th-tts.h"
 
-typedef struct {
-  const char *extension;
-  const char *video[3];   /* encoders to try, in order */
-  const char *audio[3];
-  const char *muxer;
-} Container;
-
-static const Container containers[] = {
-  /* Opus before AAC in MP4: GStreamer 1.22's mp4mux writes no edit list for the
-   * AAC encoder's 1024-sample delay, so AAC audio would start 46 ms late */
-  { "mp4", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
-  { "m4v", { "x264enc", "openh264enc", NULL }, { "opusenc", "avenc_aac", NULL }, "mp4mux" },
-  /* MOV: qtmux has the same AAC delay and no Opus, so 16-bit PCM (identity: the raw
-   * samples go to the muxer as they are) */
-  { "mov", { "x264enc", "openh264enc", NULL }, { "identity", NULL }, "qtmux" },
-  { "webm", { "vp8enc", NULL }, { "opusenc", "vorbisenc", NULL }, "webmmux" },
-  { "mkv", { "x264enc", "vp8enc", NULL }, { "opusenc", "flacenc", NULL }, "matroskamux" },
-};
-
-static const char *
-first_available (const char *const *names)
-{
-  for (int i = 0; names[i]; i++) {
-    GstElementFactory *f = gst_element_factory_find (names[i]);
-    if (f) {
-      gst_object_unref (f);
-      return names[i];
-    }
-  }
-  return NULL;
-}
-
-/* Encoder settings: quality over size, and keyframes often enough to seek. */
-static const char *
-encoder_options (const char *encoder)
-{
-  if (g_str_equal (encoder, "x264enc"))
-    return " speed-preset=veryfast tune=zerolatency key-int-max=50";
-  if (g_str_equal (encoder, "vp8enc"))
-    return " deadline=1 cpu-used=8 target-bitrate=1500000 keyframe-max-dist=50";
-  return "";
-}
+#define MAX_UTTERANCE_BYTES 2000
 
 /* The talkinghead plugin of this build or installation: build/plugins beside
  * build/tools, or the system's gstreamer-1.0 folder (found by GStreamer itself). */
@@ -73,179 +46,162 @@ use_own_plugins (void)
     gst_registry_scan_path (gst_registry_get (), plugins);
 }
 
-static char *
-build_description (const char *database, const char *text, const char *voice, int rate,
-                   gboolean live, const char *output, gboolean play, GError **error)
-{
-  g_autofree char *quoted_text = g_strescape (text ? text : "", NULL);
-  g_autofree char *quoted_db = g_strescape (database, NULL);
-  GString *d = g_string_new (NULL);
-  const char *ext;
-
-  g_string_append_printf (d, "talkinghead name=th database=\"%s\"", quoted_db);
-  if (text)
-    g_string_append_printf (d, " text=\"%s\"", quoted_text);
-  if (live)
-    g_string_append (d, " is-live=true");
-  if (voice)
-    g_string_append_printf (d, " voice=\"%s\"", voice);
-  if (rate > 0)
-    g_string_append_printf (d, " rate=%d", rate);
-  if (play) {
-    g_string_append (d, " th.video ! queue ! videoconvert ! autovideosink"
-                        " th.audio ! queue ! audioconvert ! audioresample ! autoaudiosink");
-    return g_string_free (d, FALSE);
-  }
-
-  ext = strrchr (output, '.');
-  for (gsize i = 0; ext && i < G_N_ELEMENTS (containers); i++) {
-    const Container *c = &containers[i];
-    const char *venc, *aenc;
-    g_autofree char *quoted_out = NULL;
-    if (g_ascii_strcasecmp (ext + 1, c->extension) != 0)
-      continue;
-    venc = first_available (c->video);
-    aenc = first_available (c->audio);
-    if (!venc || !aenc || !first_available ((const char *const[]) { c->muxer, NULL })) {
-      g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_SUPPORTED,
-                   "No %s encoder or muxer installed for .%s (wanted %s, %s and %s)",
-                   !venc ? "video" : !aenc ? "audio" : "", c->extension, c->video[0], c->audio[0],
-                   c->muxer);
-      g_string_free (d, TRUE);
-      return NULL;
-    }
-    quoted_out = g_strescape (output, NULL);
-    g_string_append_printf (d,
-        " th.video ! queue ! videoconvert ! video/x-raw,format=I420 ! %s%s ! queue ! mux."
-        " th.audio ! queue ! audioconvert ! audioresample ! %s ! queue ! mux."
-        " %s name=mux ! filesink location=\"%s\"",
-        venc, encoder_options (venc), aenc, c->muxer, quoted_out);
-    return g_string_free (d, FALSE);
-  }
-  g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_SUPPORTED,
-               "Unknown output format \"%s\": use .mp4 (H.264 + Opus), .webm (VP8 + Opus), "
-               ".mkv (H.264 + Opus) or .mov (H.264 + PCM)", output);
-  g_string_free (d, TRUE);
-  return NULL;
-}
-
 typedef struct {
-  GMainLoop *loop;
-  GstElement *pipeline;
-  GstElement *head;       /* the talkinghead bin */
-  int status;
-  gboolean progress;
-  gboolean stdin_done;    /* live: no more lines; end once the head is idle */
-  guint pending;          /* live: utterances said and not finished */
-} Run;
+  char *output, *database, *voice, *language, *audio, *timing, *transcript;
+  gboolean play, print_default, live;
+  int rate;
+} Options;
 
-/* Live mode: one utterance per line of stdin. */
-static gboolean
-on_stdin (GIOChannel *channel, GIOCondition cond, gpointer data)
+static void
+options_clear (Options *o)
 {
-  Run *run = data;
-  g_autofree char *line = NULL;
-  GIOStatus status = g_io_channel_read_line (channel, &line, NULL, NULL, NULL);
-
-  if (status == G_IO_STATUS_NORMAL && line) {
-    g_strstrip (line);
-    if (*line) {
-      run->pending++;
-      g_signal_emit_by_name (run->head, "say", line);
-    }
-    return G_SOURCE_CONTINUE;
-  }
-  if (status == G_IO_STATUS_AGAIN)
-    return G_SOURCE_CONTINUE;
-  /* end of input: finish what is being said, then end */
-  run->stdin_done = TRUE;
-  if (run->pending == 0)
-    gst_element_send_event (run->pipeline, gst_event_new_eos ());
-  return G_SOURCE_REMOVE;
+  g_free (o->output);
+  g_free (o->database);
+  g_free (o->voice);
+  g_free (o->language);
+  g_free (o->audio);
+  g_free (o->timing);
+  g_free (o->transcript);
 }
 
-static gboolean
-on_bus (GstBus *bus, GstMessage *msg, gpointer data)
+static int
+usage_error (const char *message)
 {
-  Run *run = data;
-
-  switch (GST_MESSAGE_TYPE (msg)) {
-    case GST_MESSAGE_ERROR: {
-      g_autoptr (GError) err = NULL;
-      g_autofree char *dbg = NULL;
-      gst_message_parse_error (msg, &err, &dbg);
-      fprintf (stderr, "\nth-say: %s\n", err->message);
-      if (dbg && g_getenv ("TH_DEBUG"))
-        fprintf (stderr, "  (%s)\n", dbg);
-      run->status = 1;
-      g_main_loop_quit (run->loop);
-      break;
-    }
-    case GST_MESSAGE_WARNING: {
-      g_autoptr (GError) err = NULL;
-      gst_message_parse_warning (msg, &err, NULL);
-      fprintf (stderr, "\nth-say: warning: %s\n", err->message);
-      break;
-    }
-    case GST_MESSAGE_EOS:
-      g_main_loop_quit (run->loop);
-      break;
-    case GST_MESSAGE_ELEMENT:
-      /* phonemesrc tells when an utterance is over (live mode) */
-      if (gst_message_has_name (msg, "phonemesrc-utterance-end") && run->pending > 0
-          && --run->pending == 0 && run->stdin_done)
-        gst_element_send_event (run->pipeline, gst_event_new_eos ());
-      break;
-    default:
-      break;
-  }
-  return G_SOURCE_CONTINUE;
+  fprintf (stderr, "th-say: %s\n", message);
+  return 2;
 }
 
-static gboolean
-show_progress (gpointer data)
+/* The checks of the command line that need no database: 0 or an exit status. */
+static int
+check_options (const Options *o, const char *text)
 {
-  Run *run = data;
-  gint64 pos;
-  if (run->progress && gst_element_query_position (run->pipeline, GST_FORMAT_TIME, &pos))
-    fprintf (stderr, "\rth-say: %.1f s of video", pos / 1e9);
-  return G_SOURCE_CONTINUE;
+  g_autoptr (GError) error = NULL;
+
+  if (!o->output && !o->play)
+    return usage_error ("give an output file (-o out.mp4) or --play");
+  if (o->output && o->play)
+    return usage_error ("-o and --play exclude each other");
+  if (o->audio) {
+    if (text)
+      return usage_error ("with --audio the text is --transcript TEXT (or --timing FILE)");
+    if (!o->timing && !o->transcript)
+      return usage_error ("--audio needs --timing FILE or --transcript TEXT");
+    if (o->live)
+      return usage_error ("--audio and --live exclude each other");
+  } else if (o->timing || o->transcript) {
+    return usage_error ("--timing and --transcript go with --audio FILE");
+  } else if (!text && !o->live) {
+    return usage_error ("no text given (th-say \"TEXT\" -o out.mp4, see --help)");
+  }
+  if (o->transcript && !g_utf8_validate (o->transcript, -1, NULL))
+    return usage_error ("the transcript is not UTF-8");
+  if (!th_say_check_rate (o->rate, &error))
+    return usage_error (error->message);
+  if (o->output && !th_say_container_for (o->output, &error))
+    return usage_error (error->message);
+  return 0;
+}
+
+/* The words after the options, as one text; NULL when there are none. *STATUS:
+ * an exit status when they are unusable. */
+static char *
+text_of (int argc, char **argv, int *status)
+{
+  char *text;
+
+  *status = 0;
+  if (argc < 2)
+    return NULL;
+  text = g_strjoinv (" ", argv + 1);
+  if (!g_utf8_validate (text, -1, NULL)) {
+    *status = usage_error ("the text is not UTF-8");
+  } else if (*g_strstrip (text) == '\0') {
+    *status = usage_error ("the text is empty");
+  }
+  if (*status) {
+    g_free (text);
+    return NULL;
+  }
+  return text;
+}
+
+/* With --audio: the timing to animate, in a temporary JSON file of DIR when it
+ * had to be aligned (else the user's file). NULL on error (printed). */
+static char *
+prepare_speech (const Options *o, const char *voice, const char *dir)
+{
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) timing = NULL;
+  g_autofree char *path = NULL;
+  gint64 duration = 0;
+
+  timing = th_say_speech_timing (o->audio, o->timing, o->transcript, voice, &duration, &error);
+  if (!timing) {
+    fprintf (stderr, "th-say: %s\n", error->message);
+    return NULL;
+  }
+  if (o->timing && (timing->kind != TH_TIMING_WORDS && th_timing_n_segments (timing) > 0)
+      && !o->transcript && timing->words == NULL)
+    return g_strdup (o->timing);
+  path = g_build_filename (dir, "speech.json", NULL);
+  if (!th_timing_write_file (timing, path, "json", &error)) {
+    fprintf (stderr, "th-say: %s\n", error->message);
+    return NULL;
+  }
+  return g_steal_pointer (&path);
 }
 
 int
 main (int argc, char **argv)
 {
-  g_autofree char *output = NULL, *database = NULL, *voice = NULL, *description = NULL;
-  gboolean play = FALSE, print_default = FALSE, live = FALSE;
-  int rate = 0;
+  Options o = { 0 };
   GOptionEntry entries[] = {
-    { "output", 'o', 0, G_OPTION_ARG_FILENAME, &output,
+    { "output", 'o', 0, G_OPTION_ARG_FILENAME, &o.output,
       "Output file: .mp4 (H.264 + Opus), .webm (VP8 + Opus), .mkv, .mov (H.264 + PCM)", "FILE" },
-    { "play", 0, 0, G_OPTION_ARG_NONE, &play, "Show it in a window instead", NULL },
-    { "database", 'd', 0, G_OPTION_ARG_FILENAME, &database,
+    { "play", 0, 0, G_OPTION_ARG_NONE, &o.play, "Show it in a window instead", NULL },
+    { "database", 'd', 0, G_OPTION_ARG_FILENAME, &o.database,
       "Speaker database (default: the embedded synthetic speaker)", "DB" },
-    { "voice", 0, 0, G_OPTION_ARG_STRING, &voice, "espeak-ng voice, e.g. en-us", "VOICE" },
-    { "rate", 0, 0, G_OPTION_ARG_INT, &rate, "Speaking rate, words per minute", "WPM" },
-    { "live", 0, 0, G_OPTION_ARG_NONE, &live,
-      "Live: say each line read from stdin (a pipe or a FIFO) as it comes; end at end of input", NULL },
-    { "default-speaker", 0, 0, G_OPTION_ARG_NONE, &print_default,
+    { "language", 'l', 0, G_OPTION_ARG_STRING, &o.language,
+      "Language (espeak-ng): en, en-us, de, fr, es, it, pt, nl, pl, ru, cmn, ja, hi, ar ...",
+      "LANG" },
+    { "voice", 0, 0, G_OPTION_ARG_STRING, &o.voice,
+      "Voice variant (m1..m7, f1..f5, croak ...) or a full espeak-ng voice (en-us+f2)", "VOICE" },
+    { "rate", 0, 0, G_OPTION_ARG_INT, &o.rate, "Speaking rate, 80..450 words per minute", "WPM" },
+    { "live", 0, 0, G_OPTION_ARG_NONE, &o.live,
+      "Live: say each line read from stdin as it comes (a line /stop or SIGUSR1 "
+      "interrupts); end at end of input", NULL },
+    { "audio", 0, 0, G_OPTION_ARG_FILENAME, &o.audio,
+      "Speech of another TTS (WAV or any audio file) to animate, with --timing or --transcript",
+      "FILE" },
+    { "timing", 0, 0, G_OPTION_ARG_FILENAME, &o.timing,
+      "Phoneme, viseme or word timing of --audio (TextGrid, HTK, Polly, Festival, GRID, JSON)",
+      "FILE" },
+    { "transcript", 0, 0, G_OPTION_ARG_STRING, &o.transcript,
+      "What --audio says: aligned to it in process", "TEXT" },
+    { "default-speaker", 0, 0, G_OPTION_ARG_NONE, &o.print_default,
       "Print the default speaker's database path (making it first if needed) and exit", NULL },
     { NULL },
   };
-  g_autoptr (GOptionContext) ctx = g_option_context_new ("\"TEXT\" - say TEXT as a talking-head video");
+  g_autoptr (GOptionContext) ctx =
+      g_option_context_new ("\"TEXT\" - say TEXT as a talking-head video");
   g_autoptr (GError) error = NULL;
-  g_autofree char *text = NULL;
-  Run run = { 0 };
-  GstBus *bus;
-  guint progress_id;
+  g_autofree char *text = NULL, *voice = NULL, *speech_dir = NULL, *timing = NULL;
+  g_autoptr (GPtrArray) pieces = NULL;
+  ThAtomicFile *file = NULL;
+  const char *window_sink = NULL;
+  ThSayPipelineSpec spec = { 0 };
+  ThSayRun run = { 0 };
+  int status, signalled = 0;
 
+  g_option_context_set_summary (ctx,
+      "Exit status: 0 done, 1 the run failed (database, audio, display, pipeline),\n"
+      "2 the command line is wrong (option, language, voice, rate, format, text);\n"
+      "after SIGINT/SIGTERM the file holds what was said so far, status 128 + signal.");
   g_option_context_add_main_entries (ctx, entries, NULL);
   g_option_context_add_group (ctx, gst_init_get_option_group ());
-  if (!g_option_context_parse (ctx, &argc, &argv, &error)) {
-    fprintf (stderr, "th-say: %s\n", error->message);
-    return 2;
-  }
-  if (print_default) {
+  if (!g_option_context_parse (ctx, &argc, &argv, &error))
+    return usage_error (error->message);
+  if (o.print_default) {
     g_autofree char *path = th_say_default_speaker (&error);
     if (!path) {
       fprintf (stderr, "th-say: no default speaker: %s\n", error->message);
@@ -254,77 +210,100 @@ main (int argc, char **argv)
     printf ("%s\n", path);
     return 0;
   }
-  if (argc < 2 && !live) {
-    fprintf (stderr, "th-say: no text given (th-say \"TEXT\" -o out.mp4, see --help)\n");
-    return 2;
+  text = text_of (argc, argv, &status);
+  if (status || (status = check_options (&o, text)) != 0)
+    goto out;
+  voice = th_say_resolve_voice (o.language, o.voice, &error);
+  if (!voice) {
+    status = usage_error (error->message);
+    goto out;
   }
-  if (argc >= 2) {
-    text = g_strjoinv (" ", argv + 1);
-    if (*g_strstrip (text) == '\0') {
-      fprintf (stderr, "th-say: the text is empty\n");
-      return 2;
-    }
+  if (o.play && !(window_sink = th_say_window_sink (&error))) {
+    fprintf (stderr, "th-say: %s\n", error->message);
+    status = 1;
+    goto out;
   }
-  if (!output && !play) {
-    fprintf (stderr, "th-say: give an output file (-o out.mp4) or --play\n");
-    return 2;
-  }
-  if (!database) {
-    database = th_say_default_speaker (&error);
-    if (!database) {
+  if (!o.database) {
+    o.database = th_say_default_speaker (&error);
+    if (!o.database) {
       fprintf (stderr, "th-say: no default speaker: %s\n", error->message);
-      return 1;
+      status = 1;
+      goto out;
     }
-  } else if (!g_file_test (database, G_FILE_TEST_IS_REGULAR)) {
-    fprintf (stderr, "th-say: the database \"%s\" does not exist\n", database);
-    return 1;
+  } else if (!th_say_check_database (o.database, &error)) {
+    fprintf (stderr, "th-say: %s\n", error->message);
+    status = 1;
+    goto out;
+  }
+  if (o.audio) {
+    speech_dir = g_dir_make_tmp ("th-say-XXXXXX", &error);
+    if (!speech_dir || !(timing = prepare_speech (&o, voice, speech_dir))) {
+      if (!speech_dir)
+        fprintf (stderr, "th-say: %s\n", error->message);
+      status = 1;
+      goto out;
+    }
+  }
+  if (o.output && !(file = th_atomic_file_new (o.output, &error))) {
+    fprintf (stderr, "th-say: cannot write %s: %s\n", o.output, error->message);
+    status = 1;
+    goto out;
   }
 
-  description = build_description (database, text, voice, rate, live, output, play, &error);
-  if (!description) {
-    fprintf (stderr, "th-say: %s\n", error->message);
-    return 2;
-  }
+  /* a long text is spoken sentence by sentence: the first is synthesized (and
+   * encoded) while the others wait */
+  if (text)
+    pieces = th_tts_split_sentences (text, MAX_UTTERANCE_BYTES);
+  spec.database = o.database;
+  spec.voice = voice;
+  spec.rate = o.rate;
+  spec.live = o.live;
+  spec.text = pieces && pieces->len ? g_ptr_array_index (pieces, 0) : NULL;
+  spec.timing = timing;
+  spec.audio = o.audio;
+  spec.location = file ? th_atomic_file_get_tmp_path (file) : NULL;
+  spec.container = o.output ? th_say_container_for (o.output, NULL) : NULL;
+  spec.video_sink = window_sink;
   use_own_plugins ();
-  run.pipeline = gst_parse_launch_full (description, NULL, GST_PARSE_FLAG_FATAL_ERRORS, &error);
+  run.pipeline = th_say_pipeline_new (&spec, &run.head, &error);
   if (!run.pipeline) {
     fprintf (stderr, "th-say: cannot build the pipeline: %s\n", error->message);
-    return 1;
+    status = 1;
+    goto out;
   }
-  run.loop = g_main_loop_new (NULL, FALSE);
-  run.progress = isatty (fileno (stderr)) && !live;
-  run.head = gst_bin_get_by_name (GST_BIN (run.pipeline), "th");
-  if (live) {
-    GIOChannel *in = g_io_channel_unix_new (fileno (stdin));
-    run.pending = text ? 1 : 0;
-    g_io_add_watch (in, G_IO_IN | G_IO_HUP | G_IO_ERR, on_stdin, &run);
-    g_io_channel_unref (in);
-  }
-  bus = gst_element_get_bus (run.pipeline);
-  gst_bus_add_watch (bus, on_bus, &run);
-  progress_id = g_timeout_add (250, show_progress, &run);
-  if (gst_element_set_state (run.pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
-    /* the element that failed said why on the bus */
-    GstMessage *msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
-    if (msg) {
-      on_bus (bus, msg, &run);
-      gst_message_unref (msg);
-    } else {
-      fprintf (stderr, "th-say: the pipeline did not start\n");
-    }
-    run.status = 1;
-  } else
-    g_main_loop_run (run.loop);
-  if (run.progress)
-    fprintf (stderr, "\n");
-  g_source_remove (progress_id);
-  gst_element_set_state (run.pipeline, GST_STATE_NULL);
-  gst_bus_remove_watch (bus);
-  gst_object_unref (bus);
+  for (guint i = 1; pieces && i < pieces->len; i++)
+    g_signal_emit_by_name (run.head, "say", g_ptr_array_index (pieces, i));
+  run.live = o.live;
+  run.pending = spec.text && o.live ? 1 : 0;
+  run.progress = isatty (fileno (stderr)) && !o.live;
+  status = th_say_run (&run, &signalled);
   gst_object_unref (run.head);
   gst_object_unref (run.pipeline);
-  g_main_loop_unref (run.loop);
-  if (run.status == 0 && output)
-    printf ("%s\n", output);
-  return run.status;
+
+  if (status == 0 && file && g_str_equal (spec.container->muxer, "mp4mux") &&
+      !th_say_mp4_fix_opus (spec.location, NULL, &error)) {
+    fprintf (stderr, "th-say: %s\n", error->message);
+    status = 1;
+  }
+  if (status == 0 && file) {
+    gboolean ok = th_atomic_file_commit (g_steal_pointer (&file), &error);
+    if (!ok) {
+      fprintf (stderr, "th-say: cannot write %s: %s\n", o.output, error->message);
+      status = 1;
+    } else {
+      printf ("%s\n", o.output);
+    }
+  }
+  if (status == 0 && signalled)
+    status = 128 + signalled;
+
+out:
+  th_atomic_file_abort (file);
+  if (speech_dir) {
+    if (timing && !g_str_equal (timing, o.timing ? o.timing : ""))
+      g_unlink (timing);
+    g_rmdir (speech_dir);
+  }
+  options_clear (&o);
+  return status;
 }
