@@ -182,5 +182,16 @@ if is_variable('th_say') and is_variable('th_avcheck')
   test('th-say', find_program('tools/test-th-say.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe])  # non-ASCII, languages, bad options; files as ffmpeg sees them, signals,
+  # interrupts, the speech of another TTS (th-align made its timing)
+  test('th-say-input', find_program('tools/test-th-say-input.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+  if is_variable('th_align_exe')
+    test('th-say-files', find_program('tools/test-th-say-files.sh'),
+      args : [meson.project_build_root(), meson.project_source_root()],
+      env : shell_env, suite : 'tools', timeout : 300, is_parallel : false,
+      depends : [gst_plugin, th_say, th_avcheck, th_db_exe, th_align_exe])
+  endif
 endif

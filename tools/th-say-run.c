@@ -20,6 +20,7 @@ typedef struct {
   int signalled;
   gboolean stdin_done;    /* live: no more lines; end once the head is idle */
   guint line;             /* live: lines read */
+  GQueue sentences;       /* live: to say after the current one, owned */
   guint eos_timeout;
 } Loop;
 
@@ -29,15 +30,41 @@ send_eos (Loop *l)
   gst_element_send_event (l->run->pipeline, gst_event_new_eos ());
 }
 
+/* Live: the next sentence to the head when it is idle; the end after the last
+ * one when the input has ended. */
+static void
+feed (Loop *l)
+{
+  char *sentence;
+
+  if (l->run->speaking)
+    return;
+  sentence = g_queue_pop_head (&l->sentences);
+  if (sentence) {
+    l->run->speaking = TRUE;
+    g_signal_emit_by_name (l->run->head, "say", sentence);
+    g_free (sentence);
+  } else if (l->stdin_done) {
+    send_eos (l);
+  }
+}
+
 /* Live: TEXT as utterances, a sentence each. */
 static void
 say (Loop *l, const char *text)
 {
   g_autoptr (GPtrArray) pieces = th_tts_split_sentences (text, MAX_UTTERANCE_BYTES);
-  for (guint i = 0; i < pieces->len; i++) {
-    l->run->pending++;
-    g_signal_emit_by_name (l->run->head, "say", g_ptr_array_index (pieces, i));
-  }
+  for (guint i = 0; i < pieces->len; i++)
+    g_queue_push_tail (&l->sentences, g_strdup (g_ptr_array_index (pieces, i)));
+  feed (l);
+}
+
+/* Barge-in: what is being said stops, what was not said yet is dropped. */
+static void
+interrupt (Loop *l)
+{
+  g_queue_clear_full (&l->sentences, g_free);
+  g_signal_emit_by_name (l->run->head, "interrupt");
 }
 
 static gboolean
@@ -57,7 +84,7 @@ on_stdin (GIOChannel *channel, GIOCondition cond, gpointer data)
     }
     g_strstrip (line);
     if (g_str_equal (line, STOP_COMMAND))
-      g_signal_emit_by_name (l->run->head, "interrupt");
+      interrupt (l);
     else if (*line)
       say (l, line);
     return G_SOURCE_CONTINUE;
@@ -68,8 +95,7 @@ on_stdin (GIOChannel *channel, GIOCondition cond, gpointer data)
     fprintf (stderr, "th-say: cannot read the input: %s\n", error->message);
   /* end of input: finish what is being said, then end */
   l->stdin_done = TRUE;
-  if (l->run->pending == 0)
-    send_eos (l);
+  feed (l);
   return G_SOURCE_REMOVE;
 }
 
@@ -121,8 +147,7 @@ on_sigterm (gpointer data)
 static gboolean
 on_sigusr1 (gpointer data)
 {
-  Loop *l = data;
-  g_signal_emit_by_name (l->run->head, "interrupt");
+  interrupt (data);
   return G_SOURCE_CONTINUE;
 }
 
@@ -154,9 +179,10 @@ on_bus (GstBus *bus, GstMessage *msg, gpointer data)
       break;
     case GST_MESSAGE_ELEMENT:
       /* phonemesrc tells when an utterance is over (live mode) */
-      if (gst_message_has_name (msg, "phonemesrc-utterance-end") && l->run->pending > 0
-          && --l->run->pending == 0 && l->stdin_done)
-        send_eos (l);
+      if (gst_message_has_name (msg, "phonemesrc-utterance-end") && l->run->live) {
+        l->run->speaking = FALSE;
+        feed (l);
+      }
       break;
     default:
       break;
@@ -180,6 +206,10 @@ th_say_run (ThSayRun *run, int *signalled)
   Loop l = { .run = run, .loop = g_main_loop_new (NULL, FALSE) };
   GstBus *bus = gst_element_get_bus (run->pipeline);
   guint progress_id = 0, sources[3], stdin_id = 0;
+
+  g_queue_init (&l.sentences);
+  for (guint i = 0; run->later && i < run->later->len; i++)
+    g_queue_push_tail (&l.sentences, g_strdup (g_ptr_array_index (run->later, i)));
 
   sources[0] = g_unix_signal_add (SIGINT, on_sigint, &l);
   sources[1] = g_unix_signal_add (SIGTERM, on_sigterm, &l);
@@ -220,6 +250,7 @@ th_say_run (ThSayRun *run, int *signalled)
   gst_bus_remove_watch (bus);
   gst_object_unref (bus);
   g_main_loop_unref (l.loop);
+  g_queue_clear_full (&l.sentences, g_free);
   *signalled = l.signalled;
   return l.status;
 }

@@ -271,10 +271,17 @@ main (int argc, char **argv)
     status = 1;
     goto out;
   }
-  for (guint i = 1; pieces && i < pieces->len; i++)
-    g_signal_emit_by_name (run.head, "say", g_ptr_array_index (pieces, i));
+  /* a file gets every sentence now (no gaps); live, th-say hands them over one
+   * by one, so that /stop drops those not spoken yet */
+  if (pieces && pieces->len > 1 && !o.live)
+    for (guint i = 1; i < pieces->len; i++)
+      g_signal_emit_by_name (run.head, "say", g_ptr_array_index (pieces, i));
+  if (pieces && o.live) {
+    g_free (g_ptr_array_steal_index (pieces, 0));
+    run.later = pieces;
+  }
   run.live = o.live;
-  run.pending = spec.text && o.live ? 1 : 0;
+  run.speaking = spec.text && o.live;
   run.progress = isatty (fileno (stderr)) && !o.live;
   status = th_say_run (&run, &signalled);
   gst_object_unref (run.head);

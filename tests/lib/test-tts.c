@@ -132,6 +132,135 @@ START_TEST (test_threads)
 }
 END_TEST
 
+
+/* A pangram per language (tests/fixtures/text/pangrams.tsv): every phoneme
+ * espeak-ng speaks maps to the internal set, no language switch "(en)" is a
+ * phoneme, and the mouth moves (the frames show several visemes, mostly not
+ * the closed rest). */
+START_TEST (test_languages)
+{
+  g_autofree char *path = g_build_filename (g_getenv ("TH_FIXTURES"), "text", "pangrams.tsv", NULL);
+  g_autofree char *data = NULL;
+  g_auto (GStrv) lines = NULL;
+  guint languages = 0;
+
+  ck_assert (g_file_get_contents (path, &data, NULL, NULL));
+  lines = g_strsplit (data, "\n", -1);
+  for (guint l = 0; lines[l]; l++) {
+    g_auto (GStrv) f = g_strsplit (lines[l], "\t", 2);
+    ThTtsOptions o = TH_TTS_OPTIONS_INIT;
+    g_autoptr (GError) error = NULL;
+    g_autoptr (ThTiming) t = NULL;
+    g_autofree gint16 *samples = NULL;
+    g_autofree guint8 *frames = NULL;
+    gboolean seen[TH_N_VISEMES] = { FALSE };
+    guint n_visemes = 0, speaking = 0;
+    guint64 n_frames;
+    gsize n;
+
+    if (lines[l][0] == '#' || !f[0] || !f[1])
+      continue;
+    o.voice = f[0];
+    ck_assert_msg (th_tts_synthesize (&o, f[1], &samples, &n, &t, &error), "%s: %s", f[0],
+                   error ? error->message : "");
+    for (guint i = 0; i < th_timing_n_segments (t); i++) {
+      const ThSegment *seg = th_timing_segment (t, i);
+      ThPhoneme ph;
+      g_autoptr (GError) e = NULL;
+      ck_assert_msg (seg->symbol[0] != '(', "%s: the language switch %s is a phoneme", f[0],
+                     seg->symbol);
+      ck_assert_msg (th_phoneme_lookup (TH_ALPHABET_ESPEAK, seg->symbol, &ph, &e),
+                     "%s: %s", f[0], e->message);
+    }
+    n_frames = th_frame_count (th_timing_end (t), 25, 1);
+    frames = th_timing_sample_frames (t, 25, 1, n_frames);
+    for (guint64 i = 0; i < n_frames; i++) {
+      ThViseme v = th_phoneme_viseme (frames[i]);
+      n_visemes += !seen[v];
+      seen[v] = TRUE;
+      speaking += frames[i] != TH_PH_SIL;
+    }
+    ck_assert_msg (n_visemes >= 6, "%s: only %u visemes", f[0], n_visemes);
+    ck_assert_msg (speaking * 2 > n_frames, "%s: the mouth rests in %u of %u frames", f[0],
+                   (guint) (n_frames - speaking), (guint) n_frames);
+    languages++;
+  }
+  ck_assert_uint_eq (languages, 13);
+}
+END_TEST
+
+/* espeak-ng takes "en+nonsense" and a bare variant without a word: both are
+ * errors here, real variants and languages are not. */
+START_TEST (test_voices)
+{
+  g_autoptr (GError) error = NULL;
+  ck_assert (th_tts_voice_exists ("de", NULL));
+  ck_assert (th_tts_voice_exists ("en-us+f2", NULL));
+  ck_assert (th_tts_voice_exists ("cmn", NULL));
+  ck_assert (!th_tts_voice_exists ("en+nonsense", &error));
+  ck_assert_msg (strstr (error->message, "variant \"nonsense\""), "%s", error->message);
+  g_clear_error (&error);
+  ck_assert (!th_tts_voice_exists ("m1", &error));
+  g_clear_error (&error);
+  ck_assert (!th_tts_voice_exists ("zz", &error));
+  ck_assert (!th_tts_voice_exists ("en\" text=\"other", NULL));
+  ck_assert (!th_tts_voice_exists ("en+../../x", NULL));
+}
+END_TEST
+
+START_TEST (test_split_sentences)
+{
+  g_autoptr (GPtrArray) a = th_tts_split_sentences ("Hello there. How are you? Fine!  ", 1000);
+  g_autoptr (GPtrArray) b = th_tts_split_sentences ("天地玄黄。宇宙洪荒。", 1000);
+  g_autoptr (GPtrArray) c = th_tts_split_sentences ("one two three four five six seven", 16);
+  g_autoptr (GPtrArray) d = th_tts_split_sentences ("3.14 is pi. e.g. this", 1000);
+
+  ck_assert_uint_eq (a->len, 3);
+  ck_assert_str_eq (g_ptr_array_index (a, 1), "How are you?");
+  ck_assert_uint_eq (b->len, 2);
+  ck_assert_str_eq (g_ptr_array_index (b, 1), "宇宙洪荒。");
+  /* cut at spaces, nothing lost */
+  ck_assert_uint_ge (c->len, 2);
+  for (guint i = 0; i < c->len; i++)
+    ck_assert_uint_le (strlen (g_ptr_array_index (c, i)), 16);
+  ck_assert_str_eq (g_ptr_array_index (c, c->len - 1), "seven");
+  /* no cut inside a number */
+  ck_assert_str_eq (g_ptr_array_index (d, 0), "3.14 is pi.");
+}
+END_TEST
+
+/* 200 KB of text in pieces is linear: word texts are found through an index
+ * of the characters (a search from the start per word took minutes). One
+ * long piece of 20 KB synthesizes with every word's text right. */
+START_TEST (test_long_text)
+{
+  GString *text = g_string_new (NULL);
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) t = NULL;
+  g_autofree gint16 *samples = NULL;
+  g_autoptr (GPtrArray) pieces = NULL;
+  gsize n, total = 0;
+  gint64 t0;
+
+  while (text->len < 20000)
+    g_string_append (text, "Café au lait, s'il vous plaît. ");
+  t0 = g_get_monotonic_time ();
+  ck_assert_msg (th_tts_synthesize (NULL, text->str, &samples, &n, &t, &error), "%s",
+                 error ? error->message : "");
+  ck_assert_uint_gt (t->words->len, 2000);
+  ck_assert_str_eq (g_array_index (t->words, ThSegment, 0).symbol, "Café");
+  ck_assert_str_eq (g_array_index (t->words, ThSegment, t->words->len - 1).symbol, "plaît");
+  g_printerr ("20 KB spoken in %.1f s\n", (g_get_monotonic_time () - t0) / 1e6);
+  while (text->len < 200000)
+    g_string_append (text, text->str);
+  pieces = th_tts_split_sentences (text->str, 2000);
+  for (guint i = 0; i < pieces->len; i++)
+    total += strlen (g_ptr_array_index (pieces, i)) + 1;
+  ck_assert_uint_eq (total, text->len);
+  g_string_free (text, TRUE);
+}
+END_TEST
+
 static Suite *
 tts_suite (void)
 {
@@ -141,6 +270,10 @@ tts_suite (void)
   tcase_add_test (tc, test_options);
   tcase_add_test (tc, test_errors);
   tcase_add_test (tc, test_threads);
+  tcase_add_test (tc, test_languages);
+  tcase_add_test (tc, test_voices);
+  tcase_add_test (tc, test_split_sentences);
+  tcase_add_test (tc, test_long_text);
   suite_add_tcase (s, tc);
   return s;
 }

@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# th-say's files as other players see them: every format's audio decoded by ffmpeg
+# lasts the stream's duration within one frame (mp4mux 1.22's byte-swapped Opus
+# header lost 0.3 s); interrupts ("/stop", SIGUSR1) and SIGINT/SIGTERM leave valid
+# files; a failed run never touches an existing output; the speech of another TTS
+# (--audio with --timing, --transcript or word-only marks), longer or shorter than
+# its timing, never hangs.
+#   test-th-say-files.sh BUILD_ROOT SOURCE_ROOT
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/th-shell-env.sh" "$1"
+src=$2
+say=$build/tools/th-say
+db=$TH_DATABASE
+command -v ffmpeg >/dev/null || fail "ffmpeg missing (Debian package ffmpeg, scripts/debian-packages.txt)"
+
+# ffmpeg_audio FILE: seconds of audio ffmpeg decodes from FILE (fails on a bad file)
+ffmpeg_audio () {
+  ffmpeg -v error -i "$1" -f wav -y "$dir/decoded.wav" || fail "ffmpeg cannot decode $1"
+  python3 -c 'import sys, wave; w = wave.open(sys.argv[1]); print(w.getnframes() / w.getframerate())' "$dir/decoded.wav"
+}
+# video_seconds FILE: frames / frame rate (Matroska streams carry no duration)
+video_seconds () {
+  ffprobe -v error -select_streams v:0 -count_packets \
+    -show_entries stream=nb_read_packets,r_frame_rate -of csv=p=0 "$1" |
+    awk -F, '{ split($1, r, "/"); printf "%.4f\n", $2 * r[2] / r[1] }'
+}
+# within_frame FILE: ffmpeg's audio lasts as long as the video, within 1 frame (40 ms)
+within_frame () {
+  local a v
+  a=$(ffmpeg_audio "$1")
+  v=$(video_seconds "$1")
+  awk -v a="$a" -v v="$v" 'BEGIN { d = a - v; exit !(v > 0.5 && d < 0.04 && -d < 0.04) }' ||
+    fail "$1: ffmpeg decodes $a s of audio, the video lasts $v s"
+  echo "ok: $1: ffmpeg audio $a s, video $v s"
+}
+
+text="Hello, my name is Bob. Maybe we will meet at the bus stop."
+for ext in mp4 webm mkv mov; do
+  "$say" "$text" --database "$db" -o "$dir/out.$ext" >/dev/null
+  within_frame "$dir/out.$ext"
+done
+
+# a failed run leaves the existing output as it was, and no temporary
+echo "keep me" >"$dir/keep.mp4"
+python3 - "$db" "$dir/badbg.thdb" <<'EOF'
+import sys
+# corrupt bytes near the end of the file: the background frames (section 14)
+b = bytearray(open(sys.argv[1], "rb").read())
+for i in range(len(b) - 3000, len(b) - 2000):
+    b[i] ^= 0x5A
+open(sys.argv[2], "wb").write(b)
+EOF
+rc=0
+"$say" "$text" --database "$dir/badbg.thdb" -o "$dir/keep.mp4" 2>"$dir/err" >/dev/null || rc=$?
+[[ $rc == 1 ]] || fail "a damaged background frame exited $rc: $(cat "$dir/err")"
+grep -q "Damaged background frame" "$dir/err" || fail "no reason given: $(cat "$dir/err")"
+[[ $(cat "$dir/keep.mp4") == "keep me" ]] || fail "a failed run changed the existing output"
+! ls -a "$dir" | grep -q 'keep.mp4.tmp' || fail "a temporary was left: $(ls -a "$dir")"
+echo "ok: a damaged background frame: exit 1, the existing file untouched, no temporary"
+
+# live runs read from a FIFO held open on fd 3, so th-say is $! and nothing lingers
+live_start () { # OUTPUT ARGS...: th-say --live ARGS -o OUTPUT in the background
+  local out=$1
+  shift
+  rm -f "$dir/fifo"
+  mkfifo "$dir/fifo"
+  "$say" --live "$@" --database "$db" -o "$out" <"$dir/fifo" >/dev/null 2>"$dir/err" &
+  pid=$!
+  exec 3>"$dir/fifo"
+}
+live_end () { # the input ends; waits for th-say; sets rc
+  exec 3>&-
+  rc=0
+  wait "$pid" || rc=$?
+}
+
+# SIGTERM (and SIGINT) in the middle of a file: EOS, a finished file with what was said
+long="$text $text $text $text $text $text"
+for sig in TERM INT; do
+  live_start "$dir/sig$sig.mp4" "$long"
+  sleep 2.5
+  kill -"$sig" "$pid"
+  live_end
+  [[ $rc == $((128 + $(kill -l "$sig"))) ]] || fail "SIG$sig: exit $rc ($(cat "$dir/err"))"
+  [[ -s $dir/sig$sig.mp4 ]] || fail "SIG$sig: no file ($(cat "$dir/err"))"
+  within_frame "$dir/sig$sig.mp4"
+done
+
+# barge-in: "/stop" and SIGUSR1 in live mode drop what is being said and what was
+# not said yet; Matroska lost its header at the first interrupt (the flush reached
+# filesink, which truncates its file)
+for ext in mkv webm; do
+  live_start "$dir/stop.$ext"
+  printf '%s\n' "$long" >&3
+  sleep 1.2
+  printf '/stop\nAnd now something else.\n' >&3
+  sleep 0.5
+  live_end
+  [[ $rc == 0 ]] || fail "live /stop ($ext): exit $rc: $(cat "$dir/err")"
+  ! grep -q "before segment" "$dir/err" || fail "data before a segment after /stop: $(cat "$dir/err")"
+  a=$(ffmpeg_audio "$dir/stop.$ext")
+  awk -v a="$a" 'BEGIN { exit !(a > 1.5 && a < 5) }' || fail "/stop ($ext): $a s (not interrupted?)"
+  within_frame "$dir/stop.$ext"
+done
+live_start "$dir/usr1.mkv" "$long"
+sleep 1.5
+kill -USR1 "$pid"
+sleep 0.5
+live_end
+[[ $rc == 0 ]] || fail "SIGUSR1: exit $rc: $(cat "$dir/err")"
+a=$(ffmpeg_audio "$dir/usr1.mkv")
+awk -v a="$a" 'BEGIN { exit !(a > 1.2 && a < 4) }' || fail "SIGUSR1: $a s of audio (not interrupted?)"
+echo "ok: SIGUSR1 interrupts: $a s"
+
+# the speech of another TTS: espeak's own audio as a WAV, aligned to its transcript,
+# then 2 s longer and half as long as its timing (the longer hung with a 0-byte MP4)
+timeout 60 gst-launch-1.0 -q phonemesrc text="Hello there, my name is Bob." name=p p.audio ! \
+  audioconvert ! wavenc ! filesink location="$dir/speech.wav" p.phonemes ! fakesink
+"$build/tools/th-align" "$dir/speech.wav" -t "Hello there, my name is Bob." -o "$dir/speech.TextGrid" >/dev/null
+python3 - "$dir" <<'EOF'
+import sys, wave
+d = sys.argv[1]
+w = wave.open(d + "/speech.wav"); p = w.getparams(); data = w.readframes(w.getnframes())
+for name, frames in (("longer", data + b"\0" * (2 * p.framerate * p.sampwidth)),
+                     ("shorter", data[: len(data) // 2 // p.sampwidth * p.sampwidth])):
+    o = wave.open(d + "/speech-" + name + ".wav", "wb"); o.setparams(p); o.writeframes(frames); o.close()
+EOF
+"$say" --audio "$dir/speech.wav" --transcript "Hello there, my name is Bob." --database "$db" -o "$dir/tr.mp4" >/dev/null
+within_frame "$dir/tr.mp4"
+for ext in mp4 mkv; do
+  timeout 60 "$say" --audio "$dir/speech-longer.wav" --timing "$dir/speech.TextGrid" --database "$db" \
+    -o "$dir/longer.$ext" >/dev/null || fail "audio 2 s longer than its timing ($ext) did not end"
+  within_frame "$dir/longer.$ext"
+  v=$(video_seconds "$dir/longer.$ext")
+  awk -v v="$v" 'BEGIN { exit !(v > 3.4) }' || fail "longer audio: the video lasts only $v s"
+  timeout 60 "$say" --audio "$dir/speech-shorter.wav" --timing "$dir/speech.TextGrid" --database "$db" \
+    -o "$dir/shorter.$ext" >/dev/null || fail "audio shorter than its timing ($ext) did not end"
+  within_frame "$dir/shorter.$ext"
+done
+# word-only marks (Polly word marks, as a voice agent gets them): phonemes aligned inside
+python3 - "$dir/speech.TextGrid" "$dir/words.marks" <<'EOF'
+import re, sys
+# the word tier of the TextGrid as Polly word marks (time in ms, no visemes)
+tg = open(sys.argv[1]).read()
+words = tg[tg.index('name = "words"'):]
+out = []
+for xmin, text in re.findall(r'xmin = ([0-9.]+)\s+xmax = [0-9.]+\s+text = "([^"]*)"', words):
+    if text.strip() and text not in ("_", "sil"):
+        out.append('{"time":%d,"type":"word","start":0,"end":0,"value":"%s"}' % (float(xmin) * 1000, text))
+open(sys.argv[2], "w").write("\n".join(out) + "\n")
+EOF
+[[ $(wc -l <"$dir/words.marks") -ge 5 ]] || fail "no word marks made: $(cat "$dir/words.marks")"
+"$say" --audio "$dir/speech.wav" --timing "$dir/words.marks" --database "$db" -o "$dir/words.mkv" >/dev/null
+within_frame "$dir/words.mkv"
+echo "all th-say file checks ok"
