@@ -18,6 +18,7 @@ lib_sources = files(
   'th-timing-festival.c',
   'th-timing-grid.c',
   'th-timing-json.c',
+  'th-timing-json-check.c',
   'th-timing-readers.c',
 )
 
@@ -47,6 +48,11 @@ lib_deps += zlib_dep
 
 # mouth features of the analysis: PCA texture parameters, measured geometry
 lib_sources += files('th-mouth-features.c')
+
+# the compositor's pixel path over planes (mouthcompositor maps its frames into
+# them): mask, warp, colour space, colour and detail matching, blend; the rest mouth
+lib_sources += files('th-patch.c', 'th-warp.c', 'th-color.c', 'th-color-match.c',
+  'th-sharpness.c', 'th-blend.c', 'th-rest-unit.c')
 
 # training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights
 lib_sources += files('th-eval.c', 'th-pareto.c')
@@ -80,12 +86,16 @@ endif
 
 # Face finding, head-motion compensation and mouth extraction (OpenCV, C++ behind
 # th-mouth-track.h). Apart from libtalkinghead so that only the analysis links OpenCV.
+# The 68-point landmarks (dlib, th-landmarks.h) join it where dlib is found.
 have_mouth_track = opencv_dep.found()
+have_landmarks = have_mouth_track and dlib_dep.found()
 if have_mouth_track
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
-    dependencies : [glib_dep, opencv_dep],
+    have_landmarks ? files('th-landmarks.cpp') : [],
+    dependencies : [glib_dep, opencv_dep, dlib_dep],
     override_options : ['optimization=3'])
   th_mouth_track_dep = declare_dependency(link_with : th_mouth_track_lib,
     include_directories : include_directories('.'),
-    dependencies : [th_dep, opencv_dep])
+    compile_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
+    dependencies : [th_dep, opencv_dep, dlib_dep])
 endif
