@@ -89,7 +89,7 @@ set_voice_locked (const char *voice, GError **error)
   if (espeak_SetVoiceByName (voice) != EE_OK || (current = espeak_GetCurrentVoice ()) == NULL
       || current->languages == NULL || current->languages[0] == '\0') {
     g_set_error (error, TH_TTS_ERROR, TH_TTS_ERROR_VOICE,
-                 "espeak-ng has no language or voice \"%s\" (e.g. en, en-us, de, fr, es, "
+                 "espeak-ng has no voice \"%s\" (a language: en, en-us, de, fr, es, "
                  "cmn, ja; see espeak-ng --voices)", voice);
     return FALSE;
   }

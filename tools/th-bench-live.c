@@ -216,7 +216,7 @@ main (int argc, char **argv)
   g_autoptr (GOptionContext) ctx = g_option_context_new ("- live latency from say to the "
                                                          "first speaking frame");
   g_autoptr (GError) error = NULL;
-  g_autofree char *desc = NULL, *qdb = NULL;
+  GstElement *vq, *aq, *vsink, *asink;
   Bench b = { 0 };
   GstElement *units, *sink;
   GstPad *pad;
@@ -243,18 +243,30 @@ main (int argc, char **argv)
     g_printerr ("th-bench-live: no default speaker: %s\n", error->message);
     return 1;
   }
-  qdb = g_strescape (database, NULL);
-  desc = g_strdup_printf ("talkinghead name=th is-live=true database=\"%s\" "
-                          "th.video ! queue ! appsink name=v sync=true emit-signals=false "
-                          "th.audio ! queue ! fakesink sync=true", qdb);
-  b.pipeline = gst_parse_launch (desc, &error);
-  if (b.pipeline == NULL || error != NULL) {
-    g_printerr ("th-bench-live: %s\n", error ? error->message : "no pipeline");
+  /* built from elements: the database path goes into a property as it is (a
+   * launch description would need escaping, which breaks non-ASCII paths) */
+  b.pipeline = gst_pipeline_new ("th-bench-live");
+  b.head = gst_element_factory_make ("talkinghead", "th");
+  vq = gst_element_factory_make ("queue", NULL);
+  aq = gst_element_factory_make ("queue", NULL);
+  vsink = gst_element_factory_make ("appsink", "v");
+  asink = gst_element_factory_make ("fakesink", NULL);
+  if (!b.head || !vq || !aq || !vsink || !asink) {
+    g_printerr ("th-bench-live: an element is missing (talkinghead: is GST_PLUGIN_PATH set?)\n");
     return 1;
   }
+  g_object_set (b.head, "is-live", TRUE, "database", database, NULL);
+  g_object_set (vsink, "sync", TRUE, "emit-signals", FALSE, NULL);
+  g_object_set (asink, "sync", TRUE, NULL);
+  gst_bin_add_many (GST_BIN (b.pipeline), b.head, vq, aq, vsink, asink, NULL);
+  if (!gst_element_link_pads (b.head, "video", vq, "sink") || !gst_element_link (vq, vsink)
+      || !gst_element_link_pads (b.head, "audio", aq, "sink") || !gst_element_link (aq, asink)) {
+    g_printerr ("th-bench-live: cannot link the pipeline\n");
+    return 1;
+  }
+  gst_object_ref (b.head);
   g_mutex_init (&b.lock);
   b.loop = g_main_loop_new (NULL, FALSE);
-  b.head = gst_bin_get_by_name (GST_BIN (b.pipeline), "th");
   b.unit_pts = GST_CLOCK_TIME_NONE;
   gst_segment_init (&b.unit_segment, GST_FORMAT_TIME);
   units = find_child (GST_BIN (b.head), "unitselect");

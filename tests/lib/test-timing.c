@@ -1137,8 +1137,13 @@ START_TEST (test_roundtrip)
   assert_arrays_equal (t->words, from_grid->words, TRUE, ~(guint) TH_SEGMENT_STRESS);
   if (same_alphabet) {
     ck_assert_int_eq (from_grid->kind, t->kind);
-    ck_assert_int_eq (from_grid->alphabet, t->alphabet == TH_ALPHABET_ESPEAK
-                                               ? TH_ALPHABET_SAMPA : t->alphabet);
+    /* a TextGrid names no alphabet: espeak's symbols are guessed as espeak or
+     * as SAMPA, whichever knows more of them (the phonemes compare equal above) */
+    if (t->alphabet == TH_ALPHABET_ESPEAK)
+      ck_assert (from_grid->alphabet == TH_ALPHABET_ESPEAK
+                 || from_grid->alphabet == TH_ALPHABET_SAMPA);
+    else
+      ck_assert_int_eq (from_grid->alphabet, t->alphabet);
   }
 }
 END_TEST

@@ -59,6 +59,10 @@ expect 1 "Could not open the speaker database.*: .*3000" "$say" "Hello" --databa
 
 # --play without a display: a clear message (autovideosink picked DirectFB and crashed)
 expect 1 "no display.*use -o FILE" env -u DISPLAY -u WAYLAND_DISPLAY "$say" "Hello" --database "$db" --play
+expect 1 "no display.*use -o FILE" env -u DISPLAY -u WAYLAND_DISPLAY TH_DATABASE="$db" \
+  bash "$2/pipelines/window.sh" Hello
+expect 1 "no display.*use -o FILE" env -u DISPLAY -u WAYLAND_DISPLAY TH_DATABASE="$db" \
+  bash "$2/pipelines/live-stdin.sh" </dev/null
 
 # live: a line that is not UTF-8 is reported and skipped, the next one spoken
 printf 'Hello there.\n\xff\xfe broken\nGood bye.\n' |
