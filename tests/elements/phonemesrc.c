@@ -813,6 +813,18 @@ GST_START_TEST (test_live_interrupt)
   fail_unless (GST_BUFFER_FLAG_IS_SET (bufs->pdata[0], GST_BUFFER_FLAG_DISCONT));
   /* "Yes." is short */
   fail_unless (n_speech < RATE);
+  /* the applications are told: the long one interrupted, "Yes." not (the loop
+   * had taken the request off before it posted, so both said false) */
+  for (guint k = 0; k < 2; k++) {
+    GstMessage *msg = gst_bus_pop_filtered (f.bus, GST_MESSAGE_ELEMENT);
+    gboolean interrupted = !k;
+    fail_unless (msg != NULL);
+    fail_unless (gst_message_has_name (msg, "phonemesrc-utterance-end"));
+    fail_unless (gst_structure_get_boolean (gst_message_get_structure (msg), "interrupted",
+            &interrupted));
+    fail_unless_equals_int (interrupted, k == 0);
+    gst_message_unref (msg);
+  }
 
   /* then silence; an interrupt while idle does nothing */
   g_signal_emit_by_name (f.src, "interrupt");
