@@ -47,7 +47,7 @@ use_own_plugins (void)
 }
 
 typedef struct {
-  char *output, *database, *voice, *language, *audio, *timing, *transcript;
+  char *output, *database, *voice, *language, *audio, *timing, *transcript, *text_file;
   gboolean play, print_default, live;
   int rate;
 } Options;
@@ -62,6 +62,7 @@ options_clear (Options *o)
   g_free (o->audio);
   g_free (o->timing);
   g_free (o->transcript);
+  g_free (o->text_file);
 }
 
 static int
@@ -102,17 +103,51 @@ check_options (const Options *o, const char *text)
   return 0;
 }
 
-/* The words after the options, as one text; NULL when there are none. *STATUS:
- * an exit status when they are unusable. */
+/* The text of --text-file PATH ("-": stdin); NULL with an error. */
 static char *
-text_of (int argc, char **argv, int *status)
+read_text_file (const char *path, GError **error)
+{
+  char *text = NULL;
+
+  if (!g_str_equal (path, "-")) {
+    if (!g_file_get_contents (path, &text, NULL, error))
+      return NULL;
+  } else {
+    GString *in = g_string_new (NULL);
+    char chunk[65536];
+    size_t n;
+    while ((n = fread (chunk, 1, sizeof chunk, stdin)) > 0)
+      g_string_append_len (in, chunk, n);
+    text = g_string_free (in, FALSE);
+  }
+  return text;
+}
+
+/* The words after the options (or --text-file's), as one text; NULL when there
+ * are none. *STATUS: an exit status when they are unusable. */
+static char *
+text_of (int argc, char **argv, const char *text_file, int *status)
 {
   char *text;
 
   *status = 0;
-  if (argc < 2)
+  if (text_file) {
+    g_autoptr (GError) error = NULL;
+    if (argc >= 2) {
+      *status = usage_error ("give the text as words or as --text-file, not both");
+      return NULL;
+    }
+    text = read_text_file (text_file, &error);
+    if (!text) {
+      fprintf (stderr, "th-say: %s\n", error->message);
+      *status = 1;
+      return NULL;
+    }
+  } else if (argc < 2) {
     return NULL;
-  text = g_strjoinv (" ", argv + 1);
+  } else {
+    text = g_strjoinv (" ", argv + 1);
+  }
   if (!g_utf8_validate (text, -1, NULL)) {
     *status = usage_error ("the text is not UTF-8");
   } else if (*g_strstrip (text) == '\0') {
@@ -159,6 +194,8 @@ main (int argc, char **argv)
     { "output", 'o', 0, G_OPTION_ARG_FILENAME, &o.output,
       "Output file: .mp4 (H.264 + Opus), .webm (VP8 + Opus), .mkv, .mov (H.264 + PCM)", "FILE" },
     { "play", 0, 0, G_OPTION_ARG_NONE, &o.play, "Show it in a window instead", NULL },
+    { "text-file", 't', 0, G_OPTION_ARG_FILENAME, &o.text_file,
+      "Say the text of FILE (- for stdin), sentence by sentence: for long texts", "FILE" },
     { "database", 'd', 0, G_OPTION_ARG_FILENAME, &o.database,
       "Speaker database (default: the embedded synthetic speaker)", "DB" },
     { "language", 'l', 0, G_OPTION_ARG_STRING, &o.language,
@@ -210,7 +247,7 @@ main (int argc, char **argv)
     printf ("%s\n", path);
     return 0;
   }
-  text = text_of (argc, argv, &status);
+  text = text_of (argc, argv, o.text_file, &status);
   if (status || (status = check_options (&o, text)) != 0)
     goto out;
   voice = th_say_resolve_voice (o.language, o.voice, &error);

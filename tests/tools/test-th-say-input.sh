@@ -38,6 +38,15 @@ echo "ok: “東京” in Japanese, $d s"
 "$say" "你好" --voice cmn+m1 --database "$db" -o "$dir/nihao.mkv" >/dev/null
 echo "ok: --voice cmn+m1 “你好”"
 
+# a text from a file (or stdin), spoken sentence by sentence
+printf 'Ça va? Très bien.\nÀ bientôt!\n' >"$dir/texte été.txt"
+"$say" --text-file "$dir/texte été.txt" --language fr --database "$db" -o "$dir/file.webm" >/dev/null
+printf 'Hello there. Good bye.' | "$say" --text-file - --database "$db" -o "$dir/stdin.webm" >/dev/null
+d=$(seconds "$dir/file.webm")
+awk -v d="$d" 'BEGIN { exit !(d > 1.0) }' || fail "--text-file: only $d s"
+echo "ok: --text-file (a non-ASCII name, three sentences: $d s) and --text-file -"
+expect 2 "not both" "$say" "Hello" --text-file "$dir/texte été.txt" --database "$db" -o "$dir/x.mp4"
+
 # a quote in --voice is a voice name, not pipeline text
 expect 2 "unknown --voice" "$say" "Hello" --voice 'en" text="other words' --database "$db" -o "$dir/x.mp4"
 [[ ! -e $dir/x.mp4 ]] || fail "the injected voice made a file"
