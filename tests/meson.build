@@ -198,8 +198,9 @@ if is_variable('th_say') and is_variable('th_avcheck')
     env : shell_env, suite : 'pipelines', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe], is_parallel : false)
   if is_variable('th_record_synthetic')
+    # renders 3 clips and measures 4 times: minutes where many builds share two cores
     test('avcheck', find_program('tools/test-avcheck.sh'), args : [meson.project_build_root()],
-      env : shell_env, suite : 'tools', timeout : 180,
+      env : shell_env, suite : 'tools', timeout : 600,
       depends : [gst_plugin, th_avcheck, th_db_exe, th_record_synthetic])
   endif
   test('th-say', find_program('tools/test-th-say.sh'),
