@@ -19,6 +19,10 @@ lib_sources = files(
   'th-timing-grid.c',
   'th-timing-json.c',
   'th-timing-json-check.c',
+  'th-timing-vendor-json.c',
+  'th-timing-azure.c',
+  'th-timing-elevenlabs.c',
+  'th-timing-google.c',
   'th-timing-readers.c',
 )
 
@@ -56,6 +60,9 @@ lib_sources += files('th-patch.c', 'th-warp.c', 'th-color.c', 'th-color-match.c'
 
 # training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights
 lib_sources += files('th-eval.c', 'th-pareto.c')
+
+# realism measured on output video frames, and the machine Turing test's classifier
+lib_sources += files('th-realism.c', 'th-classifier.c')
 
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,

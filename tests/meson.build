@@ -24,6 +24,7 @@ lib_tests = {
   'db' : ['lib/test-db.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
+  'realism' : ['lib/test-realism.c'],
   'atomic-file' : ['lib/test-atomic-file.c'],
   'hostile' : ['lib/test-hostile.c'],
 }
@@ -33,6 +34,12 @@ foreach name, srcs : lib_tests
     dependencies : [th_dep, check_dep])
   test(name, exe, env : test_env, suite : 'lib', timeout : 300)
 endforeach
+
+# cloud TTS timings (Azure, ElevenLabs, Google); aligned inside the words where espeak-ng is
+test_timing_vendors = executable('test-timing-vendors', 'lib/test-timing-vendors.c',
+  dependencies : [th_dep, check_dep],
+  c_args : espeak_dep.found() ? ['-DTH_HAVE_ALIGN'] : [])
+test('timing-vendors', test_timing_vendors, env : test_env, suite : 'lib', timeout : 300)
 
 # The synthetic speaker: coarticulation always; speech, rendering and the
 # recording tool where espeak-ng, OSMesa and GStreamer are there.
@@ -218,4 +225,12 @@ if is_variable('th_say') and is_variable('th_avcheck')
       env : shell_env, suite : 'tools', timeout : 300, is_parallel : false,
       depends : [gst_plugin, th_say, th_avcheck, th_db_exe, th_align_exe])
   endif
+endif
+
+# th-eval --video: GRID clips rendered through the elements and measured with dlib's
+# landmarks against their recordings (TH_GRID_DIR; skipped without them)
+if is_variable('th_build_db') and have_landmarks and is_variable('th_say')
+  test('eval-video', find_program('tools/test-eval-video.sh'), args : [meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 600,
+    depends : [gst_plugin, th_build_db, th_eval_exe, th_db_exe])
 endif
