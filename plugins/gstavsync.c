@@ -18,9 +18,9 @@
  *   (silence before its first sample, or what lies before the first frame cut).
  * - Ending together: the EOS of the first stream to end is held back until the
  *   other ends, and the ended one is padded alongside the other as it goes on
- *   (so a muxer never waits for it); at the second EOS the shorter one is padded (silence, or the last frame
- *   repeated) up to the end of the longer one rounded up to a whole frame of the
- *   video's grid, and both end. Audio and video durations then differ by at most
+ *   (so a muxer never waits for it); at the second EOS the shorter one is padded
+ *   (silence, or the last frame repeated) up to the end of the longer one
+ *   rounded up to a whole frame of the video's grid, and both end. Audio and video durations then differ by at most
  *   half a frame.
  * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
  *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
