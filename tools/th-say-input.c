@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-input.c: th-say's language, voice, rate, database and speech timing. */
 #include "th-say-input.h"
 

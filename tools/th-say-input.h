@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-input.h: what th-say is told, checked before a pipeline starts.
  *
  * Exit statuses of th-say (documented in --help and the README): 2 when the

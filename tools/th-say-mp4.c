@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-mp4.c: the Opus header of an MP4 file, big-endian as the spec says. */
 #include "th-say-mp4.h"
 

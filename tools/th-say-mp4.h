@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-mp4.h: repairs GStreamer 1.22's Opus-in-MP4 header in place.
  *
  * mp4mux 1.22 writes the fields of the Opus specific box ("dOps", ISO/IEC

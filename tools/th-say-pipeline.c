@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-pipeline.c: talkinghead ! encoders ! muxer ! filesink, or a window. */
 #include "th-say-pipeline.h"
 

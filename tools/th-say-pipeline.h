@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-pipeline.h: th-say's pipelines, built from elements and properties.
  *
  * Never from a gst-launch description: user text, voice names and paths go into

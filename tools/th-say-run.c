@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-run.c: the main loop of th-say: bus, stdin (live), signals. */
 #include "th-say-run.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-say-run.h: running th-say's pipeline to its end.
  *
  * Live mode reads stdin line by line: each line is an utterance, "/stop" (or

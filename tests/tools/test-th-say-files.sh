@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # th-say's files as other players see them: every format's audio decoded by ffmpeg
 # lasts the stream's duration within one frame (mp4mux 1.22's byte-swapped Opus
 # header lost 0.3 s); interrupts ("/stop", SIGUSR1) and SIGINT/SIGTERM leave valid

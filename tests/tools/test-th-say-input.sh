@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # th-say's input as users give it: non-ASCII text and paths (output name, database
 # folder), a voice that tries to inject pipeline text, languages and voices
 # (unknown ones are an error, exit 2), --rate out of range, no display for --play,
