@@ -10,6 +10,7 @@ lib_sources = files(
   'th-search.c',
   'th-metrics.c',
   'th-av-offset.c',
+  'th-stream.c',
   'th-units-random.c',
   'th-units-open.c',
   'th-default-speaker.c',
