@@ -20,6 +20,8 @@ lib_sources = files(
   'th-timing-json.c',
   'th-timing-json-check.c',
   'th-timing-readers.c',
+  # the recordings folder of the analysis and the aligner
+  'th-recordings.c',
 )
 
 lib_deps = [glib_dep, json_dep, m_dep]
@@ -85,9 +87,13 @@ endif
 have_mouth_track = opencv_dep.found()
 have_landmarks = have_mouth_track and dlib_dep.found()
 if have_mouth_track
+  # with the analysis steps of th-build-db on top (th-analysis.h)
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
     have_landmarks ? files('th-landmarks.cpp') : [],
-    dependencies : [glib_dep, opencv_dep, dlib_dep],
+    'th-analysis-track.c', 'th-analysis-rest.c',
+    c_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
+    dependencies : [glib_dep, opencv_dep, dlib_dep, lib_deps],
+    include_directories : config_inc,
     override_options : ['optimization=3'])
   th_mouth_track_dep = declare_dependency(link_with : th_mouth_track_lib,
     include_directories : include_directories('.'),

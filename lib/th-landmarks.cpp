@@ -9,6 +9,7 @@
  * frame, in the predictor's own frame of reference). The cascade is dlib's. */
 #include "th-landmarks.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -337,4 +338,21 @@ th_lip_geometry (const ThLandmarks *lm, ThLipGeometry *geo)
   geo->center_x = (lm->x[48] + lm->x[54] + lm->x[60] + lm->x[64]) / 4;
   geo->center_y = (lm->y[48] + lm->y[54] + lm->y[60] + lm->y[64]) / 4;
   geo->angle = std::atan2 (lm->y[54] - lm->y[48], lm->x[54] - lm->x[48]);
+}
+
+extern "C" void
+th_landmarks_lip_box (const ThLandmarks *lm, ThRect *mouth)
+{
+  g_return_if_fail (lm != NULL && mouth != NULL);
+  float x0 = lm->x[48], x1 = x0, y0 = lm->y[48], y1 = y0;
+  for (int i = 49; i < 60; i++) {
+    x0 = std::min (x0, lm->x[i]);
+    x1 = std::max (x1, lm->x[i]);
+    y0 = std::min (y0, lm->y[i]);
+    y1 = std::max (y1, lm->y[i]);
+  }
+  mouth->x = x0 - 0.5f;
+  mouth->y = y0 - 0.5f;
+  mouth->w = x1 - x0 + 1;
+  mouth->h = y1 - y0 + 1;
 }

@@ -60,4 +60,8 @@ typedef struct {
 /* From points 48-67. */
 void th_lip_geometry (const ThLandmarks *lm, ThLipGeometry *geo);
 
+/* The box of the outer lip (points 48-59): the pixels that cover them, so its
+ * centre is the points' centre (a mouth box for th_mouth_reference_new). */
+void th_landmarks_lip_box (const ThLandmarks *lm, ThRect *mouth);
+
 G_END_DECLS

@@ -573,6 +573,6 @@ th_mouth_extract (const guint8 *rgb, guint width, guint height, const float plac
   cv::Mat m = (cv::Mat_<double> (2, 3) << p[0], p[1], p[2], p[3], p[4], p[5]);
   cv::Mat dst ((int) out_h, (int) out_w, CV_8UC3, out);
   cv::warpAffine (rgb_mat (rgb, width, height), dst, m, dst.size (),
-                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+                  cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
   return TRUE;
 }

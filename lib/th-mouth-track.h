@@ -128,7 +128,9 @@ gboolean th_mouth_tracker_process (ThMouthTracker *tracker, const guint8 *rgb,
                                    GError **error);
 
 /* Cuts the OUT_W x OUT_H image at PLACEMENT (mouth image -> frame) out of RGB
- * (bilinear; pixels outside the frame replicate the border). */
+ * (bicubic, so a mouth stored at the recording's scale keeps its sharpness: the
+ * one resampling between recording and database; pixels outside the frame
+ * replicate the border). */
 gboolean th_mouth_extract (const guint8 *rgb, guint width, guint height,
                            const float placement[6], guint out_w, guint out_h,
                            guint8 *out, GError **error);

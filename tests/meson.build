@@ -107,7 +107,7 @@ if is_variable('th_build_db')
   build_db_env.set('TH_BUILD_DB', th_build_db.full_path())
   exe = executable('test-build-db', 'tools/test-build-db.c',
     include_directories : include_directories('lib'),
-    dependencies : [th_dep, check_dep])
+    dependencies : [th_mouth_track_dep, check_dep])
   test('build-db', exe, env : build_db_env, suite : 'tools', timeout : 900,
     depends : th_build_db)
 endif

@@ -19,37 +19,9 @@
 
 #include "th-align.h"
 #include "th-media-audio.h"
+#include "th-recordings.h"
 
 #define ALIGN_RATE 16000
-
-/* ---- transcripts ------------------------------------------------------------ */
-
-/* id -> text of a transcripts.tsv (a header line "id<TAB>..." is skipped). */
-static GHashTable *
-read_transcripts (const char *path, GPtrArray *order, GError **error)
-{
-  g_autofree char *data = NULL;
-  g_auto (GStrv) lines = NULL;
-  GHashTable *t;
-
-  if (!g_file_get_contents (path, &data, NULL, error))
-    return NULL;
-  t = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, g_free);
-  lines = g_strsplit (data, "\n", -1);
-  for (guint i = 0; lines[i]; i++) {
-    char *line = g_strstrip (lines[i]);
-    char *tab = strchr (line, '\t');
-    if (*line == '\0' || *line == '#' || tab == NULL)
-      continue;
-    *tab = '\0';
-    if (i == 0 && g_strcmp0 (g_strstrip (line), "id") == 0)
-      continue;
-    if (order && !g_hash_table_contains (t, line))
-      g_ptr_array_add (order, g_strdup (line));
-    g_hash_table_replace (t, g_strdup (g_strstrip (line)), g_strdup (g_strstrip (tab + 1)));
-  }
-  return t;
-}
 
 static char *
 basename_id (const char *path)
@@ -99,21 +71,6 @@ typedef struct {
   gboolean progress;
 } Eval;
 
-static gboolean
-is_media_name (const char *name)
-{
-  static const char *const skip[] = { "tsv", "txt", "md", "textgrid", "align", "json", "lab",
-                                      "log", "csv", NULL };
-  const char *dot = strrchr (name, '.');
-
-  if (dot == NULL || name[0] == '.')
-    return FALSE;
-  for (guint i = 0; skip[i]; i++)
-    if (g_ascii_strcasecmp (dot + 1, skip[i]) == 0)
-      return FALSE;
-  return TRUE;
-}
-
 /* id -> path of the files in DIR (the first name wins). */
 static void
 index_dir (const char *dir, gboolean media, GHashTable *into)
@@ -126,7 +83,7 @@ index_dir (const char *dir, gboolean media, GHashTable *into)
   while ((name = g_dir_read_name (d))) {
     g_autofree char *path = g_build_filename (dir, name, NULL);
     char *id;
-    if (name[0] == '.' || (media && !is_media_name (name)) ||
+    if (name[0] == '.' || (media && !th_recordings_is_media (name)) ||
         !g_file_test (path, G_FILE_TEST_IS_REGULAR))
       continue;
     id = basename_id (name);
@@ -229,7 +186,7 @@ eval_dir (const char *dir, const ThAlignOptions *opts, guint limit, guint thread
   double wall;
   guint no_truth = 0;
 
-  texts = read_transcripts (tsv, order, &error);
+  texts = th_recordings_read_transcripts (tsv, order, &error);
   if (texts == NULL) {
     fprintf (stderr, "th-align: %s\n", error->message);
     return 1;
@@ -375,7 +332,7 @@ main (int argc, char **argv)
   }
   if (transcripts) {
     g_autofree char *id = basename_id (argv[1]);
-    table = read_transcripts (transcripts, NULL, &error);
+    table = th_recordings_read_transcripts (transcripts, NULL, &error);
     if (table == NULL) {
       fprintf (stderr, "th-align: %s\n", error->message);
       return 1;

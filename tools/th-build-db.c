@@ -36,13 +36,16 @@
 #include <gst/gst.h>
 
 #include "th-align.h"
+#include "th-analysis.h"
 #include "th-atomic-file.h"
 #include "th-db.h"
+#include "th-landmarks.h"
 #include "th-media-audio.h"
 #include "th-media-video.h"
 #include "th-metrics.h"
 #include "th-mouth-features.h"
 #include "th-mouth-track.h"
+#include "th-recordings.h"
 #include "th-timing.h"
 #include "th-tts.h"
 #include "th-units.h"
@@ -50,6 +53,12 @@
 #define AUDIO_RATE 16000
 /* a clip whose registration fails on more frames than this is dropped */
 #define MAX_LOST_FRACTION 0.2
+/* a mouth is closed at or below this fraction of its clip's opening range (as
+ * th-avcheck measures an output) */
+#define CLOSED_FRACTION 0.15f
+/* a rest run shorter than this (0.32 s at 25 frames/s) is no background track:
+ * then the reference clip is, as without landmarks */
+#define MIN_REST_FRAMES 8
 /* mouth-plane points (cm) whose placement is compared with the truth */
 static const float truth_points[][2] = {
   { -2.5f, -1.f }, { 0.f, -1.f }, { 2.5f, -1.f },
@@ -57,11 +66,6 @@ static const float truth_points[][2] = {
   { -2.5f, 1.f }, { 0.f, 1.f }, { 2.5f, 1.f },
 };
 #define N_TRUTH_POINTS G_N_ELEMENTS (truth_points)
-
-static const char *const video_exts[] = { "mkv", "mpg", "mpeg", "mp4", "avi", "webm",
-                                          "mov", "ogv", "ogg", NULL };
-static const char *const align_exts[] = { "TextGrid", "textgrid", "lab", "json", "align",
-                                          "marks", "seg", NULL };
 
 typedef struct {
   gboolean have;
@@ -76,7 +80,7 @@ typedef struct {
   char *video;            /* path or NULL */
   char *align;            /* path or NULL */
   char *truth;            /* path or NULL */
-  const char *transcript; /* owned by the transcripts table, or NULL */
+  const char *transcript; /* owned by the recordings, or NULL */
   gboolean held_out;
   gboolean background;
 
@@ -92,15 +96,30 @@ typedef struct {
   float *placements;      /* n_frames * 6 */
   guint8 *frames;         /* background clips: the frames */
   guint width, height;
-  guint lost;
+  guint lost, landmark_failures;
+  float scale;            /* frame pixels per mouth-image pixel */
   double seconds, align_s, video_s;
   Truth t;
   ThTiming *timing;
 } Clip;
 
+/* The background track cut from a clip's silent, closed frames. */
+typedef struct {
+  guint clip;             /* index, G_MAXUINT: none yet */
+  guint first, n;         /* frames of that clip */
+  guint8 *frames;         /* n frames, RGB */
+  float *placements;      /* n x 6 */
+} RestRun;
+
 typedef struct {
   const char *dir;
   ThMouthReference *ref;
+  const char *shape_model; /* dlib model: landmarks on; NULL: image geometry only */
+  ThRect ref_face;         /* landmark face box in the reference frame */
+  float lip_thickness;     /* its closed lips' outer height, pixels */
+  gboolean background_given;
+  gboolean size_given;     /* --mouth-size: else the recording's scale */
+  RestRun rest;            /* under LOCK */
   ThRect roi;
   gboolean have_roi;
   guint mouth_w, mouth_h, texture_factor, texture_dim;
@@ -125,99 +144,6 @@ truth_clear (Truth *t)
 }
 
 /* ---- inputs ---------------------------------------------------------------- */
-
-static GHashTable *
-read_transcripts (const char *path, GError **error)
-{
-  g_autofree char *data = NULL;
-  g_auto (GStrv) lines = NULL;
-  GHashTable *t;
-
-  if (!g_file_get_contents (path, &data, NULL, error))
-    return NULL;
-  t = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, g_free);
-  lines = g_strsplit (data, "\n", -1);
-  for (guint i = 0; lines[i]; i++) {
-    char *line = lines[i];
-    char *tab = strchr (line, '\t');
-    if (tab == NULL || *line == '#')
-      continue;
-    *tab = '\0';
-    g_strstrip (line);
-    if (i == 0 && g_strcmp0 (line, "id") == 0)
-      continue;
-    if (*line != '\0')
-      g_hash_table_replace (t, g_strdup (line), g_strdup (g_strstrip (tab + 1)));
-  }
-  return t;
-}
-
-static char *
-find_with_ext (const char *dir, const char *id, const char *const *exts)
-{
-  for (guint i = 0; exts[i]; i++) {
-    char *p = g_strdup_printf ("%s/%s.%s", dir, id, exts[i]);
-    if (g_file_test (p, G_FILE_TEST_IS_REGULAR))
-      return p;
-    g_free (p);
-  }
-  return NULL;
-}
-
-static gboolean
-has_video_ext (const char *name, char **id)
-{
-  const char *dot = strrchr (name, '.');
-  if (dot == NULL || dot == name)
-    return FALSE;
-  for (guint i = 0; video_exts[i]; i++)
-    if (g_ascii_strcasecmp (dot + 1, video_exts[i]) == 0) {
-      *id = g_strndup (name, dot - name);
-      return TRUE;
-    }
-  return FALSE;
-}
-
-static gint
-cmp_str (gconstpointer a, gconstpointer b)
-{
-  return strcmp (*(char *const *) a, *(char *const *) b);
-}
-
-/* Every ID with a video in DIR or DIR/video, plus transcript ids without one. */
-static GPtrArray *
-list_ids (const char *dir, GHashTable *transcripts, GHashTable *videos)
-{
-  GPtrArray *ids = g_ptr_array_new_with_free_func (g_free);
-  const char *subs[] = { "", "/video" };
-
-  for (guint s = 0; s < G_N_ELEMENTS (subs); s++) {
-    g_autofree char *d = g_strconcat (dir, subs[s], NULL);
-    g_autoptr (GDir) gd = g_dir_open (d, 0, NULL);
-    const char *name;
-    if (gd == NULL)
-      continue;
-    while ((name = g_dir_read_name (gd)) != NULL) {
-      char *id = NULL;
-      if (has_video_ext (name, &id) && !g_hash_table_contains (videos, id)) {
-        g_hash_table_insert (videos, id, g_build_filename (d, name, NULL));
-        g_ptr_array_add (ids, g_strdup (id));
-      } else {
-        g_free (id);
-      }
-    }
-  }
-  if (transcripts != NULL) {
-    GHashTableIter it;
-    gpointer key;
-    g_hash_table_iter_init (&it, transcripts);
-    while (g_hash_table_iter_next (&it, &key, NULL))
-      if (!g_hash_table_contains (videos, key))
-        g_ptr_array_add (ids, g_strdup (key));
-  }
-  g_ptr_array_sort (ids, cmp_str);
-  return ids;
-}
 
 static gboolean
 read_truth (const char *path, Truth *t, GError **error)
@@ -356,13 +282,45 @@ clip_timing (Build *b, Clip *c, GError **error)
 typedef struct {
   Build *b;
   Clip *c;
-  ThMouthTracker *tracker;
-  GArray *mouths, *texture, *geometry, *placements;
-  GByteArray *frames;
-  float *tex;
-  guint8 *mouth;
+  ThClipAnalysis *analysis;
+  ThLandmarker *lm;        /* this thread's, or NULL */
+  const ThTiming *timing;
+  guint8 *phonemes;        /* per frame, sampled as far as n_phonemes */
+  guint n_phonemes;
+  GByteArray *frames;      /* background clips: every frame */
+  GByteArray *silent;      /* other clips: the silent frames (rest-run candidates) */
+  GArray *silent_index;    /* guint: which frames SILENT holds */
   gboolean started;
 } ClipRun;
+
+/* The first frame's face: the lips' box of the landmarks (or the Haar face without
+ * them) turned into the registered face region, as for the reference. */
+static gboolean
+clip_face (ClipRun *r, const guint8 *rgb, guint width, guint height, ThRect *face,
+           GError **error)
+{
+  if (r->lm != NULL) {
+    ThLandmarks pts;
+    ThRect mouth;
+    if (!th_landmarker_detect (r->lm, rgb, width, height, NULL, &pts, error))
+      return FALSE;
+    th_landmarks_lip_box (&pts, &mouth);
+    th_mouth_face_from_mouth (&mouth, width, height, face);
+    return TRUE;
+  }
+  return th_mouth_find_face (rgb, width, height, NULL, face, NULL, error);
+}
+
+static gboolean
+frame_is_silent (ClipRun *r, const ThMediaVideoInfo *info, guint index)
+{
+  if (index >= r->n_phonemes) {
+    g_free (r->phonemes);
+    r->n_phonemes = index + 256;
+    r->phonemes = th_timing_sample_frames (r->timing, info->fps_n, info->fps_d, r->n_phonemes);
+  }
+  return r->phonemes[index] == TH_PH_SIL;
+}
 
 static gboolean
 on_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb, gpointer user_data,
@@ -371,9 +329,7 @@ on_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb, gpointer
   ClipRun *r = user_data;
   Build *b = r->b;
   Clip *c = r->c;
-  float placement[6];
-  ThMouthGeometry g;
-  GError *err = NULL;
+  gsize frame_bytes = (gsize) info->width * info->height * 3;
 
   if (!r->started) {
     ThRect face;
@@ -384,45 +340,66 @@ on_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb, gpointer
       th_mouth_face_from_mouth (&c->t.mouth0, info->width, info->height, &face);
       facep = &face;
     } else if (!b->have_roi) {
-      if (!th_mouth_find_face (rgb, info->width, info->height, NULL, &face, NULL, error))
+      if (!clip_face (r, rgb, info->width, info->height, &face, error))
         return FALSE;
       facep = &face;
     }
-    th_mouth_tracker_start (r->tracker, facep);
+    th_clip_analysis_start (r->analysis, facep);
     r->started = TRUE;
   }
-  if (!th_mouth_tracker_process (r->tracker, rgb, info->width, info->height, NULL, placement,
-                                 r->mouth, NULL, &err)) {
-    if (err->domain == TH_MOUTH_TRACK_ERROR && err->code == TH_MOUTH_TRACK_ERROR_LOST) {
-      c->lost++;
-      g_clear_error (&err);
-    } else {
-      g_propagate_error (error, err);
-      return FALSE;
-    }
-  }
-  th_mouth_geometry_measure (r->mouth, b->mouth_w, b->mouth_h, NULL, &g);
-  th_mouth_texture_vector (r->mouth, b->mouth_w, b->mouth_h, b->texture_factor, r->tex);
-  g_array_append_vals (r->mouths, r->mouth, (guint) b->mouth_w * b->mouth_h * 3);
-  g_array_append_vals (r->texture, r->tex, b->texture_dim);
-  {
-    float gv[4] = { g.opening, g.width, g.inner_area, g.teeth_area };
-    g_array_append_vals (r->geometry, gv, 4);
-  }
-  g_array_append_vals (r->placements, placement, 6);
+  if (!th_clip_analysis_push (r->analysis, rgb, info->width, info->height, error))
+    return FALSE;
   if (r->frames != NULL)
-    g_byte_array_append (r->frames, rgb, (guint) info->width * info->height * 3);
-  (void) index;
+    g_byte_array_append (r->frames, rgb, (guint) frame_bytes);
+  else if (r->silent != NULL && info->fps_n > 0 && frame_is_silent (r, info, index)) {
+    g_byte_array_append (r->silent, rgb, (guint) frame_bytes);
+    g_array_append_val (r->silent_index, index);
+  }
   return TRUE;
 }
 
+/* Offers the clip's longest silent, closed run to the background track: the
+ * longest over all clips wins, the earlier clip on a tie (so the choice does not
+ * depend on which thread finished first). */
+static void
+offer_rest_run (Build *b, Clip *c, guint clip_index, ClipRun *r)
+{
+  guint first = 0, n;
+  gsize fb = (gsize) c->width * c->height * 3;
+  guint k0 = 0;
+
+  if (r->silent == NULL || r->silent_index->len == 0)
+    return;
+  n = th_analysis_rest_run (c->phonemes, c->geometry + TH_DB_GEOMETRY_OPENING,
+                            TH_ANALYSIS_N_GEOMETRY, c->n_frames, CLOSED_FRACTION, &first);
+  if (n == 0)
+    return;
+  /* the kept frames hold every silent frame, in order: find the run's first */
+  while (k0 < r->silent_index->len && g_array_index (r->silent_index, guint, k0) != first)
+    k0++;
+  if (k0 + n > r->silent_index->len)
+    return;
+  g_mutex_lock (&b->lock);
+  if (n > b->rest.n || (n == b->rest.n && clip_index < b->rest.clip)) {
+    g_free (b->rest.frames);
+    g_free (b->rest.placements);
+    b->rest.clip = clip_index;
+    b->rest.first = first;
+    b->rest.n = n;
+    b->rest.frames = g_memdup2 (r->silent->data + k0 * fb, n * fb);
+    b->rest.placements = g_memdup2 (c->placements + 6 * first, sizeof (float) * 6 * n);
+  }
+  g_mutex_unlock (&b->lock);
+}
+
 static gboolean
-analyse_clip (Build *b, Clip *c, GError **error)
+analyse_clip (Build *b, Clip *c, guint clip_index, ThLandmarker *lm, GError **error)
 {
   g_autoptr (ThTiming) timing = NULL;
   ThMediaVideoInfo info;
   guint n_frames = 0;
   ClipRun r = { 0 };
+  ThClipResult res = { 0 };
   gboolean ok;
   gint64 t0 = g_get_monotonic_time ();
 
@@ -444,52 +421,61 @@ analyse_clip (Build *b, Clip *c, GError **error)
 
   r.b = b;
   r.c = c;
-  r.tracker = th_mouth_tracker_new (b->ref);
-  r.mouths = g_array_new (FALSE, FALSE, 1);
-  r.texture = g_array_new (FALSE, FALSE, sizeof (float));
-  r.geometry = g_array_new (FALSE, FALSE, sizeof (float));
-  r.placements = g_array_new (FALSE, FALSE, sizeof (float));
+  r.lm = lm;
+  r.timing = timing;
+  r.analysis = th_clip_analysis_new (b->ref, lm, lm ? &b->ref_face : NULL, b->lip_thickness,
+                                     b->texture_factor);
   r.frames = c->background ? g_byte_array_new () : NULL;
-  r.tex = g_new (float, b->texture_dim);
-  r.mouth = g_malloc ((gsize) b->mouth_w * b->mouth_h * 3);
+  if (!c->background && !b->background_given) {
+    r.silent = g_byte_array_new ();
+    r.silent_index = g_array_new (FALSE, FALSE, sizeof (guint));
+  }
   ok = th_media_video_foreach (c->video, on_frame, &r, &info, &n_frames, error);
-  th_mouth_tracker_free (r.tracker);
-  g_free (r.tex);
-  g_free (r.mouth);
+  th_clip_analysis_finish (r.analysis, &res);
+  th_clip_analysis_free (r.analysis);
+  g_free (r.phonemes);
+  c->lost = res.lost;
+  c->landmark_failures = res.landmark_failures;
   if (ok && c->lost > MAX_LOST_FRACTION * n_frames) {
     g_set_error (error, TH_MOUTH_TRACK_ERROR, TH_MOUTH_TRACK_ERROR_LOST,
                  "head tracking lost on %u of %u frames", c->lost, n_frames);
     ok = FALSE;
   }
-  if (!ok) {
-    g_array_free (r.mouths, TRUE);
-    g_array_free (r.texture, TRUE);
-    g_array_free (r.geometry, TRUE);
-    g_array_free (r.placements, TRUE);
-    if (r.frames)
-      g_byte_array_free (r.frames, TRUE);
-    return FALSE;
+  if (ok) {
+    c->n_frames = n_frames;
+    c->fps_n = info.fps_n;
+    c->fps_d = info.fps_d;
+    c->phonemes = th_timing_sample_frames (timing, info.fps_n, info.fps_d, n_frames);
+    c->mouths = g_steal_pointer (&res.mouths);
+    c->texture = g_steal_pointer (&res.texture);
+    c->geometry = g_steal_pointer (&res.geometry);
+    c->placements = g_steal_pointer (&res.placements);
+    c->scale = res.scale;
+    c->frames = r.frames ? g_byte_array_free (g_steal_pointer (&r.frames), FALSE) : NULL;
+    c->timing = g_steal_pointer (&timing);
+    offer_rest_run (b, c, clip_index, &r);
+    c->seconds = (g_get_monotonic_time () - t0) / 1e6;
+    c->video_s = c->seconds - c->align_s;
   }
-  c->n_frames = n_frames;
-  c->fps_n = info.fps_n;
-  c->fps_d = info.fps_d;
-  c->phonemes = th_timing_sample_frames (timing, info.fps_n, info.fps_d, n_frames);
-  c->mouths = (guint8 *) g_array_free (r.mouths, FALSE);
-  c->texture = (float *) g_array_free (r.texture, FALSE);
-  c->geometry = (float *) g_array_free (r.geometry, FALSE);
-  c->placements = (float *) g_array_free (r.placements, FALSE);
-  c->frames = r.frames ? g_byte_array_free (r.frames, FALSE) : NULL;
-  c->timing = g_steal_pointer (&timing);
-  c->seconds = (g_get_monotonic_time () - t0) / 1e6;
-  c->video_s = c->seconds - c->align_s;
-  return TRUE;
+  th_clip_result_clear (&res);
+  if (r.frames)
+    g_byte_array_free (r.frames, TRUE);
+  if (r.silent)
+    g_byte_array_free (r.silent, TRUE);
+  if (r.silent_index)
+    g_array_free (r.silent_index, TRUE);
+  return ok;
 }
 
 static gpointer
 worker (gpointer user_data)
 {
   Build *b = user_data;
+  g_autoptr (ThLandmarker) lm = NULL;
 
+  /* the model was loaded once by main: this only makes the thread's detector */
+  if (b->shape_model != NULL)
+    lm = th_landmarker_new (b->shape_model, NULL);
   for (;;) {
     guint i = (guint) g_atomic_int_add (&b->next, 1);
     Clip *c;
@@ -497,7 +483,7 @@ worker (gpointer user_data)
     if (i >= b->n_clips)
       break;
     c = &b->clips[i];
-    c->ok = analyse_clip (b, c, &err);
+    c->ok = analyse_clip (b, c, i, lm, &err);
     if (!c->ok) {
       c->error = g_strdup (err ? err->message : "failed");
       g_clear_error (&err);
@@ -527,14 +513,33 @@ first_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb,
   return TRUE;
 }
 
+/* Mouth images at the recording's own scale: the window (window_scale mouth widths)
+ * maps onto about as many mouth-image pixels, so compositing back is close to
+ * 1:1 and the mouth is resampled once. Width a multiple of 8 in 32..256, height
+ * 3/4 of it (a multiple of 4). */
+static void
+mouth_size_for (const ThRect *mouth, ThMouthTrackParams *p)
+{
+  double w = p->window_scale * mouth->w;
+  guint mw = (guint) CLAMP (8 * lround (w / 8), 32, 256);
+  p->mouth_width = mw;
+  p->mouth_height = (guint) MAX (16, 4 * lround (0.75 * mw / 4));
+}
+
 /* The reference: the first frame of clip C, its face and mouth from the ROI, the
- * synthetic hint or the Haar cascade. */
+ * synthetic hint, the landmarks (the lips' box) or the Haar cascade. With
+ * landmarks the reference frame's landmark face box is kept: every frame's points
+ * are predicted in it, carried by the head motion. */
 static ThMouthReference *
-make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, GError **error)
+make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, ThLandmarker *lm,
+                GError **error)
 {
   ThMediaVideo v = { 0 };
   ThRect face, mouth;
   ThMouthReference *ref = NULL;
+  ThMouthTrackParams p = *params;
+  ThLandmarks pts;
+  const char *how;
 
   if (c->video == NULL || c->transcript == NULL) {
     g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_FOUND, "%s: %s missing", c->id,
@@ -545,23 +550,43 @@ make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, GError **er
     goto out;
   if (c->truth != NULL && !c->t.have && !read_truth (c->truth, &c->t, error))
     goto out;
+  if (lm != NULL) {
+    if (!th_landmarker_detect (lm, v.rgb, v.info.width, v.info.height, NULL, &pts, error)) {
+      g_prefix_error (error, "%s frame 0: ", c->id);
+      goto out;
+    }
+    b->ref_face = pts.face;
+    {
+      ThLipGeometry lip;
+      th_lip_geometry (&pts, &lip);
+      b->lip_thickness = MAX (0.f, lip.outer_gap - lip.inner_gap);
+    }
+  }
   if (b->have_roi) {
     mouth = b->roi;
+    how = "--mouth-roi";
     th_mouth_face_from_mouth (&mouth, v.info.width, v.info.height, &face);
   } else if (c->t.have) {
     mouth = c->t.mouth0;
+    how = "truth hint";
     th_mouth_face_from_mouth (&mouth, v.info.width, v.info.height, &face);
-  } else if (!th_mouth_find_face (v.rgb, v.info.width, v.info.height, NULL, &face, &mouth,
-                                  error)) {
+  } else if (lm != NULL) {
+    th_landmarks_lip_box (&pts, &mouth);
+    how = "landmarks";
+    th_mouth_face_from_mouth (&mouth, v.info.width, v.info.height, &face);
+  } else if (th_mouth_find_face (v.rgb, v.info.width, v.info.height, NULL, &face, &mouth,
+                                 error)) {
+    how = "Haar cascade";
+  } else {
     g_prefix_error (error, "%s: ", c->id);
     goto out;
   }
-  ref = th_mouth_reference_new (params, v.rgb, v.info.width, v.info.height, &face, &mouth,
-                                error);
+  if (!b->size_given)
+    mouth_size_for (&mouth, &p);
+  ref = th_mouth_reference_new (&p, v.rgb, v.info.width, v.info.height, &face, &mouth, error);
   if (ref != NULL)
     g_print ("reference: %s frame 0, face %.0f,%.0f %.0fx%.0f, mouth %.1f,%.1f %.1fx%.1f (%s)\n",
-             c->id, face.x, face.y, face.w, face.h, mouth.x, mouth.y, mouth.w, mouth.h,
-             b->have_roi ? "--mouth-roi" : c->t.have ? "truth hint" : "Haar cascade");
+             c->id, face.x, face.y, face.w, face.h, mouth.x, mouth.y, mouth.w, mouth.h, how);
 out:
   g_free (v.rgb);
   return ref;
@@ -690,6 +715,9 @@ main (int argc, char **argv)
 {
   g_autofree char *out = NULL, *held_list = NULL, *roi_s = NULL, *size_s = NULL;
   g_autofree char *background = NULL, *motion_s = NULL, *write_align = NULL;
+  g_autofree char *shape_model = NULL;
+  gboolean no_landmarks = FALSE;
+  g_autoptr (ThLandmarker) main_lm = NULL;
   int held_n = 0, jobs = 2, max_clips = 0, texture_factor = 2;
   double variance = 0.9;
   gboolean quiet = FALSE;
@@ -702,11 +730,17 @@ main (int argc, char **argv)
     { "mouth-roi", 0, 0, G_OPTION_ARG_STRING, &roi_s,
       "the mouth (lips) box in the reference frame instead of face finding", "X,Y,W,H" },
     { "mouth-size", 0, 0, G_OPTION_ARG_STRING, &size_s,
-      "normalized mouth image size (default 64x48)", "WxH" },
+      "normalized mouth image size (default: the recording's scale, the window "
+      "1.6 mouth widths mapped 1:1)", "WxH" },
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "
-      "first clip)", "ID[,ID...]" },
+      "longest silent run with the mouth closed over all clips)", "ID[,ID...]" },
+    { "shape-model", 0, 0, G_OPTION_ARG_FILENAME, &shape_model,
+      "dlib 68-point shape predictor (default $TH_DLIB_SHAPE_MODEL or Debian "
+      "libdlib-data's)", "FILE" },
+    { "no-landmarks", 0, 0, G_OPTION_ARG_NONE, &no_landmarks,
+      "measure the lips on the mouth image (darkness threshold) instead of landmarks", NULL },
     { "motion", 0, 0, G_OPTION_ARG_STRING, &motion_s,
       "head motion model: euclidean (default), affine, translation", "MODEL" },
     { "variance", 0, 0, G_OPTION_ARG_DOUBLE, &variance,
@@ -722,9 +756,8 @@ main (int argc, char **argv)
   g_autoptr (GOptionContext) ctx =
       g_option_context_new ("RECORDINGS_DIR - build a speaker database from recordings");
   g_autoptr (GError) error = NULL;
-  g_autoptr (GHashTable) transcripts = NULL, videos = NULL, held = NULL, bg = NULL;
-  g_autoptr (GPtrArray) ids = NULL;
-  g_autofree char *tpath = NULL;
+  g_autoptr (GHashTable) held = NULL, bg = NULL;
+  g_autoptr (ThRecordings) recs = NULL;
   ThMouthTrackParams params;
   Build b = { 0 };
   GThread **threads;
@@ -756,6 +789,18 @@ main (int argc, char **argv)
     return 2;
   }
   b.have_roi = roi_s != NULL;
+  b.size_given = size_s != NULL;
+  b.background_given = background != NULL;
+  b.rest.clip = G_MAXUINT;
+  if (!no_landmarks) {
+    /* loaded once here (100 MB); the workers' landmarkers share it */
+    main_lm = th_landmarker_new (shape_model, &error);
+    if (main_lm == NULL) {
+      g_printerr ("th-build-db: %s (or --no-landmarks)\n", error->message);
+      return 1;
+    }
+    b.shape_model = shape_model ? shape_model : th_landmarks_default_model ();
+  }
   if (motion_s != NULL) {
     if (strcmp (motion_s, "affine") == 0)
       params.model = TH_MOTION_AFFINE;
@@ -786,27 +831,22 @@ main (int argc, char **argv)
   b.texture_dim = th_mouth_texture_dim (b.mouth_w, b.mouth_h, b.texture_factor);
   b.write_align = write_align;
   th_align_options_init (&b.align);
-  if (!g_file_test (b.dir, G_FILE_TEST_IS_DIR)) {
-    g_printerr ("th-build-db: %s is not a directory\n", b.dir);
-    return 1;
-  }
   if (write_align != NULL && g_mkdir_with_parents (write_align, 0755) != 0) {
     g_printerr ("th-build-db: cannot create %s: %s\n", write_align, g_strerror (errno));
     return 1;
   }
 
-  tpath = g_build_filename (b.dir, "transcripts.tsv", NULL);
-  transcripts = read_transcripts (tpath, &error);
-  if (transcripts == NULL) {
-    g_printerr ("th-build-db: %s (every clip will fail: transcript missing)\n",
-                error->message);
-    g_clear_error (&error);
+  recs = th_recordings_open (b.dir, &error);
+  if (recs == NULL) {
+    g_printerr ("th-build-db: %s\n", error->message);
+    return 1;
   }
-  videos = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, g_free);
-  ids = list_ids (b.dir, transcripts, videos);
-  if (max_clips > 0 && ids->len > (guint) max_clips)
-    g_ptr_array_set_size (ids, max_clips);
-  if (ids->len == 0) {
+  if (recs->transcripts_error != NULL)
+    g_printerr ("th-build-db: %s (every clip will fail: transcript missing)\n",
+                recs->transcripts_error);
+  if (max_clips > 0 && recs->items->len > (guint) max_clips)
+    g_ptr_array_set_size (recs->items, max_clips);
+  if (recs->items->len == 0) {
     g_printerr ("th-build-db: no recordings in %s\n", b.dir);
     return 1;
   }
@@ -834,20 +874,16 @@ main (int argc, char **argv)
         g_hash_table_add (bg, g_strdup (parts[i]));
   }
 
-  b.n_clips = ids->len;
+  b.n_clips = recs->items->len;
   b.clips = g_new0 (Clip, b.n_clips);
   for (guint i = 0; i < b.n_clips; i++) {
+    const ThRecording *rec = recs->items->pdata[i];
     Clip *c = &b.clips[i];
-    g_autofree char *adir = g_build_filename (b.dir, "align", NULL);
-    g_autofree char *tdir = g_build_filename (b.dir, "truth", NULL);
-    g_autofree char *truth = NULL;
-    c->id = g_strdup (ids->pdata[i]);
-    c->video = g_strdup (g_hash_table_lookup (videos, c->id));
-    c->align = find_with_ext (adir, c->id, align_exts);
-    truth = g_strdup_printf ("%s/%s.json", tdir, c->id);
-    if (g_file_test (truth, G_FILE_TEST_IS_REGULAR))
-      c->truth = g_steal_pointer (&truth);
-    c->transcript = transcripts ? g_hash_table_lookup (transcripts, c->id) : NULL;
+    c->id = g_strdup (rec->id);
+    c->video = g_strdup (rec->media);
+    c->align = g_strdup (rec->align);
+    c->truth = g_strdup (rec->truth);
+    c->transcript = rec->transcript;
     if (held_list != NULL)
       c->held_out = g_hash_table_contains (held, c->id);
     c->background = g_hash_table_contains (bg, c->id);
@@ -861,7 +897,7 @@ main (int argc, char **argv)
         continue;
       if (c->video == NULL || c->transcript == NULL)
         continue;
-      b.ref = make_reference (&b, c, &params, &error);
+      b.ref = make_reference (&b, c, &params, main_lm, &error);
       if (b.ref == NULL) {
         g_printerr ("th-build-db: no reference in %s: %s\n", c->id, error->message);
         g_clear_error (&error);
@@ -875,8 +911,13 @@ main (int argc, char **argv)
     g_printerr ("th-build-db: no clip gives a reference frame (face and mouth)\n");
     return 1;
   }
+  /* the reference clip keeps its frames: the background track when no rest run is
+   * found */
   if (background == NULL)
     b.clips[ref_index].background = TRUE;
+  b.mouth_w = th_mouth_reference_params (b.ref)->mouth_width;
+  b.mouth_h = th_mouth_reference_params (b.ref)->mouth_height;
+  b.texture_dim = th_mouth_texture_dim (b.mouth_w, b.mouth_h, b.texture_factor);
 
   /* analysis on JOBS threads, the progress line here */
   g_mutex_init (&b.lock);
@@ -962,6 +1003,7 @@ main (int argc, char **argv)
     gint64 t1 = g_get_monotonic_time ();
     Clip *rc = &b.clips[ref_index];
     Measures m = { 0 };
+    gboolean use_rest;
 
     for (guint i = 0; i < b.n_clips; i++) {
       Clip *c = &b.clips[i];
@@ -1052,7 +1094,24 @@ main (int argc, char **argv)
       }
     g_free (aw);
     g_free (aw_threads);
-    for (guint i = 0; i < b.n_clips && status == 0; i++) {
+    /* the background track: --background's clips; else the longest silent run with
+     * the mouth closed (the take's own speech never shows behind the composited
+     * mouth); else, when no run is long enough, the reference clip */
+    use_rest = !b.background_given && b.rest.n >= MIN_REST_FRAMES &&
+               b.rest.clip < b.n_clips && b.clips[b.rest.clip].ok;
+    if (use_rest) {
+      Clip *c = &b.clips[b.rest.clip];
+      for (guint f = 0; f < b.rest.n && status == 0; f++)
+        if (!th_db_writer_add_background_frame (writer, c->width, c->height,
+                                                b.rest.frames + (gsize) f * c->width * c->height * 3,
+                                                b.rest.placements + 6 * f, &error)) {
+          g_printerr ("th-build-db: background %s: %s\n", c->id, error->message);
+          status = 1;
+        } else {
+          n_bg++;
+        }
+    }
+    for (guint i = 0; i < b.n_clips && status == 0 && !use_rest; i++) {
       Clip *c = &b.clips[i];
       if (!c->ok || !c->background || c->frames == NULL)
         continue;
@@ -1107,6 +1166,36 @@ main (int argc, char **argv)
                "%u frames with failed registration\n",
                n_units, n_ok, n_held, n_bg, lost);
     }
+    {
+      ThClosure cl = { 0 };
+      double scale = 0;
+      guint lm_fail = 0;
+      g_autofree char *fail_s = NULL;
+      for (guint i = 0; i < b.n_clips; i++)
+        if (b.clips[i].ok) {
+          th_analysis_bilabial_closure (b.clips[i].phonemes,
+                                        b.clips[i].geometry + TH_DB_GEOMETRY_OPENING,
+                                        TH_ANALYSIS_N_GEOMETRY, b.clips[i].n_frames,
+                                        CLOSED_FRACTION, &cl);
+          scale += b.clips[i].scale / n_ok;
+          lm_fail += b.clips[i].landmark_failures;
+        }
+      (void) fail_s;
+      if (use_rest)
+        g_print ("background: %s frames %u-%u (%u frames: silent, mouth closed)\n",
+                 b.clips[b.rest.clip].id, b.rest.first, b.rest.first + b.rest.n - 1, b.rest.n);
+      else if (!b.background_given)
+        g_print ("background: %s, all frames (no silent run with the mouth closed of %d "
+                 "frames or more)\n", rc->id, MIN_REST_FRAMES);
+      g_print ("lips: %s%s; /p b m/ closed on %u of %u interior frames (%.1f%%; closed = "
+               "at most %.0f%% of the clip's opening range)\n",
+               b.shape_model ? "68-point landmarks" : "mouth image (darkness threshold)",
+               lm_fail ? (fail_s = g_strdup_printf (" (%u frames on the image: landmarks "
+                                                    "failed)", lm_fail)) : "",
+               cl.closed, cl.frames, cl.frames ? 100.0 * cl.closed / cl.frames : 0,
+               100 * CLOSED_FRACTION);
+      g_print ("mouth scale: %.3f recording pixels per mouth-image pixel\n", scale);
+    }
     g_print ("mouth images: %ux%u; texture PCA on %u values (luma /%d): %u components keep "
              "%.1f%% of the variance\n",
              b.mouth_w, b.mouth_h, b.texture_dim, texture_factor, pca->n_components,
@@ -1157,6 +1246,8 @@ main (int argc, char **argv)
 
 done:
   th_pca_free (pca);
+  g_free (b.rest.frames);
+  g_free (b.rest.placements);
   th_mouth_reference_unref (b.ref);
   for (guint i = 0; i < b.n_clips; i++)
     clip_clear (&b.clips[i]);

@@ -8,11 +8,13 @@
  * Am. 120(5), 2006, pp. 2421-2424, CC BY 4.0.
  */
 #include <glib/gstdio.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "th-analysis.h"
 #include "th-check.h"
 #include "th-db.h"
 #include "th-timing.h"
@@ -129,9 +131,17 @@ START_TEST (test_database)
   ck_assert_msg (db != NULL, "%s", error ? error->message : "");
   ck_assert_msg (th_db_verify (db, &error), "%s", error ? error->message : "");
   ck_assert_uint_eq (th_db_n_sequences (db), N_CLIPS);
+  /* mouth images at the recording's scale: the window of 1.6 lip widths (GRID's
+   * lips are about 40 px wide) mapped 1:1, a multiple of 8 wide, 3/4 as high */
   th_db_mouth_size (db, &w, &h);
-  ck_assert_uint_eq (w, 64);
-  ck_assert_uint_eq (h, 48);
+  ck_assert_msg (w % 8 == 0 && w >= 48 && w <= 88 && h == 4 * (guint) lround (0.75 * w / 4),
+                 "mouth images %ux%u", w, h);
+  {
+    const char *m = strstr (run_out, "mouth scale: ");
+    double scale = 0;
+    ck_assert_msg (m != NULL && sscanf (m, "mouth scale: %lf", &scale) == 1, "%s", run_out);
+    ck_assert_msg (scale > 0.9 && scale < 1.1, "%.3f recording pixels per mouth pixel", scale);
+  }
   img = g_malloc ((gsize) w * h * 3);
 
   for (guint c = 0; c < N_CLIPS; c++) {
@@ -204,23 +214,119 @@ START_TEST (test_database)
   /* one clip held out */
   ck_assert_uint_eq (th_db_n_selectable_units (db), total - 75);
 
-  /* the background track: the frames of the first clip, the mouth placed where
-   * GRID's README puts it (about (158, 213)) */
-  ck_assert_uint_eq (th_db_n_background_frames (db), 75);
+  /* the background track: the longest silent run with the mouth closed, the mouth
+   * placed where GRID's README puts it (about (158, 213)) */
   {
-    guint bw, bh;
-    th_db_background_size (db, &bw, &bh);
-    ck_assert_uint_eq (bw, 360);
-    ck_assert_uint_eq (bh, 288);
+    const char *m = strstr (run_out, "background: ");
+    char id[32];
+    guint a, b, n_bg = th_db_n_background_frames (db), first, n, seq;
+    float open[75], thr;
+    g_autofree guint8 *ph = g_new (guint8, 75);
+    ck_assert_msg (m != NULL && sscanf (m, "background: %31s frames %u-%u", id, &a, &b) == 3,
+                   "%s", run_out);
+    ck_assert_msg (b - a + 1 == n_bg && n_bg >= 8, "background %u-%u, %u frames", a, b, n_bg);
+    ck_assert_int_ge (th_db_find_sequence (db, id), 0);
+    seq = (guint) th_db_find_sequence (db, id);
+    th_db_sequence_units (db, seq, &first, &n);
+    for (guint i = 0; i < n; i++) {
+      float g[TH_DB_N_GEOMETRY];
+      ThDbUnit u;
+      th_db_unit_geometry (db, first + i, g);
+      th_db_get_unit (db, first + i, &u);
+      open[i] = g[TH_DB_GEOMETRY_OPENING];
+      ph[i] = u.phoneme;
+    }
+    thr = th_analysis_closed_threshold (open, n, 0.15f);
+    for (guint i = a; i <= b; i++)
+      ck_assert_msg (ph[i] == TH_PH_SIL && open[i] <= thr,
+                     "background frame %u of %s: %s, opening %.2f (closed <= %.2f)", i, id,
+                     th_phoneme_name (ph[i]), open[i], thr);
+    {
+      guint bw, bh;
+      th_db_background_size (db, &bw, &bh);
+      ck_assert_uint_eq (bw, 360);
+      ck_assert_uint_eq (bh, 288);
+    }
+    for (guint i = 0; i < n_bg; i++) {
+      float p[6], x, y;
+      th_db_background_placement (db, i, p);
+      x = p[0] * 0.5f * w + p[1] * 0.5f * h + p[2];
+      y = p[3] * 0.5f * w + p[4] * 0.5f * h + p[5];
+      ck_assert_msg (fabsf (x - 158) < 8 && fabsf (y - 213) < 8,
+                     "frame %u: mouth centre at (%.1f, %.1f)", i, x, y);
+    }
   }
-  for (guint i = 0; i < 75; i++) {
-    float p[6], x, y;
-    th_db_background_placement (db, i, p);
-    x = p[0] * 32 + p[1] * 24 + p[2];
-    y = p[3] * 32 + p[4] * 24 + p[5];
-    ck_assert_msg (fabsf (x - 158) < 8 && fabsf (y - 213) < 8,
-                   "frame %u: mouth centre at (%.1f, %.1f)", i, x, y);
+}
+END_TEST
+
+/* Runs th-build-db on the test's recordings with ARGS (after the directory and -o),
+ * ENV_SET ("NAME=value" or NULL) added; returns the exit status, *OUT the output. */
+static int
+run_build_db (const char *const *args, const char *env_set, const char *db, char **out)
+{
+  g_autoptr (GPtrArray) argv = g_ptr_array_new ();
+  g_auto (GStrv) env = g_get_environ ();
+  g_autofree char *o = NULL, *e = NULL;
+  g_autoptr (GError) error = NULL;
+  int status = -1;
+
+  g_ptr_array_add (argv, (gpointer) g_getenv ("TH_BUILD_DB"));
+  g_ptr_array_add (argv, work);
+  g_ptr_array_add (argv, "-o");
+  g_ptr_array_add (argv, (gpointer) db);
+  for (guint i = 0; args[i]; i++)
+    g_ptr_array_add (argv, (gpointer) args[i]);
+  g_ptr_array_add (argv, NULL);
+  if (env_set != NULL) {
+    g_auto (GStrv) kv = g_strsplit (env_set, "=", 2);
+    env = g_environ_setenv (env, kv[0], kv[1], TRUE);
   }
+  ck_assert_msg (g_spawn_sync (NULL, (char **) argv->pdata, env, G_SPAWN_DEFAULT, NULL, NULL,
+                               &o, &e, &status, &error), "%s", error ? error->message : "");
+  *out = g_strconcat (o, e, NULL);
+  return status;
+}
+
+/* the lips measured on GRID's small mouths: /p b m/ closed (the darkness threshold
+ * of the mouth image measured 25-39% here) */
+START_TEST (test_bilabials_closed)
+{
+  const char *m = strstr (run_out, "/p b m/ closed on ");
+  guint closed = 0, frames = 0;
+  ck_assert_msg (m != NULL && sscanf (m, "/p b m/ closed on %u of %u", &closed, &frames) == 2,
+                 "%s", run_out);
+  ck_assert_msg (strstr (run_out, "lips: 68-point landmarks") != NULL, "%s", run_out);
+  ck_assert_uint_ge (frames, 6);
+  ck_assert_msg (closed >= 0.75 * frames, "/p b m/ closed on %u of %u frames", closed, frames);
+}
+END_TEST
+
+/* a missing landmark model: which file, and how to install it */
+START_TEST (test_missing_model)
+{
+  g_autofree char *out = NULL, *db = g_build_filename (work, "none.thdb", NULL);
+  const char *args[] = { "--quiet", NULL };
+  int status = run_build_db (args, "TH_DLIB_SHAPE_MODEL=/nonexistent/sp68.dat", db, &out);
+  ck_assert_msg (WIFEXITED (status) && WEXITSTATUS (status) == 1, "status %d: %s", status, out);
+  ck_assert_msg (strstr (out, "/nonexistent/sp68.dat") != NULL &&
+                 strstr (out, "apt-get install libdlib-data") != NULL, "%s", out);
+  ck_assert (!g_file_test (db, G_FILE_TEST_EXISTS));
+}
+END_TEST
+
+/* --background still chooses the track: all frames of the named clip */
+START_TEST (test_background_override)
+{
+  g_autofree char *out = NULL, *db = g_build_filename (work, "bg.thdb", NULL);
+  const char *args[] = { "--quiet", "--max-clips", "1", "--background", "bbaf2n", NULL };
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThDb) d = NULL;
+  int status = run_build_db (args, NULL, db, &out);
+  ck_assert_msg (g_spawn_check_wait_status (status, NULL), "%s", out);
+  d = th_db_open (db, &error);
+  ck_assert_msg (d != NULL, "%s", error ? error->message : "");
+  ck_assert_uint_eq (th_db_n_background_frames (d), 75);
+  ck_assert_msg (strstr (out, "background: ") == NULL, "%s", out);
 }
 END_TEST
 
@@ -233,6 +339,9 @@ build_db_suite (void)
   tcase_add_unchecked_fixture (tc, setup_once, NULL);
   tcase_add_test (tc, test_runs_and_reports);
   tcase_add_test (tc, test_database);
+  tcase_add_test (tc, test_bilabials_closed);
+  tcase_add_test (tc, test_missing_model);
+  tcase_add_test (tc, test_background_override);
   suite_add_tcase (s, tc);
   return s;
 }

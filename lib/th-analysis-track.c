@@ -1,0 +1,189 @@
+/* th-analysis-track.c: one clip of the analysis, frame after frame (th-analysis.h). */
+#include "th-analysis.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "th-db.h"
+#include "th-mouth-features.h"
+#ifdef TH_HAVE_LANDMARKS
+#include "th-landmarks.h"
+#endif
+
+struct _ThClipAnalysis {
+  ThMouthReference *ref;
+  ThMouthTracker *tracker;
+  ThLandmarker *lm;           /* not owned; NULL: image geometry only */
+  ThRect ref_face;            /* landmark face box in the reference frame */
+  float lip_thickness;        /* outer-lip height of the closed mouth, pixels */
+  guint mouth_w, mouth_h, texture_factor, texture_dim;
+  guint8 *mouth;              /* this frame's mouth image */
+  float *tex;
+  GArray *mouths, *texture, *geometry, *placements;
+  guint n_frames, lost, landmark_failures;
+  double scale_sum;
+  float ref_scale;            /* the reference frame's placement scale */
+};
+
+ThClipAnalysis *
+th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref_face,
+                      float lip_thickness, guint texture_factor)
+{
+  const ThMouthTrackParams *p;
+  ThClipAnalysis *a;
+
+  g_return_val_if_fail (ref != NULL && texture_factor >= 1, NULL);
+  g_return_val_if_fail (lm == NULL || ref_face != NULL, NULL);
+  p = th_mouth_reference_params (ref);
+  a = g_new0 (ThClipAnalysis, 1);
+  a->ref = th_mouth_reference_ref (ref);
+  a->tracker = th_mouth_tracker_new (ref);
+  a->lm = lm;
+  if (ref_face != NULL)
+    a->ref_face = *ref_face;
+  a->lip_thickness = lip_thickness;
+  {
+    float rp[6];
+    th_mouth_reference_placement (ref, rp);
+    a->ref_scale = sqrtf (fabsf (rp[0] * rp[4] - rp[1] * rp[3]));
+  }
+  a->mouth_w = p->mouth_width;
+  a->mouth_h = p->mouth_height;
+  a->texture_factor = texture_factor;
+  a->texture_dim = th_mouth_texture_dim (a->mouth_w, a->mouth_h, texture_factor);
+  a->mouth = g_malloc ((gsize) a->mouth_w * a->mouth_h * 3);
+  a->tex = g_new (float, a->texture_dim);
+  a->mouths = g_array_new (FALSE, FALSE, 1);
+  a->texture = g_array_new (FALSE, FALSE, sizeof (float));
+  a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
+  a->placements = g_array_new (FALSE, FALSE, sizeof (float));
+  return a;
+}
+
+void
+th_clip_analysis_free (ThClipAnalysis *a)
+{
+  if (a == NULL)
+    return;
+  th_mouth_tracker_free (a->tracker);
+  th_mouth_reference_unref (a->ref);
+  g_free (a->mouth);
+  g_free (a->tex);
+  g_array_free (a->mouths, TRUE);
+  g_array_free (a->texture, TRUE);
+  g_array_free (a->geometry, TRUE);
+  g_array_free (a->placements, TRUE);
+  g_free (a);
+}
+
+void
+th_clip_analysis_start (ThClipAnalysis *a, const ThRect *face)
+{
+  g_return_if_fail (a != NULL);
+  th_mouth_tracker_start (a->tracker, face);
+}
+
+#ifdef TH_HAVE_LANDMARKS
+/* The reference face box carried into this frame by the head motion (reference ->
+ * frame): its centre mapped, its size scaled. The landmark cascade then starts from
+ * the same part of the face in every frame, whatever the mouth does. */
+static void
+moved_box (const ThRect *r, const float motion[6], ThRect *out)
+{
+  float cx, cy, s = sqrtf (fabsf (motion[0] * motion[4] - motion[1] * motion[3]));
+  th_affine_apply (motion, r->x + 0.5f * r->w, r->y + 0.5f * r->h, &cx, &cy);
+  out->w = r->w * s;
+  out->h = r->h * s;
+  out->x = cx - 0.5f * out->w;
+  out->y = cy - 0.5f * out->h;
+}
+#endif
+
+gboolean
+th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint height,
+                       GError **error)
+{
+  float motion[6], placement[6], gv[TH_ANALYSIS_N_GEOMETRY], scale;
+  ThMouthGeometry g;
+  GError *err = NULL;
+
+  g_return_val_if_fail (a != NULL && rgb != NULL, FALSE);
+  if (!th_mouth_tracker_process (a->tracker, rgb, width, height, motion, placement, a->mouth,
+                                 NULL, &err)) {
+    if (err->domain != TH_MOUTH_TRACK_ERROR || err->code != TH_MOUTH_TRACK_ERROR_LOST) {
+      g_propagate_error (error, err);
+      return FALSE;
+    }
+    a->lost++;
+    g_clear_error (&err);
+  }
+  /* frame pixels per mouth-image pixel */
+  scale = sqrtf (fabsf (placement[0] * placement[4] - placement[1] * placement[3]));
+  th_mouth_geometry_measure (a->mouth, a->mouth_w, a->mouth_h, NULL, &g);
+  gv[TH_DB_GEOMETRY_OPENING] = g.opening;
+  gv[TH_DB_GEOMETRY_WIDTH] = g.width;
+  gv[TH_DB_GEOMETRY_INNER_AREA] = g.inner_area;
+  gv[TH_DB_GEOMETRY_TEETH_AREA] = g.teeth_area;
+#ifdef TH_HAVE_LANDMARKS
+  if (a->lm != NULL) {
+    ThRect box;
+    ThLandmarks pts;
+    moved_box (&a->ref_face, motion, &box);
+    if (th_landmarker_detect (a->lm, rgb, width, height, &box, &pts, NULL) && scale > 0) {
+      ThLipGeometry lip;
+      float outer;
+      th_lip_geometry (&pts, &lip);
+      outer = MAX (0.f, lip.outer_gap - a->lip_thickness * scale / a->ref_scale);
+      gv[TH_DB_GEOMETRY_OPENING] = 0.5f * (lip.inner_gap + outer) / scale;
+      gv[TH_DB_GEOMETRY_WIDTH] = lip.width / scale;
+      gv[TH_DB_GEOMETRY_INNER_AREA] = lip.inner_area / (scale * scale);
+      if (g_getenv ("TH_DEBUG_LM"))
+        g_printerr ("frame %u box %.1f,%.1f %.1f gap %.2f outer %.2f px scale %.3f img %.2f\n",
+                    a->n_frames, box.x, box.y, box.w, lip.inner_gap, lip.outer_gap, scale,
+                    g.opening);
+    } else {
+      a->landmark_failures++;
+    }
+  }
+#endif
+  th_mouth_texture_vector (a->mouth, a->mouth_w, a->mouth_h, a->texture_factor, a->tex);
+  g_array_append_vals (a->mouths, a->mouth, a->mouth_w * a->mouth_h * 3);
+  g_array_append_vals (a->texture, a->tex, a->texture_dim);
+  g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
+  g_array_append_vals (a->placements, placement, 6);
+  a->scale_sum += scale;
+  a->n_frames++;
+  return TRUE;
+}
+
+void
+th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
+{
+  g_return_if_fail (a != NULL && out != NULL);
+  out->n_frames = a->n_frames;
+  out->lost = a->lost;
+  out->landmark_failures = a->landmark_failures;
+  out->scale = a->n_frames ? (float) (a->scale_sum / a->n_frames) : 0;
+  out->mouths = (guint8 *) g_array_free (a->mouths, FALSE);
+  out->texture = (float *) g_array_free (a->texture, FALSE);
+  out->geometry = (float *) g_array_free (a->geometry, FALSE);
+  out->placements = (float *) g_array_free (a->placements, FALSE);
+  a->mouths = g_array_new (FALSE, FALSE, 1);
+  a->texture = g_array_new (FALSE, FALSE, sizeof (float));
+  a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
+  a->placements = g_array_new (FALSE, FALSE, sizeof (float));
+  a->n_frames = a->lost = a->landmark_failures = 0;
+  a->scale_sum = 0;
+}
+
+void
+th_clip_result_clear (ThClipResult *r)
+{
+  if (r == NULL)
+    return;
+  g_free (r->mouths);
+  g_free (r->texture);
+  g_free (r->geometry);
+  g_free (r->placements);
+  memset (r, 0, sizeof *r);
+}
