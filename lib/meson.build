@@ -90,7 +90,7 @@ if have_mouth_track
   # with the analysis steps of th-build-db on top (th-analysis.h)
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
     have_landmarks ? files('th-landmarks.cpp') : [],
-    'th-analysis-track.c', 'th-analysis-rest.c',
+    'th-analysis-track.c', 'th-analysis-rest.c', 'th-analysis-truth.c',
     c_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [glib_dep, opencv_dep, dlib_dep, lib_deps],
     include_directories : config_inc,

@@ -10,6 +10,14 @@
 #include "th-landmarks.h"
 #endif
 
+/* The opening stored as TH_DB_GEOMETRY_OPENING. Measured on 30 GRID s1 clips (62
+ * interior /p b m/ frames, closed = at most 15% of the clip's opening range): the
+ * inner-lip gap of the landmarks says closed on 9.7%, the outer-lip height above
+ * the closed lips' 43.5%, their mean 24.2%, the mouth image's dark extent 74.2%;
+ * on the synthetic speaker all correlate with the true lip gap at 0.95-0.98. dlib's
+ * inner-lip points do not meet on a small closed mouth; the image measure stays. */
+#define OPENING_STORED TH_OPENING_IMAGE
+
 struct _ThClipAnalysis {
   ThMouthReference *ref;
   ThMouthTracker *tracker;
@@ -19,7 +27,7 @@ struct _ThClipAnalysis {
   guint mouth_w, mouth_h, texture_factor, texture_dim;
   guint8 *mouth;              /* this frame's mouth image */
   float *tex;
-  GArray *mouths, *texture, *geometry, *placements;
+  GArray *mouths, *texture, *geometry, *placements, *openings;
   guint n_frames, lost, landmark_failures;
   double scale_sum;
   float ref_scale;            /* the reference frame's placement scale */
@@ -57,6 +65,7 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   a->texture = g_array_new (FALSE, FALSE, sizeof (float));
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
   a->placements = g_array_new (FALSE, FALSE, sizeof (float));
+  a->openings = g_array_new (FALSE, FALSE, sizeof (float));
   return a;
 }
 
@@ -73,6 +82,7 @@ th_clip_analysis_free (ThClipAnalysis *a)
   g_array_free (a->texture, TRUE);
   g_array_free (a->geometry, TRUE);
   g_array_free (a->placements, TRUE);
+  g_array_free (a->openings, TRUE);
   g_free (a);
 }
 
@@ -104,6 +114,7 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
                        GError **error)
 {
   float motion[6], placement[6], gv[TH_ANALYSIS_N_GEOMETRY], scale;
+  float op[TH_ANALYSIS_N_OPENINGS];
   ThMouthGeometry g;
   GError *err = NULL;
 
@@ -124,6 +135,8 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
   gv[TH_DB_GEOMETRY_WIDTH] = g.width;
   gv[TH_DB_GEOMETRY_INNER_AREA] = g.inner_area;
   gv[TH_DB_GEOMETRY_TEETH_AREA] = g.teeth_area;
+  for (int k = 0; k < TH_ANALYSIS_N_OPENINGS; k++)
+    op[k] = g.opening;
 #ifdef TH_HAVE_LANDMARKS
   if (a->lm != NULL) {
     ThRect box;
@@ -134,13 +147,14 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
       float outer;
       th_lip_geometry (&pts, &lip);
       outer = MAX (0.f, lip.outer_gap - a->lip_thickness * scale / a->ref_scale);
-      gv[TH_DB_GEOMETRY_OPENING] = 0.5f * (lip.inner_gap + outer) / scale;
+      op[TH_OPENING_INNER] = lip.inner_gap / scale;
+      op[TH_OPENING_OUTER] = outer / scale;
+      op[TH_OPENING_MEAN] = 0.5f * (lip.inner_gap + outer) / scale;
+      gv[TH_DB_GEOMETRY_OPENING] = op[OPENING_STORED];
+      /* the corners: the image's dark extent is only the lip line's visible part;
+       * the inner area stays the image's, which closes with the lips (the
+       * landmark polygon keeps the inner points' 2 px) */
       gv[TH_DB_GEOMETRY_WIDTH] = lip.width / scale;
-      gv[TH_DB_GEOMETRY_INNER_AREA] = lip.inner_area / (scale * scale);
-      if (g_getenv ("TH_DEBUG_LM"))
-        g_printerr ("frame %u box %.1f,%.1f %.1f gap %.2f outer %.2f px scale %.3f img %.2f\n",
-                    a->n_frames, box.x, box.y, box.w, lip.inner_gap, lip.outer_gap, scale,
-                    g.opening);
     } else {
       a->landmark_failures++;
     }
@@ -151,6 +165,7 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
   g_array_append_vals (a->texture, a->tex, a->texture_dim);
   g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
   g_array_append_vals (a->placements, placement, 6);
+  g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
   a->scale_sum += scale;
   a->n_frames++;
   return TRUE;
@@ -168,6 +183,8 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   out->texture = (float *) g_array_free (a->texture, FALSE);
   out->geometry = (float *) g_array_free (a->geometry, FALSE);
   out->placements = (float *) g_array_free (a->placements, FALSE);
+  out->openings = (float *) g_array_free (a->openings, FALSE);
+  a->openings = g_array_new (FALSE, FALSE, sizeof (float));
   a->mouths = g_array_new (FALSE, FALSE, 1);
   a->texture = g_array_new (FALSE, FALSE, sizeof (float));
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
@@ -185,5 +202,6 @@ th_clip_result_clear (ThClipResult *r)
   g_free (r->texture);
   g_free (r->geometry);
   g_free (r->placements);
+  g_free (r->openings);
   memset (r, 0, sizeof *r);
 }

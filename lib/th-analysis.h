@@ -18,18 +18,26 @@ G_BEGIN_DECLS
  * pixels. */
 #define TH_ANALYSIS_N_GEOMETRY 4
 
+/* The candidate openings: the inner-lip gap, the outer-lip height above the closed
+ * lips', their mean (landmarks), the mouth image's dark extent. */
+typedef enum {
+  TH_OPENING_INNER,
+  TH_OPENING_OUTER,
+  TH_OPENING_MEAN,
+  TH_OPENING_IMAGE,
+  TH_ANALYSIS_N_OPENINGS
+} ThOpeningKind;
+
 typedef struct _ThLandmarker ThLandmarker;
 
 /* One clip, frame after frame: the head motion against the reference (ECC), the
  * normalized mouth image, its texture vector, the geometry and the placement. With
- * a landmarker, the lip geometry (opening, width, inner area) comes from the 68
- * points, predicted in the reference frame's landmark face box carried by the
+ * a landmarker, the 68 points are predicted in the reference frame's landmark face box carried by the
  * head motion; the teeth area, and everything without one, from the image
- * (th_mouth_geometry_measure). The opening is the mean of the inner-lip gap and
- * the outer-lip height above the closed lips' (LIP_THICKNESS): on GRID's 40 px
- * mouths dlib's inner-lip points stay 2-2.5 px apart on a /b/ (1.2 at rest, 9 on
- * an open vowel) while the outer contour returns to its rest height. One per
- * thread. */
+ * (th_mouth_geometry_measure). Stored: the width (lip corners) from the landmarks;
+ * opening, inner and teeth area from the image, which measured closures best (the
+ * candidates are in ThClipResult.openings; th-analysis-track.c has the figures).
+ * One per thread. */
 typedef struct _ThClipAnalysis ThClipAnalysis;
 
 /* REF_FACE: the landmark face box in the reference frame (NULL without LM);
@@ -60,6 +68,9 @@ typedef struct {
   float *texture;            /* n_frames x texture dim */
   float *geometry;           /* n_frames x TH_ANALYSIS_N_GEOMETRY */
   float *placements;         /* n_frames x 6: mouth image -> frame */
+  /* n_frames x TH_ANALYSIS_N_OPENINGS: the openings the stored one is chosen from
+   * (th-build-db compares their closures), mouth-image pixels */
+  float *openings;
   float scale;               /* mean frame pixels per mouth-image pixel */
 } ThClipResult;
 
@@ -94,5 +105,37 @@ void th_analysis_bilabial_closure (const guint8 *phonemes, const float *opening,
  * the take's own speech never shows behind the composited mouth. */
 guint th_analysis_rest_run (const guint8 *phonemes, const float *opening, guint stride,
                             guint n, float fraction, guint *first);
+
+/* ---- the synthetic speaker's truth ------------------------------------------ */
+
+/* truth/ID.json of th-record-synthetic: per frame the mouth plane's affine
+ * (mouth-plane cm -> pixels) and the true lip gap; frame 0's outer lip box. */
+typedef struct {
+  gboolean have;
+  guint n_frames;
+  float (*affine)[6];     /* per frame: mouth-plane cm -> pixels */
+  float *opening;         /* per frame: lip gap, cm */
+  ThRect mouth0;          /* the first frame's outer lip box */
+} ThSynthTruth;
+
+gboolean th_synth_truth_read (const char *path, ThSynthTruth *t, GError **error);
+void th_synth_truth_clear (ThSynthTruth *t);
+
+/* Placement error (nine mouth-plane points, 5 x 2 cm, through the truth's affine and
+ * the estimated placement, against the reference frame) and the opening beside the
+ * true lip gap, gathered over clips. Zero-initialise; th_truth_measures_clear. */
+typedef struct {
+  double err_sum, err_max;
+  guint n_err;
+  GArray *err_all;        /* double, px */
+  GArray *est, *truth;    /* double: measured opening, true lip gap */
+} ThTruthMeasures;
+
+/* REF: the reference clip's truth (frame 0 is the reference frame) and its
+ * placement; T, PLACEMENTS (6 per frame) and OPENING (stride STRIDE): a clip. */
+void th_truth_measure_clip (const ThSynthTruth *ref, const float ref_placement[6],
+                            const ThSynthTruth *t, const float *placements, const float *opening,
+                            guint stride, guint n_frames, ThTruthMeasures *m);
+void th_truth_measures_clear (ThTruthMeasures *m);
 
 G_END_DECLS

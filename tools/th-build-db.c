@@ -3,6 +3,7 @@
  *
  *   th-build-db RECORDINGS_DIR -o speaker.thdb [--held-out N | --held-out-list FILE]
  *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--jobs 2] [--background ID]
+ *               [--shape-model FILE] [--no-landmarks]
  *
  * A recordings directory (DESIGN.md, "Recordings"): ID.<video> or video/ID.<video>
  * (any container GStreamer reads, with audio), transcripts.tsv (id<TAB>text) and
@@ -13,20 +14,23 @@
  * frame's mouth box is the mouth hint, and the truth measures the analysis
  * (placement error, opening correlation; never copied into the database).
  *
- * Per clip: phonemes per video frame; the face (Haar cascade) and mouth in the
- * first frame; head motion against the reference frame (ECC on the face above
- * the mouth); a normalized mouth image per frame with its placement; geometry
- * measured on the image. Over all clips: PCA texture parameters (>= 90% of the
- * variance), feature weights k_d (th_unit_table_discrimination_weights), then the
- * database. Clips run on --jobs threads and are merged in order; a clip that
- * fails is reported by name and the others go on.
+ * Per clip: phonemes per video frame; the face and mouth in the first frame (dlib
+ * landmarks, th-landmarks.h; the Haar cascade with --no-landmarks); head motion
+ * against the reference frame (ECC on the face above the mouth); a normalized
+ * mouth image per frame at the recording's scale with its placement; the lip
+ * geometry from the landmarks (lib/th-analysis-track.c). Over all clips: PCA
+ * texture parameters (>= 90% of the variance), feature weights k_d
+ * (th_unit_table_discrimination_weights), the background track from the longest
+ * silent run with the mouth closed (lib/th-analysis-rest.c), then the database.
+ * Clips run on --jobs threads and are merged in order; a clip that fails is
+ * reported by name and the others go on. docs/analysis.md has the details.
  *
  * GRID clips: M. Cooke, J. Barker, S. Cunningham, X. Shao, "An audio-visual corpus
  * for speech perception and automatic speech recognition", J. Acoust. Soc. Am.
  * 120(5), 2006, pp. 2421-2424, CC BY 4.0.
  */
 #include <errno.h>
-#include <json-glib/json-glib.h>
+#include <gio/gio.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -59,21 +63,7 @@
 /* a rest run shorter than this (0.32 s at 25 frames/s) is no background track:
  * then the reference clip is, as without landmarks */
 #define MIN_REST_FRAMES 8
-/* mouth-plane points (cm) whose placement is compared with the truth */
-static const float truth_points[][2] = {
-  { -2.5f, -1.f }, { 0.f, -1.f }, { 2.5f, -1.f },
-  { -2.5f, 0.f }, { 0.f, 0.f }, { 2.5f, 0.f },
-  { -2.5f, 1.f }, { 0.f, 1.f }, { 2.5f, 1.f },
-};
-#define N_TRUTH_POINTS G_N_ELEMENTS (truth_points)
 
-typedef struct {
-  gboolean have;
-  guint n_frames;
-  float (*affine)[6];     /* per frame: mouth-plane cm -> pixels */
-  float *opening;         /* per frame: lip gap, cm */
-  ThRect mouth0;          /* the first frame's outer lip box */
-} Truth;
 
 typedef struct {
   char *id;
@@ -94,12 +84,13 @@ typedef struct {
   float *texture;         /* n_frames * texture dim */
   float *geometry;        /* n_frames * 4 */
   float *placements;      /* n_frames * 6 */
+  float *openings;        /* n_frames * TH_ANALYSIS_N_OPENINGS */
   guint8 *frames;         /* background clips: the frames */
   guint width, height;
   guint lost, landmark_failures;
   float scale;            /* frame pixels per mouth-image pixel */
   double seconds, align_s, video_s;
-  Truth t;
+  ThSynthTruth t;
   ThTiming *timing;
 } Clip;
 
@@ -135,69 +126,7 @@ typedef struct {
   gint n_proportional;     /* atomic: clips whose words th-align could not refine */
 } Build;
 
-static void
-truth_clear (Truth *t)
-{
-  g_free (t->affine);
-  g_free (t->opening);
-  memset (t, 0, sizeof *t);
-}
-
 /* ---- inputs ---------------------------------------------------------------- */
-
-static gboolean
-read_truth (const char *path, Truth *t, GError **error)
-{
-  g_autoptr (JsonParser) parser = json_parser_new ();
-  JsonObject *root;
-  JsonArray *frames;
-
-  memset (t, 0, sizeof *t);
-  if (!json_parser_load_from_file (parser, path, error))
-    return FALSE;
-  root = JSON_NODE_HOLDS_OBJECT (json_parser_get_root (parser))
-             ? json_node_get_object (json_parser_get_root (parser)) : NULL;
-  frames = root && json_object_has_member (root, "frames")
-               ? json_object_get_array_member (root, "frames") : NULL;
-  if (frames == NULL || json_array_get_length (frames) == 0) {
-    g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA, "%s: no frames", path);
-    return FALSE;
-  }
-  t->n_frames = json_array_get_length (frames);
-  t->affine = g_malloc0_n (t->n_frames, sizeof (float[6]));
-  t->opening = g_new0 (float, t->n_frames);
-  for (guint i = 0; i < t->n_frames; i++) {
-    JsonObject *f = json_array_get_object_element (frames, i);
-    JsonArray *a = f && json_object_has_member (f, "mouth_affine")
-                       ? json_object_get_array_member (f, "mouth_affine") : NULL;
-    if (a == NULL || json_array_get_length (a) != 6 ||
-        !json_object_has_member (f, "lip_gap_cm")) {
-      g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
-                   "%s: frame %u lacks mouth_affine or lip_gap_cm", path, i);
-      truth_clear (t);
-      return FALSE;
-    }
-    for (guint k = 0; k < 6; k++)
-      t->affine[i][k] = (float) json_array_get_double_element (a, k);
-    t->opening[i] = (float) json_object_get_double_member (f, "lip_gap_cm");
-    if (i == 0) {
-      JsonArray *b = json_object_has_member (f, "mouth_bbox")
-                         ? json_object_get_array_member (f, "mouth_bbox") : NULL;
-      if (b == NULL || json_array_get_length (b) != 4) {
-        g_set_error (error, G_IO_ERROR, G_IO_ERROR_INVALID_DATA,
-                     "%s: frame 0 lacks mouth_bbox", path);
-        truth_clear (t);
-        return FALSE;
-      }
-      t->mouth0.x = (float) json_array_get_double_element (b, 0);
-      t->mouth0.y = (float) json_array_get_double_element (b, 1);
-      t->mouth0.w = (float) json_array_get_double_element (b, 2) - t->mouth0.x;
-      t->mouth0.h = (float) json_array_get_double_element (b, 3) - t->mouth0.y;
-    }
-  }
-  t->have = TRUE;
-  return TRUE;
-}
 
 /* ---- one clip ---------------------------------------------------------------- */
 
@@ -411,7 +340,7 @@ analyse_clip (Build *b, Clip *c, guint clip_index, ThLandmarker *lm, GError **er
     g_set_error (error, G_IO_ERROR, G_IO_ERROR_NOT_FOUND, "transcript missing");
     return FALSE;
   }
-  if (c->truth != NULL && !c->t.have && !read_truth (c->truth, &c->t, error))
+  if (c->truth != NULL && !c->t.have && !th_synth_truth_read (c->truth, &c->t, error))
     return FALSE;
 
   timing = clip_timing (b, c, error);
@@ -450,6 +379,7 @@ analyse_clip (Build *b, Clip *c, guint clip_index, ThLandmarker *lm, GError **er
     c->texture = g_steal_pointer (&res.texture);
     c->geometry = g_steal_pointer (&res.geometry);
     c->placements = g_steal_pointer (&res.placements);
+    c->openings = g_steal_pointer (&res.openings);
     c->scale = res.scale;
     c->frames = r.frames ? g_byte_array_free (g_steal_pointer (&r.frames), FALSE) : NULL;
     c->timing = g_steal_pointer (&timing);
@@ -548,7 +478,7 @@ make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, ThLandmarke
   }
   if (!th_media_video_foreach (c->video, first_frame, &v, NULL, NULL, error))
     goto out;
-  if (c->truth != NULL && !c->t.have && !read_truth (c->truth, &c->t, error))
+  if (c->truth != NULL && !c->t.have && !th_synth_truth_read (c->truth, &c->t, error))
     goto out;
   if (lm != NULL) {
     if (!th_landmarker_detect (lm, v.rgb, v.info.width, v.info.height, NULL, &pts, error)) {
@@ -593,48 +523,6 @@ out:
 }
 
 /* ---- truth measures ----------------------------------------------------------- */
-
-typedef struct {
-  double err_sum, err_max;
-  guint n_err;
-  GArray *err_all;  /* double */
-  GArray *est, *truth;
-} Measures;
-
-static void
-measure_clip (const Clip *ref_clip, const float ref_placement[6], const Clip *c, Measures *m)
-{
-  float inv[6], q[N_TRUTH_POINTS][2];
-  guint n = MIN (c->n_frames, c->t.n_frames);
-
-  if (!c->t.have || !ref_clip->t.have || !th_affine_invert (ref_placement, inv))
-    return;
-  /* the truth points in the normalized image: where the reference frame has them */
-  for (guint j = 0; j < N_TRUTH_POINTS; j++) {
-    float px, py;
-    th_affine_apply (ref_clip->t.affine[0], truth_points[j][0], truth_points[j][1], &px, &py);
-    th_affine_apply (inv, px, py, &q[j][0], &q[j][1]);
-  }
-  for (guint i = 0; i < n; i++) {
-    double e = 0;
-    for (guint j = 0; j < N_TRUTH_POINTS; j++) {
-      float ex, ey, tx, ty;
-      th_affine_apply (c->placements + 6 * i, q[j][0], q[j][1], &ex, &ey);
-      th_affine_apply (c->t.affine[i], truth_points[j][0], truth_points[j][1], &tx, &ty);
-      e += hypot (ex - tx, ey - ty);
-    }
-    e /= N_TRUTH_POINTS;
-    m->err_sum += e;
-    m->err_max = MAX (m->err_max, e);
-    m->n_err++;
-    g_array_append_val (m->err_all, e);
-    {
-      double est = c->geometry[4 * i + TH_DB_GEOMETRY_OPENING], tru = c->t.opening[i];
-      g_array_append_val (m->est, est);
-      g_array_append_val (m->truth, tru);
-    }
-  }
-}
 
 /* ---- writing ------------------------------------------------------------------ */
 
@@ -704,10 +592,11 @@ clip_clear (Clip *c)
   g_free (c->texture);
   g_free (c->geometry);
   g_free (c->placements);
+  g_free (c->openings);
   g_free (c->frames);
   if (c->timing)
     th_timing_free (c->timing);
-  truth_clear (&c->t);
+  th_synth_truth_clear (&c->t);
 }
 
 int
@@ -1002,7 +891,7 @@ main (int argc, char **argv)
     double pca_s, write_s, load_ms = -1;
     gint64 t1 = g_get_monotonic_time ();
     Clip *rc = &b.clips[ref_index];
-    Measures m = { 0 };
+    ThTruthMeasures m = { 0 };
     gboolean use_rest;
 
     for (guint i = 0; i < b.n_clips; i++) {
@@ -1189,11 +1078,29 @@ main (int argc, char **argv)
                  "frames or more)\n", rc->id, MIN_REST_FRAMES);
       g_print ("lips: %s%s; /p b m/ closed on %u of %u interior frames (%.1f%%; closed = "
                "at most %.0f%% of the clip's opening range)\n",
-               b.shape_model ? "68-point landmarks" : "mouth image (darkness threshold)",
+               b.shape_model ? "width from the 68-point landmarks, opening from the mouth image"
+                             : "mouth image (darkness threshold)",
                lm_fail ? (fail_s = g_strdup_printf (" (%u frames on the image: landmarks "
                                                     "failed)", lm_fail)) : "",
                cl.closed, cl.frames, cl.frames ? 100.0 * cl.closed / cl.frames : 0,
                100 * CLOSED_FRACTION);
+      {
+        static const char *const names[] = { "inner-lip gap", "outer-lip height",
+                                              "their mean", "mouth image" };
+        GString *line = g_string_new ("closure by opening:");
+        for (int kind = 0; kind < TH_ANALYSIS_N_OPENINGS; kind++) {
+          ThClosure ck = { 0 };
+          for (guint i = 0; i < b.n_clips; i++)
+            if (b.clips[i].ok)
+              th_analysis_bilabial_closure (b.clips[i].phonemes, b.clips[i].openings + kind,
+                                            TH_ANALYSIS_N_OPENINGS, b.clips[i].n_frames,
+                                            CLOSED_FRACTION, &ck);
+          g_string_append_printf (line, "%s %s %.1f%%", kind ? "," : "", names[kind],
+                                  ck.frames ? 100.0 * ck.closed / ck.frames : 0);
+        }
+        g_print ("%s\n", line->str);
+        g_string_free (line, TRUE);
+      }
       g_print ("mouth scale: %.3f recording pixels per mouth-image pixel\n", scale);
     }
     g_print ("mouth images: %ux%u; texture PCA on %u values (luma /%d): %u components keep "
@@ -1219,15 +1126,14 @@ main (int argc, char **argv)
                write_s, wall_s, n_units / wall_s);
     }
 
-    m.err_all = g_array_new (FALSE, FALSE, sizeof (double));
-    m.est = g_array_new (FALSE, FALSE, sizeof (double));
-    m.truth = g_array_new (FALSE, FALSE, sizeof (double));
     {
       float refp[6];
       th_mouth_reference_placement (b.ref, refp);
       for (guint i = 0; i < b.n_clips; i++)
         if (b.clips[i].ok)
-          measure_clip (rc, refp, &b.clips[i], &m);
+          th_truth_measure_clip (&rc->t, refp, &b.clips[i].t, b.clips[i].placements,
+                                 b.clips[i].geometry + TH_DB_GEOMETRY_OPENING,
+                                 TH_ANALYSIS_N_GEOMETRY, b.clips[i].n_frames, &m);
     }
     if (m.n_err > 0) {
       double *e = (double *) m.err_all->data;
@@ -1236,9 +1142,7 @@ main (int argc, char **argv)
                m.err_sum / m.n_err, th_align_quantile (e, m.err_all->len, 0.95), m.err_max,
                m.n_err, th_pearson ((double *) m.est->data, (double *) m.truth->data, m.est->len));
     }
-    g_array_free (m.err_all, TRUE);
-    g_array_free (m.est, TRUE);
-    g_array_free (m.truth, TRUE);
+    th_truth_measures_clear (&m);
     g_free (features);
     g_free (offset);
     g_free (seq);
