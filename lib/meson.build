@@ -4,6 +4,7 @@ lib_sources = files(
   'th-cost.c',
   'th-units.c',
   'th-candidates.c',
+  'th-trajectory.c',
   'th-viterbi.c',
   'th-search.c',
   'th-metrics.c',
@@ -19,6 +20,10 @@ lib_sources = files(
   'th-timing-grid.c',
   'th-timing-json.c',
   'th-timing-json-check.c',
+  'th-timing-vendor-json.c',
+  'th-timing-azure.c',
+  'th-timing-elevenlabs.c',
+  'th-timing-google.c',
   'th-timing-readers.c',
   # the recordings folder of the analysis and the aligner
   'th-recordings.c',
@@ -51,8 +56,16 @@ lib_deps += zlib_dep
 # mouth features of the analysis: PCA texture parameters, measured geometry
 lib_sources += files('th-mouth-features.c')
 
+# the compositor's pixel path over planes (mouthcompositor maps its frames into
+# them): mask, warp, colour space, colour and detail matching, blend; the rest mouth
+lib_sources += files('th-patch.c', 'th-warp.c', 'th-color.c', 'th-color-match.c',
+  'th-sharpness.c', 'th-blend.c', 'th-rest-unit.c')
+
 # training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights
 lib_sources += files('th-eval.c', 'th-pareto.c')
+
+# realism measured on output video frames, and the machine Turing test's classifier
+lib_sources += files('th-realism.c', 'th-classifier.c')
 
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
