@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-blend.h: the patch blended into the frame's planes. */
 #pragma once
 
@@ -17,5 +18,8 @@ void th_blend_patch (const ThPatch *patch, const ThPlane planes[3]);
 /* The mask as an alpha plane: 0 everywhere, the patch's alpha x 255 on it
  * (PATCH NULL: all transparent). ALPHA must be a full-resolution plane. */
 void th_blend_write_alpha (const ThPatch *patch, const ThPlane *alpha);
+
+/* A = (1 - W) A + W B over N bytes (8-bit images of the same size), rounded. */
+void th_blend_mix_images (guint8 *a, const guint8 *b, gsize n, float w);
 
 G_END_DECLS

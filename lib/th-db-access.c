@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db-access.c: reading an open speaker database: units, sequences, tracks,
  * images, weights, and the complete check. */
 #include "th-db.h"
@@ -67,6 +68,17 @@ th_db_get_unit (const ThDb *db, guint u, ThDbUnit *unit)
   unit->frame = th_db_get_u32 (rec + TH_DB_UNIT_FRAME);
   unit->phoneme = db->phoneme_map[rec[TH_DB_UNIT_PHONEME]];
   unit->viseme = th_phoneme_viseme (unit->phoneme);
+}
+
+gboolean
+th_db_units_consecutive (const ThDb *db, guint a, guint b)
+{
+  ThDbUnit ua, ub;
+  if (a >= db->n_units || b >= db->n_units)
+    return FALSE;
+  th_db_get_unit (db, a, &ua);
+  th_db_get_unit (db, b, &ub);
+  return ua.sequence == ub.sequence && ub.frame == ua.frame + 1;
 }
 
 guint

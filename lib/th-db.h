@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-db.h: the speaker database file: reader, writer and a random generator.
  *
  * One file per speaker (docs/database-format.md has the byte layout): the unit
@@ -86,6 +87,8 @@ void th_db_fps (const ThDb *db, guint *fps_n, guint *fps_d);
 guint th_db_n_units (const ThDb *db);
 guint th_db_n_selectable_units (const ThDb *db);
 void th_db_get_unit (const ThDb *db, guint u, ThDbUnit *unit);
+/* Whether unit B is the frame recorded right after unit A (same sequence). */
+gboolean th_db_units_consecutive (const ThDb *db, guint a, guint b);
 guint th_db_dim (const ThDb *db);
 guint th_db_n_groups (const ThDb *db);
 guint th_db_group_size (const ThDb *db, guint g);
