@@ -6,6 +6,7 @@
 
 #include "th-check.h"
 #include "th-phoneme.h"
+#include "th-stream.h"
 #include "th-timing.h"
 
 static char *
@@ -33,8 +34,8 @@ static const struct {
 } fixtures[] = {
   { "htk-int64-min.lab", "htk", TH_TIMING_ERROR_VALUE, "Line 1, column 1: -9223372036854775807 is out of range" },
   { "grid-int64-min.align", "grid", TH_TIMING_ERROR_VALUE, "Line 1, column 1: -9223372036854775807 is out of range" },
-  { "json-start-ns-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0]: \"start\" and \"start_ns\" disagree" },
-  { "json-end-ns-int64-max.json", "json", TH_TIMING_ERROR_VALUE, "segments[0]: \"end\" and \"end_ns\" disagree" },
+  { "json-start-ns-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].start_ns: -9223372036854775808 ns is out of range" },
+  { "json-end-ns-int64-max.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].end_ns: 9223372036854775807 ns is out of range" },
   { "polly-lone-surrogate.marks", "polly", TH_TIMING_ERROR_PARSE, "Line 2, column 52: \\uD800 is half a UTF-16 surrogate pair" },
   { "json-lone-surrogate.json", "json", TH_TIMING_ERROR_PARSE, "Line 1, column 53: \\uDC00 is the second half" },
   { "json-nul-escape.json", "json", TH_TIMING_ERROR_PARSE, "Line 1, column 86: \\u0000 (NUL) is not allowed" },
@@ -42,6 +43,7 @@ static const struct {
   { "polly-syntax.marks", "polly", TH_TIMING_ERROR_PARSE, "Line 2, column 27: expected “,” or “}”, found “\"”" },
   { "textgrid-xmax-nan.TextGrid", "textgrid", TH_TIMING_ERROR_PARSE, "Line 5, column 8: “nan” is no value" },
   { "textgrid-utf16le-no-bom.TextGrid", "textgrid", TH_TIMING_ERROR_ENCODING, "UTF-16 without a byte-order mark" },
+  { "json-start-ns-only-int64-min.json", "json", TH_TIMING_ERROR_VALUE, "segments[0].start_ns: -9223372036854775808 ns is out of range" },
 };
 
 START_TEST (test_fixture)
@@ -57,6 +59,33 @@ START_TEST (test_fixture)
   assert_clear_message (forced, fixtures[_i].message);
   /* detection picks the same reader, so the same message */
   ck_assert_str_eq (detected->message, forced->message);
+}
+END_TEST
+
+/* What a reader accepts, both writers write so that it reads back. */
+START_TEST (test_written_reads_back)
+{
+  g_autofree char *path = fixture_path ("grid-unit-separator.align");
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) t = th_timing_read_file (path, NULL, &error);
+  g_autofree char *json = NULL, *grid = NULL;
+
+  ck_assert_msg (t != NULL, "%s", error ? error->message : "");
+  ck_assert_ptr_nonnull (strchr (g_array_index (t->segments, ThSegment, 0).symbol, '\x1f'));
+  json = th_timing_to_json (t);
+  grid = th_timing_to_textgrid (t);
+  {
+    g_autoptr (ThTiming) a = th_timing_read_data (json, strlen (json), NULL, NULL, &error);
+    ck_assert_msg (a != NULL, "JSON: %s", error ? error->message : "");
+    ck_assert_str_eq (g_array_index (a->segments, ThSegment, 0).symbol,
+                      g_array_index (t->segments, ThSegment, 0).symbol);
+  }
+  {
+    g_autoptr (ThTiming) b = th_timing_read_data (grid, strlen (grid), NULL, NULL, &error);
+    ck_assert_msg (b != NULL, "TextGrid: %s", error ? error->message : "");
+    ck_assert_str_eq (g_array_index (b->segments, ThSegment, 0).symbol,
+                      g_array_index (t->segments, ThSegment, 0).symbol);
+  }
 }
 END_TEST
 
@@ -163,16 +192,52 @@ START_TEST (test_json_syntax)
 }
 END_TEST
 
+/* The element streams' payloads: what unitselect and mouthcompositor refuse, and why. */
+START_TEST (test_stream_records)
+{
+  ThPhonemeRecord p, in = { .flags = 0 };
+  ThMouthUnitRecord u, unit = { .unit = 5, .phoneme = 3 };
+  g_autoptr (GError) error = NULL;
+
+  g_strlcpy (in.symbol, "tʃ", sizeof in.symbol);
+  ck_assert (th_phoneme_record_read (&in, sizeof in, &p, &error));
+  ck_assert_str_eq (p.symbol, "tʃ");
+  ck_assert (!th_phoneme_record_read (&in, sizeof in - 1, &p, &error));
+  assert_clear_message (error, "A phoneme record is 32 bytes, this one 31");
+  g_clear_error (&error);
+  memset (in.symbol, 'a', sizeof in.symbol);
+  ck_assert (!th_phoneme_record_read (&in, sizeof in, &p, &error));
+  assert_clear_message (error, "not NUL-terminated");
+  g_clear_error (&error);
+  memcpy (in.symbol, "\xc3(", 3);
+  ck_assert (!th_phoneme_record_read (&in, sizeof in, &p, &error));
+  assert_clear_message (error, "not UTF-8");
+  g_clear_error (&error);
+
+  ck_assert (th_mouth_unit_record_read (&unit, sizeof unit, 6, &u, &error));
+  ck_assert_uint_eq (u.unit, 5);
+  ck_assert (!th_mouth_unit_record_read (&unit, sizeof unit, 5, &u, &error));
+  assert_clear_message (error, "Unit 5 is not in the speaker database (5 units)");
+  g_clear_error (&error);
+  unit.unit = TH_UNIT_REST;
+  unit.phoneme = TH_N_PHONEMES;
+  ck_assert (!th_mouth_unit_record_read (&unit, sizeof unit, 5, &u, &error));
+  assert_clear_message (error, "is not in the phoneme set");
+}
+END_TEST
+
 static Suite *
 hostile_suite (void)
 {
   Suite *s = suite_create ("hostile");
   TCase *tc = tcase_create ("timing");
   tcase_add_loop_test (tc, test_fixture, 0, G_N_ELEMENTS (fixtures));
+  tcase_add_test (tc, test_written_reads_back);
   tcase_add_test (tc, test_deep_nesting);
   tcase_add_test (tc, test_long_label);
   tcase_add_test (tc, test_unbounded_device);
   tcase_add_test (tc, test_json_syntax);
+  tcase_add_test (tc, test_stream_records);
   suite_add_tcase (s, tc);
   return s;
 }
