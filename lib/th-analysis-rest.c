@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-analysis-rest.c: closed mouths of a clip, the /p b m/ closure measure and the
  * silent, closed run the background track is cut from (th-analysis.h). */
 #include "th-analysis.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-analysis-track.c: one clip of the analysis, frame after frame (th-analysis.h). */
 #include "th-analysis.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-analysis-truth.c: the synthetic speaker's truth files and what the analysis
  * is measured by against them (th-analysis.h). */
 #include "th-analysis.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-analysis.h: the steps of the analysis (th-build-db) that are not decoding or
  * writing: one clip's frames to mouth images, placements and geometry; the closed
  * mouth of a clip; the choice of the background track among non-speaking frames.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-recordings.c: the recordings folder reader (th-recordings.h). */
 #include "th-recordings.h"
 

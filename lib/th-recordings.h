@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-recordings.h: a recordings folder (DESIGN.md, "Recordings"), as th-build-db
  * and th-align read it:
  *
