@@ -121,7 +121,7 @@ if is_variable('th_build_db')
   build_db_env.set('TH_BUILD_DB', th_build_db.full_path())
   exe = executable('test-build-db', 'tools/test-build-db.c',
     include_directories : include_directories('lib'),
-    dependencies : [th_dep, check_dep])
+    dependencies : [th_mouth_track_dep, check_dep])
   test('build-db', exe, env : build_db_env, suite : 'tools', timeout : 900,
     depends : th_build_db)
 endif
@@ -230,7 +230,18 @@ if is_variable('th_say') and is_variable('th_avcheck')
   test('th-say', find_program('tools/test-th-say.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe])  # non-ASCII, languages, bad options; files as ffmpeg sees them, signals,
+  # interrupts, the speech of another TTS (th-align made its timing)
+  test('th-say-input', find_program('tools/test-th-say-input.sh'),
+    args : [meson.project_build_root(), meson.project_source_root()],
+    env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+  if is_variable('th_align_exe')
+    test('th-say-files', find_program('tools/test-th-say-files.sh'),
+      args : [meson.project_build_root(), meson.project_source_root()],
+      env : shell_env, suite : 'tools', timeout : 300, is_parallel : false,
+      depends : [gst_plugin, th_say, th_avcheck, th_db_exe, th_align_exe])
+  endif
 endif
 
 # th-eval --video: GRID clips rendered through the elements and measured with dlib's
