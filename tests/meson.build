@@ -111,7 +111,15 @@ if have_landmarks
   endif
   exe = executable('test-landmarks', 'lib/test-landmarks.c',
     c_args : lm_args, dependencies : lm_deps)
-  test('landmarks', exe, env : test_env, suite : 'lib', timeout : 300)
+  # the GRID frame is decoded by GStreamer, whose decoders keep allocations that
+  # LeakSanitizer reports (as for the media test): leaks off, ASan errors still abort
+  lm_env = environment()
+  lm_env.set('CK_DEFAULT_TIMEOUT', '120')
+  lm_env.set('G_DEBUG', 'fatal-criticals')
+  lm_env.set('TH_SOURCE_DIR', meson.project_source_root())
+  lm_env.set('TH_FIXTURES', meson.current_source_dir() / 'fixtures')
+  lm_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
+  test('landmarks', exe, env : lm_env, suite : 'lib', timeout : 300)
 endif
 if is_variable('th_build_db')
   build_db_env = environment()
@@ -119,6 +127,8 @@ if is_variable('th_build_db')
   build_db_env.set('G_DEBUG', 'fatal-criticals')
   build_db_env.set('TH_SOURCE_DIR', meson.project_source_root())
   build_db_env.set('TH_BUILD_DB', th_build_db.full_path())
+  # th-build-db decodes with GStreamer (allocations kept: leaks off, errors abort)
+  build_db_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
   exe = executable('test-build-db', 'tools/test-build-db.c',
     include_directories : include_directories('lib'),
     dependencies : [th_mouth_track_dep, check_dep])
