@@ -39,7 +39,7 @@ endif
 # th-say: the main command, text in, talking-head video out (espeak-ng for the
 # voices it checks, th-align for --audio with --transcript)
 if have_gst and espeak_dep.found()
-  th_say = executable('th-say', 'th-say.c', 'th-say-speaker.c', 'th-say-input.c',
+  th_say = executable('th-say', 'th-say.c', 'th-own-plugins.c', 'th-say-speaker.c', 'th-say-input.c',
     'th-say-pipeline.c', 'th-say-run.c', 'th-say-mp4.c',
     dependencies : [th_dep, th_media_audio_dep, gst_dep, gio_dep],
     install : true)
@@ -95,7 +95,8 @@ th_eval_sources = ['th-eval.c', 'th-plot.c', 'th-db-png.c']
 th_eval_deps = [th_dep, dependency('libpng')]
 th_eval_args = []
 if is_variable('th_media_video_dep') and have_landmarks
-  th_eval_sources += ['th-eval-video.c', 'th-eval-render.c', 'th-eval-measure.c']
+  th_eval_sources += ['th-eval-video.c', 'th-eval-render.c', 'th-eval-measure.c',
+    'th-own-plugins.c']
   th_eval_deps += [th_media_video_dep, th_mouth_track_dep, json_dep]
   th_eval_args += ['-DTH_HAVE_EVAL_VIDEO']
 endif

@@ -22,17 +22,6 @@ th_eval_video_sentence_clear (ThEvalVideoSentence *s)
   s->n_frames = 0;
 }
 
-void
-th_eval_use_build_plugins (void)
-{
-  g_autofree char *self = g_file_read_link ("/proc/self/exe", NULL);
-  g_autofree char *dir = self ? g_path_get_dirname (self) : NULL;
-  g_autofree char *plugins = dir ? g_build_filename (dir, "..", "plugins", NULL) : NULL;
-
-  if (plugins && g_file_test (plugins, G_FILE_TEST_IS_DIR))
-    gst_registry_scan_path (gst_registry_get (), plugins);
-}
-
 char *
 th_eval_video_find_recording (const char *dir, const char *id)
 {

@@ -40,10 +40,6 @@ gboolean th_eval_video_render (const char *database, const ThEvalVideoSentence *
 ThFrameMeasure *th_eval_video_measure (ThLandmarker *lm, const char *path, guint *n_frames,
                                        GError **error);
 
-/* Loads the talkinghead plugin of this build (build/plugins beside build/tools) before
- * the system's. */
-void th_eval_use_build_plugins (void);
-
 /* th-eval --video: options and the figures of a run. */
 typedef struct {
   const char *database;       /* path (or random:...) as the elements take it */

@@ -33,6 +33,7 @@
 #ifdef TH_HAVE_EVAL_VIDEO
 #include <gst/gst.h>
 #include "th-eval-video.h"
+#include "th-own-plugins.h"
 #endif
 
 static double opt_w[5] = { NAN, NAN, NAN, NAN, NAN };
@@ -252,7 +253,7 @@ run_video (const char *path, ThDb *db, const ThEvaluator *ev, const ThCostParams
   guint fps_n, fps_d;
 
   gst_init (NULL, NULL);
-  th_eval_use_build_plugins ();
+  th_use_own_plugins ();
   th_db_fps (db, &fps_n, &fps_d);
   o.fps_n = fps_n;
   o.fps_d = fps_d;

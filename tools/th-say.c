@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include "th-atomic-file.h"
+#include "th-own-plugins.h"
 #include "th-say-input.h"
 #include "th-say-mp4.h"
 #include "th-say-pipeline.h"
@@ -33,19 +34,6 @@
 #include "th-tts.h"
 
 #define MAX_UTTERANCE_BYTES 2000
-
-/* The talkinghead plugin of this build or installation: build/plugins beside
- * build/tools, or the system's gstreamer-1.0 folder (found by GStreamer itself). */
-static void
-use_own_plugins (void)
-{
-  g_autofree char *self = g_file_read_link ("/proc/self/exe", NULL);
-  g_autofree char *dir = self ? g_path_get_dirname (self) : NULL;
-  g_autofree char *plugins = dir ? g_build_filename (dir, "..", "plugins", NULL) : NULL;
-
-  if (plugins && g_file_test (plugins, G_FILE_TEST_IS_DIR))
-    gst_registry_scan_path (gst_registry_get (), plugins);
-}
 
 typedef struct {
   char *output, *database, *voice, *language, *audio, *timing, *transcript, *text_file;
@@ -302,7 +290,7 @@ main (int argc, char **argv)
   spec.location = file ? th_atomic_file_get_tmp_path (file) : NULL;
   spec.container = o.output ? th_say_container_for (o.output, NULL) : NULL;
   spec.video_sink = window_sink;
-  use_own_plugins ();
+  th_use_own_plugins ();
   run.pipeline = th_say_pipeline_new (&spec, &run.head, &error);
   if (!run.pipeline) {
     fprintf (stderr, "th-say: cannot build the pipeline: %s\n", error->message);
