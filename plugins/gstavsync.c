@@ -86,6 +86,11 @@ struct _GstThAvSync {
   GstBuffer *last_frame;       /* for GAP and padding */
   gboolean audio_eos, video_eos, finished;
   gboolean fade_pending;       /* the next audio buffer fades in */
+  /* a thread pushes silence (repeated frames) on asrc (vsrc) with the lock
+   * released: padding of an ended stream comes from both streaming threads,
+   * one at a time (padding_done signals the end of a turn) */
+  gboolean padding_audio, padding_video;
+  GCond padding_done;
 };
 
 static GstStaticPadTemplate asink_template = GST_STATIC_PAD_TEMPLATE ("asink",
@@ -138,6 +143,23 @@ measure_offset (GstThAvSync *self)
   }
 }
 
+/* Waits for the turn to pad a stream (*BUSY: padding_audio or padding_video),
+ * so that the padding pushed from two threads stays in order. Lock held. */
+static void
+begin_padding (GstThAvSync *self, gboolean *busy)
+{
+  while (*busy)
+    g_cond_wait (&self->padding_done, &self->lock);
+  *busy = TRUE;
+}
+
+static void
+end_padding (GstThAvSync *self, gboolean *busy)
+{
+  *busy = FALSE;
+  g_cond_broadcast (&self->padding_done);
+}
+
 /* Silence from the audio end up to END, in chunks. */
 static GstFlowReturn
 push_silence (GstThAvSync *self, GstClockTime end)
@@ -148,7 +170,9 @@ push_silence (GstThAvSync *self, GstClockTime end)
 
   if (rate <= 0 || !GST_CLOCK_TIME_IS_VALID (self->audio_end))
     return GST_FLOW_OK;
-  while (ret == GST_FLOW_OK && self->audio_end < end) {
+  begin_padding (self, &self->padding_audio);
+  while (ret == GST_FLOW_OK && GST_CLOCK_TIME_IS_VALID (self->audio_end)
+         && self->audio_end < end) {
     /* whole samples, computed from the sample position so nothing drifts */
     guint64 first = gst_util_uint64_scale_round (self->audio_end, rate, GST_SECOND);
     guint64 last = gst_util_uint64_scale_round (MIN (end, self->audio_end + SILENCE_CHUNK), rate,
@@ -170,6 +194,7 @@ push_silence (GstThAvSync *self, GstClockTime end)
     ret = gst_pad_push (self->asrc, buf);
     g_mutex_lock (&self->lock);
   }
+  end_padding (self, &self->padding_audio);
   return ret;
 }
 
@@ -182,7 +207,9 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
 
   if (!self->last_frame || dur == 0 || !GST_CLOCK_TIME_IS_VALID (self->video_end))
     return GST_FLOW_OK;
-  while (ret == GST_FLOW_OK && self->video_end < end) {
+  begin_padding (self, &self->padding_video);
+  while (ret == GST_FLOW_OK && self->last_frame && GST_CLOCK_TIME_IS_VALID (self->video_end)
+         && self->video_end < end) {
     GstBuffer *buf = gst_buffer_copy (self->last_frame);
     GST_BUFFER_PTS (buf) = self->video_end;
     GST_BUFFER_DTS (buf) = GST_CLOCK_TIME_NONE;
@@ -193,6 +220,7 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
     ret = gst_pad_push (self->vsrc, buf);
     g_mutex_lock (&self->lock);
   }
+  end_padding (self, &self->padding_video);
   return ret;
 }
 
@@ -419,6 +447,8 @@ finish (GstThAvSync *self)
 {
   GstClockTime end = 0;
 
+  /* at once: the other thread may be padding, and must not finish too */
+  self->finished = TRUE;
   if (GST_CLOCK_TIME_IS_VALID (self->audio_end))
     end = MAX (end, self->audio_end);
   if (GST_CLOCK_TIME_IS_VALID (self->video_end))
@@ -429,7 +459,6 @@ finish (GstThAvSync *self)
                    GST_TIME_ARGS (self->video_end), GST_TIME_ARGS (end));
   push_silence (self, end);
   repeat_frame (self, end);
-  self->finished = TRUE;
   g_mutex_unlock (&self->lock);
   gst_pad_push_event (self->asrc, gst_event_new_eos ());
   gst_pad_push_event (self->vsrc, gst_event_new_eos ());
@@ -437,7 +466,11 @@ finish (GstThAvSync *self)
 }
 
 /* EOS on one branch is held back (not waited for: both branches may come from
- * one source thread, as phonemesrc's do); the second EOS pads and ends both. */
+ * one source thread, as phonemesrc's do); the second EOS pads and ends both.
+ * The ended stream is padded at once up to where the other one has got: that
+ * one's thread may be blocked downstream, in a bounded queue before a muxer
+ * that waits for this stream (qtmux with audio 10 s longer than the video hung
+ * so), and it pads only as it pushes. */
 static gboolean
 handle_eos (GstThAvSync *self, gboolean audio)
 {
@@ -446,6 +479,12 @@ handle_eos (GstThAvSync *self, gboolean audio)
     self->audio_eos = TRUE;
   else
     self->video_eos = TRUE;
+  if (!self->finished && !(self->audio_eos && self->video_eos)) {
+    if (audio && GST_CLOCK_TIME_IS_VALID (self->video_end))
+      push_silence (self, self->video_end);
+    else if (!audio && GST_CLOCK_TIME_IS_VALID (self->audio_end))
+      repeat_frame (self, frame_ceil (self, self->audio_end));
+  }
   if (self->audio_eos && self->video_eos && !self->finished)
     finish (self);
   g_mutex_unlock (&self->lock);
@@ -691,6 +730,7 @@ gst_th_av_sync_finalize (GObject *object)
 
   gst_buffer_replace (&self->last_frame, NULL);
   g_mutex_clear (&self->lock);
+  g_cond_clear (&self->padding_done);
   G_OBJECT_CLASS (parent_class)->finalize (object);
 }
 
@@ -753,6 +793,7 @@ static void
 gst_th_av_sync_init (GstThAvSync *self)
 {
   g_mutex_init (&self->lock);
+  g_cond_init (&self->padding_done);
   self->fade = DEFAULT_FADE;
 
   self->asink = make_pad (self, &asink_template, "asink");

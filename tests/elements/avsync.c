@@ -329,6 +329,99 @@ GST_START_TEST (test_live_video_first_audio_follows)
 }
 GST_END_TEST;
 
+/* The largest end (PTS + duration, ms) of the buffers through a pad. */
+static GstPadProbeReturn
+track_end (GstPad *pad, GstPadProbeInfo *info, gpointer data)
+{
+  GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER (info);
+  gint *end_ms = data;
+  gint e = (gint) ((GST_BUFFER_PTS (buf) + GST_BUFFER_DURATION (buf)) / GST_MSECOND);
+
+  if (e > g_atomic_int_get (end_ms))
+    g_atomic_int_set (end_ms, e);
+  return GST_PAD_PROBE_OK;
+}
+
+static void
+end_stream (GstElement *appsrc)
+{
+  GstFlowReturn ret;
+  g_signal_emit_by_name (appsrc, "end-of-stream", &ret);
+  fail_unless_equals_int (ret, GST_FLOW_OK);
+}
+
+static void
+push_to (GstElement *appsrc, GstBuffer *buf)
+{
+  GstFlowReturn ret;
+  g_signal_emit_by_name (appsrc, "push-buffer", buf, &ret);
+  gst_buffer_unref (buf);
+  fail_unless_equals_int (ret, GST_FLOW_OK);
+}
+
+/* A muxer waits for both streams behind bounded queues (th-say's encoder
+ * branches), so the audio of a file runs up to a queue's length ahead of the
+ * video. When the video ends there, the audio's thread is blocked in its full
+ * queue: avsync must pad the ended video at once from the video's thread, or
+ * the muxer waits for video forever (th-say --audio with speech 10 s longer
+ * than its timing hung with qtmux). */
+GST_START_TEST (test_ended_video_padded_while_audio_blocked)
+{
+  GError *error = NULL;
+  GstElement *pipeline, *asrc, *vsrc, *av;
+  GstPad *pad;
+  GstBus *bus;
+  GstMessage *msg;
+  gint audio_ms = 0, video_ms = 0;
+
+  pipeline = gst_parse_launch ("appsrc name=a format=time max-bytes=0 caps=\"" AUDIO_CAPS "\" "
+      "! avsync name=av  appsrc name=v format=time max-bytes=0 caps=\"" VIDEO_CAPS "\" ! av.vsink "
+      "av.asrc ! queue max-size-time=1000000000 max-size-buffers=0 max-size-bytes=0 ! mux.audio_0 "
+      "av.vsrc ! queue ! mux.video_0  matroskamux name=mux ! fakesink sync=false", &error);
+  fail_unless (pipeline != NULL, "%s", error ? error->message : "");
+  asrc = gst_bin_get_by_name (GST_BIN (pipeline), "a");
+  vsrc = gst_bin_get_by_name (GST_BIN (pipeline), "v");
+  av = gst_bin_get_by_name (GST_BIN (pipeline), "av");
+  pad = gst_element_get_static_pad (av, "asrc");
+  gst_pad_add_probe (pad, GST_PAD_PROBE_TYPE_BUFFER, track_end, &audio_ms, NULL);
+  gst_object_unref (pad);
+  pad = gst_element_get_static_pad (av, "vsrc");
+  gst_pad_add_probe (pad, GST_PAD_PROBE_TYPE_BUFFER, track_end, &video_ms, NULL);
+  gst_object_unref (pad);
+  fail_unless (gst_element_set_state (pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+
+  /* 1 s of video (not ended yet), 12 s of audio */
+  for (guint i = 0; i < 25; i++)
+    push_to (vsrc, video_buffer (i));
+  for (guint64 s = 0; s < 12 * 22050; s += 882)
+    push_to (asrc, audio_buffer (s, 882, 1000));
+  end_stream (asrc);
+  /* the audio gets as far as the muxer and its queue let it: 1 s past the video */
+  for (int i = 0; i < 1000 && g_atomic_int_get (&audio_ms) < 1500; i++)
+    g_usleep (10 * 1000);
+  fail_unless (g_atomic_int_get (&audio_ms) >= 1500, "the audio did not run ahead: %d ms",
+               g_atomic_int_get (&audio_ms));
+  end_stream (vsrc);
+
+  bus = gst_element_get_bus (pipeline);
+  msg = gst_bus_timed_pop_filtered (bus, 20 * GST_SECOND, GST_MESSAGE_EOS | GST_MESSAGE_ERROR);
+  fail_unless (msg != NULL, "hung: audio at %d ms, video at %d ms", g_atomic_int_get (&audio_ms),
+               g_atomic_int_get (&video_ms));
+  fail_unless_equals_int (GST_MESSAGE_TYPE (msg), GST_MESSAGE_EOS);
+  gst_message_unref (msg);
+  /* the video's last frame went on to the audio's end */
+  fail_unless_equals_int (g_atomic_int_get (&video_ms), 12000);
+  fail_unless_equals_int (g_atomic_int_get (&audio_ms), 12000);
+
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (bus);
+  gst_object_unref (av);
+  gst_object_unref (asrc);
+  gst_object_unref (vsrc);
+  gst_object_unref (pipeline);
+}
+GST_END_TEST;
+
 static Suite *
 avsync_suite (void)
 {
@@ -341,6 +434,7 @@ avsync_suite (void)
   tcase_add_test (tc, test_live_late_video_same_length);
   tcase_add_test (tc, test_live_early_video_dropped);
   tcase_add_test (tc, test_live_video_first_audio_follows);
+  tcase_add_test (tc, test_ended_video_padded_while_audio_blocked);
   suite_add_tcase (s, tc);
   return s;
 }

@@ -4,8 +4,8 @@
 # lasts the stream's duration within one frame (mp4mux 1.22's byte-swapped Opus
 # header lost 0.3 s); interrupts ("/stop", SIGUSR1) and SIGINT/SIGTERM leave valid
 # files; a failed run never touches an existing output; the speech of another TTS
-# (--audio with --timing, --transcript or word-only marks), longer or shorter than
-# its timing, never hangs.
+# (--audio with --timing, --transcript or word-only marks), 10 s longer or 2 s
+# shorter than its timing, never hangs, in any format.
 #   test-th-say-files.sh BUILD_ROOT SOURCE_ROOT
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -114,30 +114,37 @@ a=$(ffmpeg_audio "$dir/usr1.mkv")
 awk -v a="$a" 'BEGIN { exit !(a > 1.2 && a < 4) }' || fail "SIGUSR1: $a s of audio (not interrupted?)"
 echo "ok: SIGUSR1 interrupts: $a s"
 
-# the speech of another TTS: espeak's own audio as a WAV, aligned to its transcript,
-# then 2 s longer and half as long as its timing (the longer hung with a 0-byte MP4)
-timeout 60 gst-launch-1.0 -q phonemesrc text="Hello there, my name is Bob." name=p p.audio ! \
+# the speech of another TTS: espeak's own audio as a WAV (4 s), aligned to its
+# transcript, then 10 s longer and 2 s shorter than its timing, in every format
+# (qtmux hung with the longer: avsync held the ended video back while the audio's
+# thread waited in the full queue before the muxer, which waited for video)
+said="Hello there, my name is Bob. I live in a small house near the bus stop."
+timeout 60 gst-launch-1.0 -q phonemesrc text="$said" name=p p.audio ! \
   audioconvert ! wavenc ! filesink location="$dir/speech.wav" p.phonemes ! fakesink
-"$build/tools/th-align" "$dir/speech.wav" -t "Hello there, my name is Bob." -o "$dir/speech.TextGrid" >/dev/null
+"$build/tools/th-align" "$dir/speech.wav" -t "$said" -o "$dir/speech.TextGrid" >/dev/null
 python3 - "$dir" <<'EOF'
 import sys, wave
 d = sys.argv[1]
 w = wave.open(d + "/speech.wav"); p = w.getparams(); data = w.readframes(w.getnframes())
-for name, frames in (("longer", data + b"\0" * (2 * p.framerate * p.sampwidth)),
-                     ("shorter", data[: len(data) // 2 // p.sampwidth * p.sampwidth])):
+second = p.framerate * p.sampwidth * p.nchannels
+assert len(data) > 3 * second, "the speech is too short to cut 2 s off"
+for name, frames in (("longer", data + b"\0" * (10 * second)), ("shorter", data[: len(data) - 2 * second])):
     o = wave.open(d + "/speech-" + name + ".wav", "wb"); o.setparams(p); o.writeframes(frames); o.close()
 EOF
-"$say" --audio "$dir/speech.wav" --transcript "Hello there, my name is Bob." --database "$db" -o "$dir/tr.mp4" >/dev/null
+"$say" --audio "$dir/speech.wav" --transcript "$said" --database "$db" -o "$dir/tr.mp4" >/dev/null
 within_frame "$dir/tr.mp4"
-for ext in mp4 mkv; do
+for ext in mp4 mkv mov webm; do
   timeout 60 "$say" --audio "$dir/speech-longer.wav" --timing "$dir/speech.TextGrid" --database "$db" \
-    -o "$dir/longer.$ext" >/dev/null || fail "audio 2 s longer than its timing ($ext) did not end"
+    -o "$dir/longer.$ext" >/dev/null || fail "audio 10 s longer than its timing ($ext) did not end"
   within_frame "$dir/longer.$ext"
   v=$(video_seconds "$dir/longer.$ext")
-  awk -v v="$v" 'BEGIN { exit !(v > 3.4) }' || fail "longer audio: the video lasts only $v s"
+  awk -v v="$v" 'BEGIN { exit !(v > 13.8) }' || fail "audio 10 s longer ($ext): the video lasts only $v s"
+  # the timing goes on past the audio's end: silence under the rest of it
   timeout 60 "$say" --audio "$dir/speech-shorter.wav" --timing "$dir/speech.TextGrid" --database "$db" \
-    -o "$dir/shorter.$ext" >/dev/null || fail "audio shorter than its timing ($ext) did not end"
+    -o "$dir/shorter.$ext" >/dev/null || fail "audio 2 s shorter than its timing ($ext) did not end"
   within_frame "$dir/shorter.$ext"
+  v=$(video_seconds "$dir/shorter.$ext")
+  awk -v v="$v" 'BEGIN { exit !(v > 3.8) }' || fail "audio 2 s shorter ($ext): the video lasts only $v s"
 done
 # word-only marks (Polly word marks, as a voice agent gets them): phonemes aligned inside
 python3 - "$dir/speech.TextGrid" "$dir/words.marks" <<'EOF'
