@@ -626,6 +626,101 @@ th_align (const ThAlignOptions *opts, const float *samples, gsize n_samples, gui
   return result;
 }
 
+/* ---- words without a recording ------------------------------------------- */
+
+ThTiming *
+th_align_given_words (const ThTiming *timing, GError **error)
+{
+  g_autoptr (ThTiming) words = NULL;
+
+  g_return_val_if_fail (timing != NULL, NULL);
+  if (timing->kind == TH_TIMING_WORDS && th_timing_n_segments (timing) > 0)
+    return th_timing_copy_for_align (timing);
+  if (!timing->words || timing->words->len == 0)
+    return NULL;
+  words = th_timing_new (TH_TIMING_WORDS, TH_ALPHABET_AUTO);
+  for (guint i = 0; i < timing->words->len; i++) {
+    const ThSegment *w = &g_array_index (timing->words, ThSegment, i);
+    if (!th_timing_append (words, w->start, w->duration, w->symbol, w->flags, error))
+      return NULL;
+  }
+  words->text = g_strdup (timing->text);
+  return g_steal_pointer (&words);
+}
+
+/* Appends the phonemes of the synthetic WORD (timing TT) to OUT, spread over
+ * [START, END). FALSE when espeak spoke no phoneme of it. */
+static gboolean
+spread_word (const ThTiming *tt, gint64 start, gint64 end, GArray *out)
+{
+  gint64 s0 = -1, e0 = -1;
+  double scale;
+
+  for (guint i = 0; i < th_timing_n_segments (tt); i++) {
+    const ThSegment *s = th_timing_segment (tt, i);
+    if (is_pause (s))
+      continue;
+    if (s0 < 0)
+      s0 = s->start;
+    e0 = s->start + s->duration;
+  }
+  if (s0 < 0 || e0 <= s0)
+    return FALSE;
+  scale = MIN ((double) (end - start) / (e0 - s0), TH_ALIGN_MAX_STRETCH);
+  for (guint i = 0; i < th_timing_n_segments (tt); i++) {
+    const ThSegment *s = th_timing_segment (tt, i);
+    gint64 a = MAX (s->start, s0), b = MIN (s->start + s->duration, e0);
+    if (b <= a)
+      continue;
+    seg_add (out, start + llround ((a - s0) * scale), MIN (end, start + llround ((b - s0) * scale)),
+             s->symbol, s->flags);
+  }
+  return TRUE;
+}
+
+ThTiming *
+th_align_spread_words (const ThAlignOptions *opts, const ThTiming *words, GError **error)
+{
+  ThAlignOptions defaults;
+  g_autoptr (GArray) segs = seg_array_new ();
+  g_autoptr (GArray) spoken_words = seg_array_new ();
+
+  g_return_val_if_fail (words != NULL, NULL);
+  g_return_val_if_fail (error == NULL || *error == NULL, NULL);
+  if (opts == NULL) {
+    th_align_options_init (&defaults);
+    opts = &defaults;
+  }
+  for (guint w = 0; w < th_timing_n_segments (words); w++) {
+    const ThSegment *s = th_timing_segment (words, w);
+    g_autofree gint16 *tts = NULL;
+    g_autoptr (ThTiming) tt = NULL;
+    GError *local = NULL;
+    gsize n_tts;
+
+    if (is_pause (s) || s->duration <= 0)
+      continue;
+    if (!synthesize (opts, s->symbol, &tts, &n_tts, &tt, &local)) {
+      /* a word of only punctuation or symbols espeak-ng does not speak: silence */
+      if (g_error_matches (local, TH_ALIGN_ERROR, TH_ALIGN_ERROR_TRANSCRIPT)) {
+        g_clear_error (&local);
+        continue;
+      }
+      g_propagate_prefixed_error (error, local, "word \"%s\" at %.3f s: ", s->symbol,
+                                  (double) s->start / TH_SECOND);
+      return NULL;
+    }
+    if (spread_word (tt, s->start, s->start + s->duration, segs))
+      seg_add (spoken_words, s->start, s->start + s->duration, s->symbol, 0);
+  }
+  if (segs->len == 0) {
+    g_set_error (error, TH_ALIGN_ERROR, TH_ALIGN_ERROR_WORDS,
+                 "espeak-ng speaks none of the %u words given", th_timing_n_segments (words));
+    return NULL;
+  }
+  return build_result (segs, spoken_words, th_timing_end (words), words->text, error);
+}
+
 /* ---- evaluation ------------------------------------------------------------ */
 
 double

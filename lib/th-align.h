@@ -53,6 +53,24 @@ ThTiming *th_align (const ThAlignOptions *opts, const float *samples, gsize n_sa
                     guint rate, const char *transcript, const ThTiming *given,
                     GError **error);
 
+/* The words of TIMING as a timing of kind TH_TIMING_WORDS (pauses such as "sil"
+ * kept): its segments when it is of that kind (a GRID .align), else its word
+ * level (Polly word marks, Azure word boundaries: no phoneme segments). NULL when
+ * it has no words (and no error set), or with ERROR set when one is invalid. */
+ThTiming *th_align_given_words (const ThTiming *timing, GError **error);
+
+/* Phonemes inside the given words without the recording (a timing file alone):
+ * each word of WORDS (as th_align_given_words gives) is spoken by espeak-ng
+ * (OPTS->tts; NULL: defaults) and its phonemes are spread over the word's
+ * interval in proportion to their synthetic durations, stretched at most
+ * TH_ALIGN_MAX_STRETCH times (word marks that only give starts make a word last
+ * up to the next one: the rest is the pause after it). Pauses and gaps are "_".
+ * The result has the shape of th_align's (espeak's alphabet, the word level
+ * filled), covering WORDS up to its end. */
+#define TH_ALIGN_MAX_STRETCH 2.0
+ThTiming *th_align_spread_words (const ThAlignOptions *opts, const ThTiming *words,
+                                 GError **error);
+
 /* A deep copy of TIMING (segments, words, events, text). */
 ThTiming *th_timing_copy_for_align (const ThTiming *timing);
 

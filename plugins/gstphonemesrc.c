@@ -44,9 +44,13 @@
  * With #GstThPhonemeSrc:location set (and no text), the phonemes come from a
  * timing file: Praat TextGrid, HTK .lab, Amazon Polly speech marks, Festival or
  * MaryTTS segments, GRID .align or the project's JSON, the format detected from the
- * content. The audio comes from elsewhere (`filesrc ! wavparse`): the audio pad
- * only gets stream-start, caps, segment and EOS. A file that cannot be read or
- * parsed fails the change to PAUSED with an error message.
+ * content. A file of words only (Polly word marks, a GRID .align, Azure word
+ * boundaries) gets phonemes inside each word: the word as the voice
+ * (#GstThPhonemeSrc:language, #GstThPhonemeSrc:voice) speaks it, its phonemes
+ * spread over the word's interval (alphabet=espeak). The audio comes from
+ * elsewhere (`filesrc ! wavparse`): the audio pad only gets stream-start, caps,
+ * segment and EOS. A file that cannot be read or parsed, or that has neither
+ * phonemes, visemes nor words, fails the change to PAUSED with an error message.
  *
  * ## Live
  * With #GstThPhonemeSrc:is-live, the element is a live source (no preroll; it
@@ -94,6 +98,7 @@
 #include <gst/base/gstdataqueue.h>
 #include <gst/base/gstflowcombiner.h>
 
+#include "th-align.h"
 #include "th-stream.h"
 #include "th-timing.h"
 #include "th-tts.h"
@@ -1304,11 +1309,46 @@ pause:
 
 /* ---- state changes ------------------------------------------------------ */
 
+/* A timing of words only (Polly word marks, a GRID .align, Azure word
+ * boundaries): TIMING replaced by phonemes spread inside the words, as VOICE
+ * speaks them (lib/th-align, the code th-say uses). FALSE with an error posted. */
+static gboolean
+phonemes_of_words (GstThPhonemeSrc * self, ThTiming ** timing, const gchar * location,
+    const gchar * voice)
+{
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) words = th_align_given_words (*timing, &error);
+  ThAlignOptions opts;
+  ThTiming *phonemes;
+
+  if (!words) {
+    GST_ELEMENT_ERROR (self, STREAM, DECODE,
+        ("The timing file \"%s\" has no segments%s%s", location,
+            error ? ": " : " (neither phonemes, visemes nor words)",
+            error ? error->message : ""), (NULL));
+    return FALSE;
+  }
+  th_align_options_init (&opts);
+  opts.tts.voice = voice;
+  phonemes = th_align_spread_words (&opts, words, &error);
+  if (!phonemes) {
+    GST_ELEMENT_ERROR (self, STREAM, DECODE,
+        ("The words of the timing file \"%s\" cannot be made phonemes: %s", location,
+            error->message), ("voice %s", voice));
+    return FALSE;
+  }
+  GST_INFO_OBJECT (self, "%s: %u words spread into %u phonemes", location,
+      th_timing_n_segments (words), th_timing_n_segments (phonemes));
+  th_timing_free (*timing);
+  *timing = phonemes;
+  return TRUE;
+}
+
 /* READY -> PAUSED: latches the mode, reads the timing file, queues the text. */
 static gboolean
 prepare (GstThPhonemeSrc * self)
 {
-  g_autofree gchar *location = NULL;
+  g_autofree gchar *location = NULL, *voice = NULL;
   g_autoptr (GError) error = NULL;
   gboolean live, have_text;
 
@@ -1316,6 +1356,7 @@ prepare (GstThPhonemeSrc * self)
   live = self->is_live;
   have_text = !text_is_blank (self->text);
   location = text_is_blank (self->location) ? NULL : g_strdup (self->location);
+  voice = voice_name_locked (self);
   GST_OBJECT_UNLOCK (self);
 
   if (th_tts_sample_rate () != AUDIO_RATE) {
@@ -1341,9 +1382,8 @@ prepare (GstThPhonemeSrc * self)
             (NULL));
       return FALSE;
     }
-    if (th_timing_n_segments (timing) == 0) {
-      GST_ELEMENT_ERROR (self, STREAM, DECODE,
-          ("The timing file \"%s\" has no segments", location), (NULL));
+    if ((th_timing_n_segments (timing) == 0 || timing->kind == TH_TIMING_WORDS)
+        && !phonemes_of_words (self, &timing, location, voice)) {
       th_timing_free (timing);
       return FALSE;
     }

@@ -88,27 +88,6 @@ th_say_check_database (const char *path, GError **error)
   return TRUE;
 }
 
-/* The words of TIMING as a timing of kind WORDS (Polly word marks fill
- * timing->words and no segments); NULL when it has none. */
-static ThTiming *
-words_of (const ThTiming *timing, GError **error)
-{
-  g_autoptr (ThTiming) words = NULL;
-
-  if (timing->kind == TH_TIMING_WORDS && th_timing_n_segments (timing) > 0)
-    return th_timing_copy_for_align (timing);
-  if (!timing->words || timing->words->len == 0)
-    return NULL;
-  words = th_timing_new (TH_TIMING_WORDS, TH_ALPHABET_AUTO);
-  for (guint i = 0; i < timing->words->len; i++) {
-    const ThSegment *w = &g_array_index (timing->words, ThSegment, i);
-    if (!th_timing_append (words, w->start, w->duration, w->symbol, w->flags, error))
-      return NULL;
-  }
-  words->text = g_strdup (timing->text);
-  return g_steal_pointer (&words);
-}
-
 ThTiming *
 th_say_speech_timing (const char *audio, const char *timing_path, const char *transcript,
                       const char *voice, gint64 *duration, GError **error)
@@ -135,7 +114,7 @@ th_say_speech_timing (const char *audio, const char *timing_path, const char *tr
     }
     if (given->kind != TH_TIMING_WORDS && th_timing_n_segments (given) > 0)
       return g_steal_pointer (&given);
-    words = words_of (given, error);
+    words = th_align_given_words (given, error);
     if (!words) {
       if (error && !*error)
         g_set_error (error, TH_TIMING_ERROR, TH_TIMING_ERROR_FORMAT,

@@ -7,6 +7,7 @@
 #include <glib/gstdio.h>
 #include <string.h>
 
+#include "th-phoneme.h"
 #include "th-stream.h"
 #include "th-timing.h"
 
@@ -359,7 +360,6 @@ static const char *timing_files[] = {
   "formats/textgrid/unlabelled-gaps.TextGrid",
   "formats/textgrid/short-form-one-tier.TextGrid",
   "formats/polly/mary-had-a-little-lamb.marks",
-  "grid/bbaf2n.align",
 };
 
 /* Plays a timing file: one buffer per segment as the lib reads it, GAP events
@@ -518,7 +518,9 @@ GST_START_TEST (test_bad_timing_files)
       "this is not\na timing file \x01\x02\n");
   g_autofree char *missing = g_build_filename (g_get_tmp_dir (),
       "phonemesrc-no-such-file.TextGrid", NULL);
-  g_autofree char *no_phonemes = fixture_path ("formats/polly/ssml-break-and-mark.marks");
+  /* a sentence mark only: neither phonemes, visemes nor words */
+  g_autofree char *no_phonemes = write_temp ("phonemesrc-XXXXXX.marks",
+      "{\"time\":0,\"type\":\"sentence\",\"start\":0,\"end\":5,\"value\":\"Hello\"}\n");
   const char *paths[] = { malformed, garbage, missing, no_phonemes };
 
   for (guint i = 0; i < G_N_ELEMENTS (paths); i++) {
@@ -532,6 +534,99 @@ GST_START_TEST (test_bad_timing_files)
     fixture_clear (&f);
   }
   g_unlink (garbage);
+  g_unlink (no_phonemes);
+}
+GST_END_TEST;
+
+/* Timing files of words only: Polly word marks (with an SSML break), a GRID
+ * .align, Azure word boundaries, ElevenLabs' character alignment. */
+static const char *word_files[] = {
+  "formats/polly/ssml-break-and-mark.marks",
+  "grid/bbaf2n.align",
+  "formats/azure/hello-words-timespan.json",
+  "formats/elevenlabs/hello-world-with-timestamps.json",
+};
+
+/* Words become the phonemes espeak-ng speaks them with, inside each word's
+ * interval ("has no segments" before): every word starts with a phoneme that
+ * starts it, no phoneme lies outside a word, every one is a known phoneme, and
+ * the stream lasts as long as the file. */
+GST_START_TEST (test_word_only_timing)
+{
+  g_autofree char *path = fixture_path (word_files[__i__]);
+  g_autoptr (GError) error = NULL;
+  g_autoptr (ThTiming) timing = th_timing_read_file (path, NULL, &error);
+  g_autoptr (GPtrArray) ph_events = new_events ();
+  g_autoptr (GPtrArray) au_events = new_events ();
+  g_autoptr (GPtrArray) ph_bufs = new_buffers ();
+  g_autoptr (GPtrArray) au_bufs = new_buffers ();
+  g_autoptr (GArray) words = g_array_new (FALSE, FALSE, sizeof (ThSegment));
+  GstClockTime end = 0;
+  guint spoken = 0;
+  Fixture f;
+
+  fail_unless (timing != NULL, "%s", error ? error->message : "");
+  /* the words as the file gives them: the segments of a GRID .align, else the
+   * word level */
+  if (timing->kind == TH_TIMING_WORDS)
+    g_array_append_vals (words, timing->segments->data, timing->segments->len);
+  else
+    g_array_append_vals (words, timing->words->data, timing->words->len);
+  fail_unless (words->len >= 2);
+
+  fixture_init (&f, "location", path, NULL);
+  gst_harness_play (f.ph);
+  pull_until_eos (f.ph, ph_events, ph_bufs);
+  pull_until_eos (f.au, au_events, au_bufs);
+  check_caps (f.ph, "application/x-th-phonemes, alphabet=(string)espeak");
+
+  for (guint w = 0; w < words->len; w++) {
+    const ThSegment *word = &g_array_index (words, ThSegment, w);
+    gboolean started = FALSE;
+    guint inside = 0;
+
+    if (th_timing_is_pause_label (word->symbol))
+      continue;
+    spoken++;
+    for (guint i = 0; i < ph_bufs->len; i++) {
+      GstBuffer *buf = ph_bufs->pdata[i];
+      ThPhonemeRecord rec = record_of (buf);
+      if (GST_BUFFER_PTS (buf) == (GstClockTime) word->start)
+        started = (rec.flags & TH_SEGMENT_WORD_START) && !(rec.flags & TH_SEGMENT_PAUSE);
+      if (GST_BUFFER_PTS (buf) >= (GstClockTime) word->start
+          && GST_BUFFER_PTS (buf) < (GstClockTime) (word->start + word->duration)
+          && !(rec.flags & TH_SEGMENT_PAUSE))
+        inside++;
+    }
+    fail_unless (started, "%s: no phoneme starts the word \"%s\" at %" GST_TIME_FORMAT,
+        word_files[__i__], word->symbol, GST_TIME_ARGS (word->start));
+    fail_unless (inside >= 1, "%s: \"%s\" has no phonemes", word_files[__i__], word->symbol);
+  }
+  /* more phonemes than words: the words are spoken, not a schwa each */
+  fail_unless (ph_bufs->len > 2 * spoken, "%s: %u phonemes for %u words",
+      word_files[__i__], ph_bufs->len, spoken);
+  for (guint i = 0; i < ph_bufs->len; i++) {
+    GstBuffer *buf = ph_bufs->pdata[i];
+    ThPhonemeRecord rec = record_of (buf);
+    GstClockTime a = GST_BUFFER_PTS (buf), b = a + GST_BUFFER_DURATION (buf);
+    gboolean in_word = FALSE;
+    ThPhoneme ph;
+
+    end = MAX (end, b);
+    if (rec.flags & TH_SEGMENT_PAUSE)
+      continue;
+    fail_unless (th_phoneme_lookup (TH_ALPHABET_ESPEAK, rec.symbol, &ph, NULL),
+        "%s: unknown phoneme \"%s\"", word_files[__i__], rec.symbol);
+    for (guint w = 0; w < words->len && !in_word; w++) {
+      const ThSegment *word = &g_array_index (words, ThSegment, w);
+      in_word = !th_timing_is_pause_label (word->symbol) && a >= (GstClockTime) word->start
+          && b <= (GstClockTime) (word->start + word->duration);
+    }
+    fail_unless (in_word, "%s: \"%s\" at %" GST_TIME_FORMAT " lies outside the words",
+        word_files[__i__], rec.symbol, GST_TIME_ARGS (a));
+  }
+  fail_unless_equals_uint64 (end, th_timing_end (timing));
+  fixture_clear (&f);
 }
 GST_END_TEST;
 
@@ -964,6 +1059,7 @@ phonemesrc_suite (void)
   tcase_add_test (tc, test_timing_file_values);
   tcase_add_test (tc, test_unknown_symbols);
   tcase_add_test (tc, test_bad_timing_files);
+  tcase_add_loop_test (tc, test_word_only_timing, 0, G_N_ELEMENTS (word_files));
   tcase_add_test (tc, test_live_idle);
   tcase_add_test (tc, test_live_say);
   tcase_add_test (tc, test_live_interrupt);

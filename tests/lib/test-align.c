@@ -374,6 +374,74 @@ START_TEST (test_align_errors)
 }
 END_TEST
 
+/* Words without a recording: each word's phonemes inside its interval, the
+ * words' starts kept; a word stretched at most TH_ALIGN_MAX_STRETCH times, the
+ * rest of a long interval (a word mark lasting up to the next one) a pause. */
+START_TEST (test_spread_words)
+{
+  g_autoptr (ThTiming) marks = th_timing_new (TH_TIMING_VISEMES, TH_ALPHABET_AUTO);
+  g_autoptr (ThTiming) empty = th_timing_new (TH_TIMING_PHONEMES, TH_ALPHABET_AUTO);
+  g_autoptr (ThTiming) words = NULL, ph = NULL, spoken = NULL;
+  g_autoptr (GError) error = NULL;
+  g_autofree gint16 *s = NULL;
+  gint64 s0 = -1, e0 = 0, end_hello = 0, end_world = 0;
+  ThAlignOptions bad;
+  gsize n;
+
+  /* Polly-like word marks: a word level, no segments */
+  ck_assert (th_timing_append_word (marks, TH_SECOND / 2, TH_SECOND / 2, "hello", NULL));
+  ck_assert (th_timing_append_word (marks, 2 * TH_SECOND, 3 * TH_SECOND, "world", NULL));
+  ck_assert_ptr_null (th_align_given_words (empty, &error));
+  ck_assert_ptr_null (error);
+  words = th_align_given_words (marks, &error);
+  ck_assert_ptr_nonnull (words);
+  ck_assert_int_eq (words->kind, TH_TIMING_WORDS);
+  ck_assert_uint_eq (th_timing_n_segments (words), 2);
+  ph = th_align_spread_words (NULL, words, &error);
+  ck_assert_msg (ph != NULL, "%s", error ? error->message : "");
+  ck_assert_int_eq (ph->alphabet, TH_ALPHABET_ESPEAK);
+  ck_assert_int_eq (th_timing_end (ph), 5 * TH_SECOND);
+  ck_assert_uint_eq (ph->words->len, 2);
+  ck_assert_int_eq (g_array_index (ph->words, ThSegment, 0).start, TH_SECOND / 2);
+  ck_assert_int_eq (g_array_index (ph->words, ThSegment, 1).start, 2 * TH_SECOND);
+  for (guint i = 0; i < th_timing_n_segments (ph); i++) {
+    const ThSegment *seg = th_timing_segment (ph, i);
+    gint64 e = seg->start + seg->duration;
+    if (seg->flags & TH_SEGMENT_PAUSE)
+      continue;
+    ck_assert_msg ((seg->start >= TH_SECOND / 2 && e <= TH_SECOND)
+                   || (seg->start >= 2 * TH_SECOND && e <= 5 * TH_SECOND),
+                   "\"%s\" at %.3f s is outside the words", seg->symbol, seg->start / 1e9);
+    if (seg->start < TH_SECOND)
+      end_hello = MAX (end_hello, e);
+    else
+      end_world = MAX (end_world, e);
+  }
+  /* "hello" fills its half second; "world" lasts at most twice as long as spoken */
+  ck_assert_int_eq (end_hello, TH_SECOND);
+  ck_assert (th_tts_synthesize (NULL, "world", &s, &n, &spoken, NULL));
+  for (guint i = 0; i < th_timing_n_segments (spoken); i++) {
+    const ThSegment *seg = th_timing_segment (spoken, i);
+    if (seg->flags & TH_SEGMENT_PAUSE)
+      continue;
+    if (s0 < 0)
+      s0 = seg->start;
+    e0 = seg->start + seg->duration;
+  }
+  ck_assert_msg (end_world > 2 * TH_SECOND + (e0 - s0)
+                 && end_world <= 2 * TH_SECOND + TH_ALIGN_MAX_STRETCH * (e0 - s0) + TH_SECOND / 100,
+                 "world ends at %.3f s (spoken in %.3f s)", end_world / 1e9, (e0 - s0) / 1e9);
+  /* a voice espeak-ng does not have: the error, with the word */
+  th_align_options_init (&bad);
+  bad.tts.voice = "no-such-voice";
+  g_clear_pointer (&ph, th_timing_free);
+  ph = th_align_spread_words (&bad, words, &error);
+  ck_assert_ptr_null (ph);
+  ck_assert_error_matches (error, TH_ALIGN_ERROR, TH_ALIGN_ERROR_FAILED);
+  ck_assert (strstr (error->message, "hello") != NULL);
+}
+END_TEST
+
 static Suite *
 align_suite (void)
 {
@@ -393,6 +461,7 @@ align_suite (void)
   tcase_add_test (t, test_align_words_given);
   tcase_add_test (t, test_align_phonemes_given);
   tcase_add_test (t, test_align_errors);
+  tcase_add_test (t, test_spread_words);
   suite_add_tcase (s, t);
   return s;
 }
