@@ -19,8 +19,9 @@
  *   frames before that point dropped); audio after the video starts with it
  *   (silence before its first sample, or what lies before the first frame cut).
  * - Ending together: the EOS of the first stream to end is held back until the
- *   other ends, and the ended one is padded alongside the other as it goes on
- *   (so a muxer never waits for it); at the second EOS the shorter one is padded
+ *   other ends, and the ended one is padded alongside the other as it goes on,
+ *   from a thread of its own (so a muxer never waits for it, whatever the queues
+ *   and encoders before it hold back); at the second EOS the shorter one is padded
  *   (silence, or the last frame repeated) up to the end of the longer one
  *   rounded up to a whole frame of the video's grid, and both end. Audio and video durations then differ by at most
  *   half a frame.
@@ -86,11 +87,12 @@ struct _GstThAvSync {
   GstBuffer *last_frame;       /* for GAP and padding */
   gboolean audio_eos, video_eos, finished;
   gboolean fade_pending;       /* the next audio buffer fades in */
-  /* a thread pushes silence (repeated frames) on asrc (vsrc) with the lock
-   * released: padding of an ended stream comes from both streaming threads,
-   * one at a time (padding_done signals the end of a turn) */
-  gboolean padding_audio, padding_video;
-  GCond padding_done;
+  /* an ended stream is padded by a task on its source pad (see "ending
+   * together"): final_end is where both end (NONE until both ended); progress
+   * signals that the other stream went on, or that the tasks must stop */
+  GstClockTime final_end;
+  gboolean stopping;
+  GCond progress;
 };
 
 static GstStaticPadTemplate asink_template = GST_STATIC_PAD_TEMPLATE ("asink",
@@ -143,23 +145,6 @@ measure_offset (GstThAvSync *self)
   }
 }
 
-/* Waits for the turn to pad a stream (*BUSY: padding_audio or padding_video),
- * so that the padding pushed from two threads stays in order. Lock held. */
-static void
-begin_padding (GstThAvSync *self, gboolean *busy)
-{
-  while (*busy)
-    g_cond_wait (&self->padding_done, &self->lock);
-  *busy = TRUE;
-}
-
-static void
-end_padding (GstThAvSync *self, gboolean *busy)
-{
-  *busy = FALSE;
-  g_cond_broadcast (&self->padding_done);
-}
-
 /* Silence from the audio end up to END, in chunks. */
 static GstFlowReturn
 push_silence (GstThAvSync *self, GstClockTime end)
@@ -170,7 +155,6 @@ push_silence (GstThAvSync *self, GstClockTime end)
 
   if (rate <= 0 || !GST_CLOCK_TIME_IS_VALID (self->audio_end))
     return GST_FLOW_OK;
-  begin_padding (self, &self->padding_audio);
   while (ret == GST_FLOW_OK && GST_CLOCK_TIME_IS_VALID (self->audio_end)
          && self->audio_end < end) {
     /* whole samples, computed from the sample position so nothing drifts */
@@ -194,7 +178,6 @@ push_silence (GstThAvSync *self, GstClockTime end)
     ret = gst_pad_push (self->asrc, buf);
     g_mutex_lock (&self->lock);
   }
-  end_padding (self, &self->padding_audio);
   return ret;
 }
 
@@ -207,7 +190,6 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
 
   if (!self->last_frame || dur == 0 || !GST_CLOCK_TIME_IS_VALID (self->video_end))
     return GST_FLOW_OK;
-  begin_padding (self, &self->padding_video);
   while (ret == GST_FLOW_OK && self->last_frame && GST_CLOCK_TIME_IS_VALID (self->video_end)
          && self->video_end < end) {
     GstBuffer *buf = gst_buffer_copy (self->last_frame);
@@ -220,7 +202,6 @@ repeat_frame (GstThAvSync *self, GstClockTime end)
     ret = gst_pad_push (self->vsrc, buf);
     g_mutex_lock (&self->lock);
   }
-  end_padding (self, &self->padding_video);
   return ret;
 }
 
@@ -395,11 +376,9 @@ gst_th_av_sync_audio_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
     buf = gst_buffer_make_writable (buf);
     fade_in (self, buf);
   }
-  /* the video has ended (its EOS held back): its last frame goes on alongside,
-   * or a muxer would wait for video that never comes while the audio fills
-   * the queues before it */
-  if (self->video_eos && !self->finished && GST_CLOCK_TIME_IS_VALID (self->audio_end))
-    repeat_frame (self, frame_ceil (self, self->audio_end));
+  /* the video has ended: its task repeats the last frame alongside */
+  if (self->video_eos)
+    g_cond_broadcast (&self->progress);
   g_mutex_unlock (&self->lock);
   return gst_pad_push (self->asrc, buf);
 }
@@ -431,46 +410,139 @@ gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
                                                                 : frame_duration (self));
   }
   gst_buffer_replace (&self->last_frame, buf);
-  /* the audio has ended: silence alongside (see the audio chain) */
-  if (self->audio_eos && !self->finished && GST_CLOCK_TIME_IS_VALID (self->video_end))
-    push_silence (self, self->video_end);
+  /* the audio has ended: its task pushes silence alongside */
+  if (self->audio_eos)
+    g_cond_broadcast (&self->progress);
   g_mutex_unlock (&self->lock);
   return gst_pad_push (self->vsrc, buf);
 }
 
 /* ---- events -------------------------------------------------------------- */
 
-/* Both ended: pad the shorter stream to the longer one's end on the frame grid,
- * then end both. Lock held. */
-static void
-finish (GstThAvSync *self)
-{
-  GstClockTime end = 0;
+/* ---- ending together ----------------------------------------------------------
+ * The EOS of the first stream to end is held back, and that stream is padded
+ * alongside the other as it goes on (silence, or its last frame repeated), so a
+ * muxer never waits for it; at the second EOS both are padded to the longer's
+ * end on the frame grid and end. The padding is pushed by a task on the ended
+ * stream's source pad, never by the other stream's thread: that one may wait in
+ * a bounded queue before the muxer (or an encoder holding frames back), which
+ * waits for the padding (th-say --audio 10 s longer than its timing hung with
+ * qtmux, the bin's own MP4 example with x264enc's lookahead). */
 
-  /* at once: the other thread may be padding, and must not finish too */
-  self->finished = TRUE;
-  if (GST_CLOCK_TIME_IS_VALID (self->audio_end))
-    end = MAX (end, self->audio_end);
-  if (GST_CLOCK_TIME_IS_VALID (self->video_end))
-    end = MAX (end, self->video_end);
-  end = frame_ceil (self, end);
-  GST_INFO_OBJECT (self, "both ended: audio %" GST_TIME_FORMAT ", video %" GST_TIME_FORMAT
-                   ", padding to %" GST_TIME_FORMAT, GST_TIME_ARGS (self->audio_end),
-                   GST_TIME_ARGS (self->video_end), GST_TIME_ARGS (end));
-  push_silence (self, end);
-  repeat_frame (self, end);
-  g_mutex_unlock (&self->lock);
-  gst_pad_push_event (self->asrc, gst_event_new_eos ());
-  gst_pad_push_event (self->vsrc, gst_event_new_eos ());
-  g_mutex_lock (&self->lock);
+/* Where the ended stream is padded to now: the end of both once both ended;
+ * else the other one's end where upstream knows its duration (OTHER_END: a
+ * file), and there the ended stream ends (*LAST), without waiting for the
+ * other's EOS: what the queues and encoders between here and the muxer hold
+ * back of it may be more than the queue before the muxer holds of the other
+ * (x264enc's lookahead is 1.6 s), and then the other's EOS never comes here;
+ * else where the other one has got (NONE: nowhere yet). Lock held. */
+static GstClockTime
+padding_target (GstThAvSync *self, gboolean audio, GstClockTime other_end, gboolean *last)
+{
+  GstClockTime end;
+
+  *last = TRUE;
+  if (GST_CLOCK_TIME_IS_VALID (self->final_end))
+    return self->final_end;
+  end = audio ? self->video_end : self->audio_end;
+  *last = GST_CLOCK_TIME_IS_VALID (other_end)
+          && (!GST_CLOCK_TIME_IS_VALID (end) || other_end >= end);
+  if (*last)
+    end = other_end;
+  if (audio || !GST_CLOCK_TIME_IS_VALID (end))
+    return end;
+  return frame_ceil (self, end);
 }
 
-/* EOS on one branch is held back (not waited for: both branches may come from
- * one source thread, as phonemesrc's do); the second EOS pads and ends both.
- * The ended stream is padded at once up to where the other one has got: that
- * one's thread may be blocked downstream, in a bounded queue before a muxer
- * that waits for this stream (qtmux with audio 10 s longer than the video hung
- * so), and it pads only as it pushes. */
+/* The end (as a position of its segment) of the other stream than AUDIO as
+ * its upstream knows it from its duration; NONE where it does not (a live
+ * source, a compositor). */
+static GstClockTime
+other_stream_end (GstThAvSync *self, gboolean audio)
+{
+  gint64 duration = -1;
+  GstClockTime end = GST_CLOCK_TIME_NONE;
+
+  if (!gst_pad_peer_query_duration (audio ? self->vsink : self->asink, GST_FORMAT_TIME,
+                                    &duration) || duration <= 0)
+    return GST_CLOCK_TIME_NONE;
+  g_mutex_lock (&self->lock);
+  end = gst_segment_position_from_stream_time (audio ? &self->vsegment : &self->asegment,
+                                               GST_FORMAT_TIME, duration);
+  g_mutex_unlock (&self->lock);
+  GST_DEBUG_OBJECT (self, "the %s ends at %" GST_TIME_FORMAT, audio ? "video" : "audio",
+                    GST_TIME_ARGS (end));
+  return end;
+}
+
+/* Pads the ended stream up to TARGET. An audio that ended without a sample (a
+ * timing file played without its audio) starts with the video: a sink on it
+ * must preroll. Lock held (released while pushing). */
+static GstFlowReturn
+pad_to (GstThAvSync *self, gboolean audio, GstClockTime target)
+{
+  if (!audio)
+    return repeat_frame (self, target);
+  if (!GST_CLOCK_TIME_IS_VALID (self->audio_end) && GST_CLOCK_TIME_IS_VALID (self->video_start)
+      && GST_AUDIO_INFO_RATE (&self->audio_info) > 0)
+    self->audio_start = self->audio_end = self->video_start;
+  return push_silence (self, target);
+}
+
+/* The task of an ended stream's source pad: pads it as the other stream goes
+ * on, then to the final end, then sends its EOS. */
+static void
+padding_loop (GstThAvSync *self, gboolean audio)
+{
+  GstPad *pad = audio ? self->asrc : self->vsrc;
+  GstFlowReturn ret = GST_FLOW_OK;
+  GstClockTime other_end = other_stream_end (self, audio);
+
+  g_mutex_lock (&self->lock);
+  for (;;) {
+    GstClockTime target, before;
+    gboolean last;
+
+    if (self->stopping || !(audio ? self->audio_eos : self->video_eos))
+      break;            /* stopping, or the stream goes on after a flush */
+    target = padding_target (self, audio, other_end, &last);
+    before = audio ? self->audio_end : self->video_end;
+    if (GST_CLOCK_TIME_IS_VALID (target)
+        && (!GST_CLOCK_TIME_IS_VALID (before) || before < target)) {
+      ret = pad_to (self, audio, target);
+      if (ret != GST_FLOW_OK)
+        break;
+      if ((audio ? self->audio_end : self->video_end) != before)
+        continue;
+      /* nothing to pad with (no frame or no caps yet) */
+    }
+    if (last) {
+      g_mutex_unlock (&self->lock);
+      GST_DEBUG_OBJECT (pad, "padded to the end: EOS");
+      gst_pad_push_event (pad, gst_event_new_eos ());
+      gst_pad_pause_task (pad);
+      return;
+    }
+    g_cond_wait (&self->progress, &self->lock);
+  }
+  g_mutex_unlock (&self->lock);
+  GST_DEBUG_OBJECT (pad, "padding stops: %s", gst_flow_get_name (ret));
+  gst_pad_pause_task (pad);
+}
+
+static void
+audio_padding_loop (gpointer data)
+{
+  padding_loop (data, TRUE);
+}
+
+static void
+video_padding_loop (gpointer data)
+{
+  padding_loop (data, FALSE);
+}
+
+/* EOS on one branch: its task takes over; at the second EOS both end. */
 static gboolean
 handle_eos (GstThAvSync *self, gboolean audio)
 {
@@ -479,15 +551,24 @@ handle_eos (GstThAvSync *self, gboolean audio)
     self->audio_eos = TRUE;
   else
     self->video_eos = TRUE;
-  if (!self->finished && !(self->audio_eos && self->video_eos)) {
-    if (audio && GST_CLOCK_TIME_IS_VALID (self->video_end))
-      push_silence (self, self->video_end);
-    else if (!audio && GST_CLOCK_TIME_IS_VALID (self->audio_end))
-      repeat_frame (self, frame_ceil (self, self->audio_end));
+  if (self->audio_eos && self->video_eos && !self->finished) {
+    GstClockTime end = 0;
+    if (GST_CLOCK_TIME_IS_VALID (self->audio_end))
+      end = MAX (end, self->audio_end);
+    if (GST_CLOCK_TIME_IS_VALID (self->video_end))
+      end = MAX (end, self->video_end);
+    self->final_end = frame_ceil (self, end);
+    self->finished = TRUE;
+    GST_INFO_OBJECT (self, "both ended: audio %" GST_TIME_FORMAT ", video %" GST_TIME_FORMAT
+                     ", padding to %" GST_TIME_FORMAT, GST_TIME_ARGS (self->audio_end),
+                     GST_TIME_ARGS (self->video_end), GST_TIME_ARGS (self->final_end));
   }
-  if (self->audio_eos && self->video_eos && !self->finished)
-    finish (self);
+  g_cond_broadcast (&self->progress);
   g_mutex_unlock (&self->lock);
+  if (audio)
+    gst_pad_start_task (self->asrc, audio_padding_loop, self, NULL);
+  else
+    gst_pad_start_task (self->vsrc, video_padding_loop, self, NULL);
   return TRUE;
 }
 
@@ -545,6 +626,7 @@ reset_branch (GstThAvSync *self, gboolean audio)
     self->first_video_rt = GST_CLOCK_TIME_NONE;
   }
   self->finished = FALSE;
+  self->final_end = GST_CLOCK_TIME_NONE;
 }
 
 static gboolean
@@ -668,6 +750,7 @@ reset (GstThAvSync *self)
   gst_segment_init (&self->asegment, GST_FORMAT_TIME);
   gst_segment_init (&self->vsegment, GST_FORMAT_TIME);
   gst_buffer_replace (&self->last_frame, NULL);
+  self->stopping = FALSE;
   g_mutex_unlock (&self->lock);
 }
 
@@ -679,9 +762,20 @@ gst_th_av_sync_change_state (GstElement *element, GstStateChange transition)
 
   if (transition == GST_STATE_CHANGE_READY_TO_PAUSED)
     reset (self);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) {
+    /* the padding tasks stop waiting before the pads deactivate (which waits
+     * for their streaming lock) */
+    g_mutex_lock (&self->lock);
+    self->stopping = TRUE;
+    g_cond_broadcast (&self->progress);
+    g_mutex_unlock (&self->lock);
+  }
   ret = GST_ELEMENT_CLASS (parent_class)->change_state (element, transition);
-  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY)
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) {
+    gst_pad_stop_task (self->asrc);
+    gst_pad_stop_task (self->vsrc);
     reset (self);
+  }
   return ret;
 }
 
@@ -730,7 +824,7 @@ gst_th_av_sync_finalize (GObject *object)
 
   gst_buffer_replace (&self->last_frame, NULL);
   g_mutex_clear (&self->lock);
-  g_cond_clear (&self->padding_done);
+  g_cond_clear (&self->progress);
   G_OBJECT_CLASS (parent_class)->finalize (object);
 }
 
@@ -793,7 +887,7 @@ static void
 gst_th_av_sync_init (GstThAvSync *self)
 {
   g_mutex_init (&self->lock);
-  g_cond_init (&self->padding_done);
+  g_cond_init (&self->progress);
   self->fade = DEFAULT_FADE;
 
   self->asink = make_pad (self, &asink_template, "asink");

@@ -114,6 +114,22 @@ got_eos (GstHarness *h)
   return eos;
 }
 
+/* Waits for the EOS out of H: the padding and EOS of an ended stream come from
+ * a task of avsync's. */
+static void
+wait_eos (GstHarness *h)
+{
+  GstEvent *ev;
+  gboolean eos;
+
+  do {
+    ev = gst_harness_pull_event (h);
+    fail_unless (ev != NULL, "no EOS");
+    eos = GST_EVENT_TYPE (ev) == GST_EVENT_EOS;
+    gst_event_unref (ev);
+  } while (!eos);
+}
+
 GST_START_TEST (test_short_audio_padded)
 {
   Fixture f;
@@ -128,8 +144,8 @@ GST_START_TEST (test_short_audio_padded)
   /* the first EOS waits for the other stream */
   fail_if (got_eos (f.a));
   gst_harness_push_event (f.v, gst_event_new_eos ());
-  fail_unless (got_eos (f.a));
-  fail_unless (got_eos (f.v));
+  wait_eos (f.a);
+  wait_eos (f.v);
   aend = drain_end (f.a);
   vend = drain_end (f.v);
   fail_unless_equals_uint64 (vend, 1200 * GST_MSECOND);
@@ -152,6 +168,8 @@ GST_START_TEST (test_short_video_padded_to_grid)
     gst_harness_push (f.v, video_buffer (i));
   gst_harness_push_event (f.v, gst_event_new_eos ());
   gst_harness_push_event (f.a, gst_event_new_eos ());
+  wait_eos (f.a);
+  wait_eos (f.v);
   aend = drain_end (f.a);
   vend = drain_end (f.v);
   fail_unless_equals_uint64 (vend, 1040 * GST_MSECOND);
@@ -238,8 +256,8 @@ GST_START_TEST (test_live_late_video_same_length)
   for (guint i = 7; i < 14; i++)
     fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
   gst_harness_push_event (f.v, gst_event_new_eos ());
-  fail_unless (got_eos (f.a));
-  fail_unless (got_eos (f.v));
+  wait_eos (f.a);
+  wait_eos (f.v);
 
   aend = drain_span (f.a, &astart, &na);
   vend = drain_span (f.v, &vstart, &nv);
@@ -271,6 +289,8 @@ GST_START_TEST (test_live_early_video_dropped)
     fail_unless_equals_int (gst_harness_push (f.v, video_buffer_at (i, v0)), GST_FLOW_OK);
   gst_harness_push_event (f.v, gst_event_new_eos ());
   gst_harness_push_event (f.a, gst_event_new_eos ());
+  wait_eos (f.a);
+  wait_eos (f.v);
   aend = drain_span (f.a, &astart, &na);
   vend = drain_span (f.v, &vstart, &nv);
   fail_unless (ABS (GST_CLOCK_DIFF (aend - astart, vend - vstart)) <= 20 * GST_MSECOND,
@@ -301,6 +321,8 @@ GST_START_TEST (test_live_video_first_audio_follows)
     push_live_audio (f.a, first_samples[k], 11025);
     gst_harness_push_event (f.a, gst_event_new_eos ());
     gst_harness_push_event (f.v, gst_event_new_eos ());
+    wait_eos (f.a);
+    wait_eos (f.v);
     aend = drain_span (f.a, &astart, &na);
     vend = drain_span (f.v, &vstart, &nv);
     fail_unless_equals_uint64 (vstart, v0);
@@ -319,6 +341,8 @@ GST_START_TEST (test_live_video_first_audio_follows)
   for (guint i = 0; i < 10; i++)
     gst_harness_push (f.v, video_buffer_at (i, 71180 * GST_USECOND));
   gst_harness_push_event (f.v, gst_event_new_eos ());
+  wait_eos (f.a);
+  wait_eos (f.v);
   aend = drain_span (f.a, &astart, &na);
   vend = drain_span (f.v, &vstart, &nv);
   fail_unless_equals_uint64 (vstart, 0);
@@ -422,6 +446,33 @@ GST_START_TEST (test_ended_video_padded_while_audio_blocked)
 }
 GST_END_TEST;
 
+/* A timing file played without its audio: the audio ends without a sample.
+ * It becomes silence under the whole video (a sink on it prerolled never, and
+ * the pipeline waited in PAUSED for it). */
+GST_START_TEST (test_audio_without_samples)
+{
+  Fixture f;
+  GstClockTime astart, aend, vstart, vend;
+  guint na, nv;
+
+  fixture_init (&f);
+  gst_harness_push_event (f.a, gst_event_new_eos ());
+  for (guint i = 0; i < 30; i++)
+    fail_unless_equals_int (gst_harness_push (f.v, video_buffer (i)), GST_FLOW_OK);
+  gst_harness_push_event (f.v, gst_event_new_eos ());
+  wait_eos (f.a);
+  wait_eos (f.v);
+  aend = drain_span (f.a, &astart, &na);
+  vend = drain_span (f.v, &vstart, &nv);
+  fail_unless_equals_int (nv, 30);
+  fail_unless (na > 0, "no silence");
+  fail_unless_equals_uint64 (astart, 0);
+  fail_unless_equals_uint64 (vend, 1200 * GST_MSECOND);
+  fail_unless (ABS (GST_CLOCK_DIFF (aend, vend)) <= GST_SECOND / 22050);
+  fixture_clear (&f);
+}
+GST_END_TEST;
+
 static Suite *
 avsync_suite (void)
 {
@@ -435,6 +486,7 @@ avsync_suite (void)
   tcase_add_test (tc, test_live_early_video_dropped);
   tcase_add_test (tc, test_live_video_first_audio_follows);
   tcase_add_test (tc, test_ended_video_padded_while_audio_blocked);
+  tcase_add_test (tc, test_audio_without_samples);
   suite_add_tcase (s, tc);
   return s;
 }
