@@ -430,8 +430,8 @@ gst_th_av_sync_video_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
  * qtmux, the bin's own MP4 example with x264enc's lookahead). */
 
 /* Where the ended stream is padded to now: the end of both once both ended;
- * else the other one's end where upstream knows its duration (OTHER_END: a
- * file), and there the ended stream ends (*LAST), without waiting for the
+ * else the other one's end where upstream knows its duration (OTHER_END: an
+ * audio file), and there the ended stream ends (*LAST), without waiting for the
  * other's EOS: what the queues and encoders between here and the muxer hold
  * back of it may be more than the queue before the muxer holds of the other
  * (x264enc's lookahead is 1.6 s), and then the other's EOS never comes here;
@@ -454,24 +454,23 @@ padding_target (GstThAvSync *self, gboolean audio, GstClockTime other_end, gbool
   return frame_ceil (self, end);
 }
 
-/* The end (as a position of its segment) of the other stream than AUDIO as
- * its upstream knows it from its duration; NONE where it does not (a live
- * source, a compositor). */
+/* For an ended video: the end of the audio (a position of its segment) as its
+ * upstream knows it from its duration (an audio file); NONE where it does not
+ * (a TTS, a live source). Not the other way: the duration a compositor gives
+ * for the video is its background's, not where the mouth ends. */
 static GstClockTime
 other_stream_end (GstThAvSync *self, gboolean audio)
 {
   gint64 duration = -1;
   GstClockTime end = GST_CLOCK_TIME_NONE;
 
-  if (!gst_pad_peer_query_duration (audio ? self->vsink : self->asink, GST_FORMAT_TIME,
-                                    &duration) || duration <= 0)
+  if (audio || !gst_pad_peer_query_duration (self->asink, GST_FORMAT_TIME, &duration)
+      || duration <= 0)
     return GST_CLOCK_TIME_NONE;
   g_mutex_lock (&self->lock);
-  end = gst_segment_position_from_stream_time (audio ? &self->vsegment : &self->asegment,
-                                               GST_FORMAT_TIME, duration);
+  end = gst_segment_position_from_stream_time (&self->asegment, GST_FORMAT_TIME, duration);
   g_mutex_unlock (&self->lock);
-  GST_DEBUG_OBJECT (self, "the %s ends at %" GST_TIME_FORMAT, audio ? "video" : "audio",
-                    GST_TIME_ARGS (end));
+  GST_DEBUG_OBJECT (self, "the audio ends at %" GST_TIME_FORMAT, GST_TIME_ARGS (end));
   return end;
 }
 
