@@ -54,6 +54,9 @@ lib_sources += files('th-db.c', 'th-db-access.c', 'th-db-writer.c', 'th-db-store
 
 # writing a file so that it is either complete or absent (temporary + rename)
 lib_sources += files('th-atomic-file.c')
+
+# mp4mux 1.22's Opus header (dOps) rewritten as the spec has it, in a file or a moov box
+lib_sources += files('th-mp4-opus.c')
 lib_deps += zlib_dep
 
 # mouth features of the analysis: PCA texture parameters, measured geometry

@@ -32,8 +32,9 @@
  * gst-launch-1.0 talkinghead name=th text="Hello, how are you?" th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
  * ]| Says one sentence in a window, with the default speaker.
  * |[
- * gst-launch-1.0 -e talkinghead name=th text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
- * ]| To an MP4 file (H.264 and Opus).
+ * gst-launch-1.0 -e talkinghead name=th text="Hello" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! mp4opusfix ! filesink location=hello.mp4 th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux.
+ * ]| To an MP4 file (H.264 and Opus; mp4opusfix repairs mp4mux 1.22's Opus header, so
+ * that ffmpeg and browsers decode the whole audio).
  * |[
  * gst-launch-1.0 talkinghead name=th database=speaker.thdb text="Another speaker." th.video ! queue ! videoconvert ! autovideosink th.audio ! queue ! audioconvert ! autoaudiosink
  * ]| A speaker database of your own (th-build-db makes one from recordings).
@@ -75,7 +76,7 @@ struct _GstThTalkingHead {
 
   /* children, set in init, never changed */
   GstElement *phonemes, *units, *background, *compositor, *sync;
-  GstElement *audio_queue, *phoneme_queue;
+  GstElement *audio_queue, *phoneme_queue, *audio_out_queue;
   GstPad *audio_pad, *video_pad;  /* ghost pads */
 
   /* audio-location: its file branch (filesrc ! decodebin ! audioconvert !
@@ -428,9 +429,16 @@ gst_th_talking_head_init (GstThTalkingHead *self)
    * muxer that waits for video never blocks the phonemes that make it */
   self->audio_queue = add_child (self, "queue", "audio-queue");
   self->phoneme_queue = add_child (self, "queue", "phoneme-queue");
+  /* after avsync: the audio goes on up to its end while the video's encoder
+   * holds frames back until the video's EOS (x264enc's lookahead, 1.6 s, is more
+   * than a default queue before the muxer holds), and avsync ends the video
+   * only when the audio has ended too. Audio is small: 10 s of it. */
+  self->audio_out_queue = add_child (self, "queue", "audio-out-queue");
   if (!self->phonemes || !self->units || !self->background || !self->compositor || !self->sync
-      || !self->audio_queue || !self->phoneme_queue)
+      || !self->audio_queue || !self->phoneme_queue || !self->audio_out_queue)
     return;
+  g_object_set (self->audio_out_queue, "max-size-buffers", 0, "max-size-bytes", 0,
+                "max-size-time", (guint64) 10 * GST_SECOND, NULL);
   g_object_set (self->audio_queue, "max-size-buffers", 0, "max-size-bytes", 0,
                 "max-size-time", (guint64) 3 * GST_SECOND, NULL);
   g_object_set (self->phoneme_queue, "max-size-buffers", 0, "max-size-bytes", 0,
@@ -443,8 +451,9 @@ gst_th_talking_head_init (GstThTalkingHead *self)
   gst_element_link_pads (self->compositor, "src", self->sync, "vsink");
   gst_element_link_pads (self->phonemes, "audio", self->audio_queue, "sink");
   gst_element_link_pads (self->audio_queue, "src", self->sync, "asink");
+  gst_element_link_pads (self->sync, "asrc", self->audio_out_queue, "sink");
 
-  target = gst_element_get_static_pad (self->sync, "asrc");
+  target = gst_element_get_static_pad (self->audio_out_queue, "src");
   templ = gst_static_pad_template_get (&audio_template);
   self->audio_pad = gst_ghost_pad_new_from_template ("audio", target, templ);
   gst_object_unref (templ);

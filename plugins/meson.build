@@ -10,6 +10,7 @@ plugin_sources = files(
   'gstthdatabase.c',
   'gstspeakersrc.c',
   'gstmouthcompositor.c',
+  'gstmp4opusfix.c',
 )
 
 gst_plugin = shared_module('gsttalkinghead', plugin_sources,

@@ -8,6 +8,7 @@
 
 #include "gstavsync.h"
 #include "gstmouthcompositor.h"
+#include "gstmp4opusfix.h"
 #include "gstphonemesrc.h"
 #include "gstspeakersrc.h"
 #include "gsttalkinghead.h"
@@ -24,11 +25,12 @@ plugin_init (GstPlugin *plugin)
   ret |= GST_ELEMENT_REGISTER (talkinghead, plugin);
   ret |= GST_ELEMENT_REGISTER (speakersrc, plugin);
   ret |= GST_ELEMENT_REGISTER (mouthcompositor, plugin);
+  ret |= GST_ELEMENT_REGISTER (mp4opusfix, plugin);
   return ret;
 }
 
 GST_PLUGIN_DEFINE (GST_VERSION_MAJOR, GST_VERSION_MINOR, talkinghead,
     "Image-based talking head: text or phoneme timings in, lip-synced video of a "
     "recorded speaker out (phonemesrc, unitselect, speakersrc, mouthcompositor, avsync, "
-    "talkinghead)",
+    "talkinghead; mp4opusfix for MP4 files that every player decodes)",
     plugin_init, VERSION, GST_LICENSE, GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)

@@ -175,6 +175,7 @@ if have_gst and gstcheck_dep.found()
     'speakersrc' : ['elements/speakersrc.c'],
     'mouthcompositor' : ['elements/mouthcompositor.c'],
     'database-context' : ['elements/database-context.c'],
+    'mp4opusfix' : ['elements/mp4opusfix.c'],
   }
   foreach name, srcs : element_tests
     exe = executable('test-element-' + name, srcs,

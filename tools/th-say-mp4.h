@@ -5,7 +5,8 @@
  * 23003-5 / the Opus-in-ISOBMFF spec: PreSkip, InputSampleRate, OutputGain, all
  * big-endian) little-endian. ffmpeg and browsers then read a pre-skip of 14337
  * samples instead of 312 and drop the first 0.3 s of speech; GStreamer's own
- * qtdemux ignores the pre-skip and plays either way. */
+ * qtdemux ignores the pre-skip and plays either way. The box walk is
+ * lib/th-mp4-opus.h's, which the mp4opusfix element applies in a pipeline. */
 #pragma once
 
 #include <glib.h>

@@ -2,13 +2,14 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # Runs every example in pipelines/ as it stands, on a small random speaker database,
 # and checks what each produced: exit status 0, a non-empty file, video frames and
-# audio (th-avcheck, gst-launch-1.0 decoding).
+# audio (th-avcheck, gst-launch-1.0 decoding), MP4 that ffmpeg decodes completely.
 #   test-pipelines.sh BUILD_ROOT SOURCE_ROOT
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/th-shell-env.sh" "$1"
 pipelines=$2/pipelines
 text="Hello, I am a talking head."
+command -v ffmpeg >/dev/null || fail "ffmpeg missing (Debian package ffmpeg, scripts/debian-packages.txt)"
 
 # check_av FILE MIN_FRAMES: decodable, video frames and audio, durations within a frame
 check_av () {
@@ -35,6 +36,35 @@ done
 # file.sh: MP4, H.264 + Opus (AAC's encoder delay, 1.16 frames, would stay in)
 bash "$pipelines/file.sh" "$text" "$dir/file.mp4"
 check_av "$dir/file.mp4" 25
+
+# MP4 as ffmpeg (and browsers) decode it: mp4mux 1.22 writes the Opus header
+# byte-swapped and ffmpeg dropped the first 0.3 s; mp4opusfix repairs it in
+# file.sh and in the talkinghead example, so the audio ffmpeg decodes lasts the
+# video within a frame
+within_frame "$dir/file.mp4"
+timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" text="$text" \
+  th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! mp4opusfix ! filesink location="$dir/bin.mp4" \
+  th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. || fail "the talkinghead MP4 example: exit $?"
+within_frame "$dir/bin.mp4"
+
+# the talkinghead bin on speech of another TTS 10 s longer than its timing, with
+# x264enc's lookahead (1.6 s: more than the queue before the muxer holds of the
+# audio), and on a timing file without audio: both end, the streams together
+timeout 60 gst-launch-1.0 -q audiotestsrc wave=sine volume=0.3 samplesperbuffer=2205 num-buffers=130 ! \
+  audio/x-raw,rate=22050,channels=1 ! wavenc ! filesink location="$dir/13s.wav"
+grid=$2/tests/fixtures/grid/bbaf2n.align   # 2.98 s
+timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
+  audio-location="$dir/13s.wav" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! mp4opusfix ! \
+  filesink location="$dir/longer.mp4" th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. ||
+  fail "talkinghead, audio 10 s longer than its timing, to MP4: exit $? (hung?)"
+within_frame "$dir/longer.mp4"
+v=$(video_seconds "$dir/longer.mp4")
+awk -v v="$v" 'BEGIN { exit !(v > 12.9) }' || fail "audio 10 s longer: the video lasts only $v s"
+timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
+  th.video ! queue ! videoconvert ! x264enc ! matroskamux name=mux ! filesink location="$dir/no-audio.mkv" \
+  th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. ||
+  fail "talkinghead, a timing file without audio: exit $? (hung in PAUSED?)"
+within_frame "$dir/no-audio.mkv"
 
 # window.sh with fake sinks
 VIDEOSINK=fakesink AUDIOSINK=fakesink bash "$pipelines/window.sh" "$text"

@@ -4,7 +4,8 @@
 # and what a sanitizer build needs.
 #   source th-shell-env.sh BUILD_ROOT
 # Sets: build (the build root), dir (a temporary folder, removed at exit), TH_BUILD,
-# TH_DATABASE (random, 300 units), fail, count_buffers, avcheck_json, json_value.
+# TH_DATABASE (random, 300 units), fail, count_buffers, avcheck_json, json_value,
+# ffmpeg_audio, video_seconds, within_frame.
 build=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
@@ -44,4 +45,25 @@ avcheck_json () {
 }
 json_value () { # JSON KEY: the value of a top-level number or boolean member
   sed -n "s/^ *\"$2\" *: *\([^,]*\),\{0,1\} *$/\1/p" <<<"$1"
+}
+
+# ffmpeg_audio FILE: seconds of audio ffmpeg decodes from FILE (fails on a bad file)
+ffmpeg_audio () {
+  ffmpeg -v error -i "$1" -f wav -y "$dir/decoded.wav" || fail "ffmpeg cannot decode $1"
+  python3 -c 'import sys, wave; w = wave.open(sys.argv[1]); print(w.getnframes() / w.getframerate())' "$dir/decoded.wav"
+}
+# video_seconds FILE: frames / frame rate (Matroska streams carry no duration)
+video_seconds () {
+  ffprobe -v error -select_streams v:0 -count_packets \
+    -show_entries stream=nb_read_packets,r_frame_rate -of csv=p=0 "$1" |
+    awk -F, '{ split($1, r, "/"); printf "%.4f\n", $2 * r[2] / r[1] }'
+}
+# within_frame FILE: ffmpeg's audio lasts as long as the video, within 1 frame (40 ms)
+within_frame () {
+  local a v
+  a=$(ffmpeg_audio "$1")
+  v=$(video_seconds "$1")
+  awk -v a="$a" -v v="$v" 'BEGIN { d = a - v; exit !(v > 0.5 && d < 0.04 && -d < 0.04) }' ||
+    fail "$1: ffmpeg decodes $a s of audio, the video lasts $v s"
+  echo "ok: $1: ffmpeg audio $a s, video $v s"
 }
