@@ -19,6 +19,13 @@
  * inner-lip points do not meet on a small closed mouth; the image measure stays. */
 #define OPENING_STORED TH_OPENING_IMAGE
 
+/* The placements of a clip are smoothed over time (a Gaussian of this many frames)
+ * before the mouths are cut out. Registration noise moves a frame's placement by
+ * 0.2-0.5 px and its roll by up to 3 degrees while the head is still (GRID s1's
+ * silent frames): cut out with it, the mouth jitters against the face, which a
+ * viewer (and th-eval's motion cue) sees; the head's own motion is slower. */
+#define PLACEMENT_SMOOTHING_FRAMES 2.0
+
 struct _ThClipAnalysis {
   ThMouthReference *ref;
   ThMouthTracker *tracker;
@@ -26,8 +33,12 @@ struct _ThClipAnalysis {
   ThRect ref_face;            /* landmark face box in the reference frame */
   float lip_thickness;        /* outer-lip height of the closed mouth, pixels */
   guint mouth_w, mouth_h, texture_factor, texture_dim;
-  guint8 *mouth;              /* this frame's mouth image */
+  guint8 *mouth;              /* a frame's mouth image */
   float *tex;
+  guint width, height;        /* of the frames */
+  /* per frame until finish: the frame itself, the registration's placement, the
+   * landmark values (NAN: none) */
+  GArray *frames, *raw_placements, *landmark_values;
   GArray *mouths, *texture, *geometry, *placements, *openings;
   guint n_frames, lost, landmark_failures;
   double scale_sum;
@@ -67,6 +78,9 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
   a->placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
+  a->frames = g_array_new (FALSE, FALSE, 1);
+  a->raw_placements = g_array_new (FALSE, FALSE, sizeof (float));
+  a->landmark_values = g_array_new (FALSE, FALSE, sizeof (float));
   return a;
 }
 
@@ -84,6 +98,9 @@ th_clip_analysis_free (ThClipAnalysis *a)
   g_array_free (a->geometry, TRUE);
   g_array_free (a->placements, TRUE);
   g_array_free (a->openings, TRUE);
+  g_array_free (a->frames, TRUE);
+  g_array_free (a->raw_placements, TRUE);
+  g_array_free (a->landmark_values, TRUE);
   g_free (a);
 }
 
@@ -110,17 +127,24 @@ moved_box (const ThRect *r, const float motion[6], ThRect *out)
 }
 #endif
 
+/* Landmark values per frame, in this order (NAN where the landmarks failed). */
+enum { LM_INNER, LM_OUTER, LM_MEAN, LM_WIDTH, N_LM };
+
 gboolean
 th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint height,
                        GError **error)
 {
-  float motion[6], placement[6], gv[TH_ANALYSIS_N_GEOMETRY], scale;
-  float op[TH_ANALYSIS_N_OPENINGS];
-  ThMouthGeometry g;
+  float motion[6], placement[6], lmv[N_LM] = { NAN, NAN, NAN, NAN };
   GError *err = NULL;
 
   g_return_val_if_fail (a != NULL && rgb != NULL, FALSE);
-  if (!th_mouth_tracker_process (a->tracker, rgb, width, height, motion, placement, a->mouth,
+  if (a->n_frames > 0 && (width != a->width || height != a->height)) {
+    g_set_error (error, TH_MOUTH_TRACK_ERROR, TH_MOUTH_TRACK_ERROR_INVALID,
+                 "frame %u is %ux%u, the clip's frames %ux%u", a->n_frames, width, height,
+                 a->width, a->height);
+    return FALSE;
+  }
+  if (!th_mouth_tracker_process (a->tracker, rgb, width, height, motion, placement, NULL,
                                  NULL, &err)) {
     if (err->domain != TH_MOUTH_TRACK_ERROR || err->code != TH_MOUTH_TRACK_ERROR_LOST) {
       g_propagate_error (error, err);
@@ -129,17 +153,10 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
     a->lost++;
     g_clear_error (&err);
   }
-  /* frame pixels per mouth-image pixel */
-  scale = sqrtf (fabsf (placement[0] * placement[4] - placement[1] * placement[3]));
-  th_mouth_geometry_measure (a->mouth, a->mouth_w, a->mouth_h, NULL, &g);
-  gv[TH_DB_GEOMETRY_OPENING] = g.opening;
-  gv[TH_DB_GEOMETRY_WIDTH] = g.width;
-  gv[TH_DB_GEOMETRY_INNER_AREA] = g.inner_area;
-  gv[TH_DB_GEOMETRY_TEETH_AREA] = g.teeth_area;
-  for (int k = 0; k < TH_ANALYSIS_N_OPENINGS; k++)
-    op[k] = g.opening;
 #ifdef TH_HAVE_LANDMARKS
   if (a->lm != NULL) {
+    /* frame pixels per mouth-image pixel */
+    float scale = sqrtf (fabsf (placement[0] * placement[4] - placement[1] * placement[3]));
     ThRect box;
     ThLandmarks pts;
     moved_box (&a->ref_face, motion, &box);
@@ -148,34 +165,100 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
       float outer;
       th_lip_geometry (&pts, &lip);
       outer = MAX (0.f, lip.outer_gap - a->lip_thickness * scale / a->ref_scale);
-      op[TH_OPENING_INNER] = lip.inner_gap / scale;
-      op[TH_OPENING_OUTER] = outer / scale;
-      op[TH_OPENING_MEAN] = 0.5f * (lip.inner_gap + outer) / scale;
-      gv[TH_DB_GEOMETRY_OPENING] = op[OPENING_STORED];
-      /* the corners: the image's dark extent is only the lip line's visible part;
-       * the inner area stays the image's, which closes with the lips (the
-       * landmark polygon keeps the inner points' 2 px) */
-      gv[TH_DB_GEOMETRY_WIDTH] = lip.width / scale;
+      lmv[LM_INNER] = lip.inner_gap / scale;
+      lmv[LM_OUTER] = outer / scale;
+      lmv[LM_MEAN] = 0.5f * (lip.inner_gap + outer) / scale;
+      lmv[LM_WIDTH] = lip.width / scale;
     } else {
       a->landmark_failures++;
     }
   }
 #endif
+  a->width = width;
+  a->height = height;
+  g_array_append_vals (a->frames, rgb, (gsize) width * height * 3);
+  g_array_append_vals (a->raw_placements, placement, 6);
+  g_array_append_vals (a->landmark_values, lmv, N_LM);
+  a->n_frames++;
+  return TRUE;
+}
+
+/* PLACEMENTS (N x 6) smoothed over time into OUT: each point of the mouth image
+ * goes to the Gaussian-weighted mean of where the frames around put it (an
+ * element-wise mean of the affine maps), the weights renormalized at the clip's
+ * ends. */
+static void
+smooth_placements (const float *placements, guint n, float sigma, float *out)
+{
+  int reach = (int) ceilf (3 * sigma);
+  for (guint i = 0; i < n; i++) {
+    double sum[6] = { 0 }, wsum = 0;
+    for (int d = -reach; d <= reach; d++) {
+      int k = (int) i + d;
+      double w;
+      if (k < 0 || k >= (int) n)
+        continue;
+      w = exp (-0.5 * d * d / (sigma * sigma));
+      for (int c = 0; c < 6; c++)
+        sum[c] += w * placements[6 * k + c];
+      wsum += w;
+    }
+    for (int c = 0; c < 6; c++)
+      out[6 * i + c] = (float) (sum[c] / wsum);
+  }
+}
+
+/* Frame I's mouth cut out at PLACEMENT, measured and appended to the results. */
+static void
+measure_frame (ThClipAnalysis *a, guint i, const float placement[6])
+{
+  const float *lmv = &g_array_index (a->landmark_values, float, (gsize) i * N_LM);
+  const guint8 *rgb = (const guint8 *) a->frames->data + (gsize) i * a->width * a->height * 3;
+  float gv[TH_ANALYSIS_N_GEOMETRY], op[TH_ANALYSIS_N_OPENINGS];
+  ThMouthGeometry g;
+
+  th_mouth_extract (rgb, a->width, a->height, placement, a->mouth_w, a->mouth_h, a->mouth,
+                    NULL);
+  th_mouth_geometry_measure (a->mouth, a->mouth_w, a->mouth_h, NULL, &g);
+  gv[TH_DB_GEOMETRY_OPENING] = g.opening;
+  gv[TH_DB_GEOMETRY_WIDTH] = g.width;
+  gv[TH_DB_GEOMETRY_INNER_AREA] = g.inner_area;
+  gv[TH_DB_GEOMETRY_TEETH_AREA] = g.teeth_area;
+  for (int k = 0; k < TH_ANALYSIS_N_OPENINGS; k++)
+    op[k] = g.opening;
+  if (!isnan (lmv[LM_WIDTH])) {
+    op[TH_OPENING_INNER] = lmv[LM_INNER];
+    op[TH_OPENING_OUTER] = lmv[LM_OUTER];
+    op[TH_OPENING_MEAN] = lmv[LM_MEAN];
+    gv[TH_DB_GEOMETRY_OPENING] = op[OPENING_STORED];
+    /* the corners: the image's dark extent is only the lip line's visible part;
+     * the inner area stays the image's, which closes with the lips (the
+     * landmark polygon keeps the inner points' 2 px) */
+    gv[TH_DB_GEOMETRY_WIDTH] = lmv[LM_WIDTH];
+  }
   th_mouth_texture_vector (a->mouth, a->mouth_w, a->mouth_h, a->texture_factor, a->tex);
   g_array_append_vals (a->mouths, a->mouth, a->mouth_w * a->mouth_h * 3);
   g_array_append_vals (a->texture, a->tex, a->texture_dim);
   g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
   g_array_append_vals (a->placements, placement, 6);
   g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
-  a->scale_sum += scale;
-  a->n_frames++;
-  return TRUE;
+  a->scale_sum += sqrtf (fabsf (placement[0] * placement[4] - placement[1] * placement[3]));
 }
 
 void
 th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
 {
   g_return_if_fail (a != NULL && out != NULL);
+  {
+    g_autofree float *smooth = g_new (float, 6 * MAX (a->n_frames, 1));
+    smooth_placements ((const float *) a->raw_placements->data, a->n_frames,
+                       PLACEMENT_SMOOTHING_FRAMES, smooth);
+    for (guint i = 0; i < a->n_frames; i++)
+      measure_frame (a, i, smooth + 6 * i);
+  }
+  g_array_set_size (a->frames, 0);
+  g_array_set_size (a->raw_placements, 0);
+  g_array_set_size (a->landmark_values, 0);
   out->n_frames = a->n_frames;
   out->lost = a->lost;
   out->landmark_failures = a->landmark_failures;

@@ -35,7 +35,10 @@ typedef struct _ThLandmarker ThLandmarker;
  * normalized mouth image, its texture vector, the geometry and the placement. With
  * a landmarker, the 68 points are predicted in the reference frame's landmark face box carried by the
  * head motion; the teeth area, and everything without one, from the image
- * (th_mouth_geometry_measure). Stored: the width (lip corners) from the landmarks;
+ * (th_mouth_geometry_measure). The frames are kept until th_clip_analysis_finish,
+ * which smooths the clip's placements over time (registration noise would make the
+ * cut-out mouths jitter against the face) and only then cuts the mouths out and
+ * measures them. Stored: the width (lip corners) from the landmarks;
  * opening, inner and teeth area from the image, which measured closures best (the
  * candidates are in ThClipResult.openings; th-analysis-track.c has the figures).
  * One per thread. */
