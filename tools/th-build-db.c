@@ -3,7 +3,8 @@
  * a speaker database (paper section 2.1).
  *
  *   th-build-db RECORDINGS_DIR -o speaker.thdb [--held-out N | --held-out-list FILE]
- *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--jobs 2] [--background ID]
+ *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--window W[xH]] [--jobs 2]
+ *               [--background ID]
  *               [--shape-model FILE] [--no-landmarks]
  *
  * A recordings directory (DESIGN.md, "Recordings"): ID.<video> or video/ID.<video>
@@ -111,6 +112,7 @@ typedef struct {
   float lip_thickness;     /* its closed lips' outer height, pixels */
   gboolean background_given;
   gboolean size_given;     /* --mouth-size: else the recording's scale */
+  double window_aspect;    /* --window: the window's height over its width */
   RestRun rest;            /* under LOCK */
   ThRect roi;
   gboolean have_roi;
@@ -447,14 +449,35 @@ first_frame (const ThMediaVideoInfo *info, guint index, const guint8 *rgb,
 /* Mouth images at the recording's own scale: the window (window_scale mouth widths)
  * maps onto about as many mouth-image pixels, so compositing back is close to
  * 1:1 and the mouth is resampled once. Width a multiple of 8 in 32..256, height
- * 3/4 of it (a multiple of 4). */
+ * ASPECT of it (a multiple of 4). */
 static void
-mouth_size_for (const ThRect *mouth, ThMouthTrackParams *p)
+mouth_size_for (const ThRect *mouth, double aspect, ThMouthTrackParams *p)
 {
   double w = p->window_scale * mouth->w;
   guint mw = (guint) CLAMP (8 * lround (w / 8), 32, 256);
   p->mouth_width = mw;
-  p->mouth_height = (guint) MAX (16, 4 * lround (0.75 * mw / 4));
+  p->mouth_height = (guint) MAX (16, 4 * lround (aspect * mw / 4));
+}
+
+/* --window W or WxH: mouth widths, W in 1..4, H in 0.5..W. */
+static gboolean
+parse_window (const char *s, float *width, double *aspect)
+{
+  char *end;
+  double w = g_ascii_strtod (s, &end), h = 0.75 * w;
+  if (end == s)
+    return FALSE;
+  if (*end == 'x') {
+    const char *hs = end + 1;
+    h = g_ascii_strtod (hs, &end);
+    if (end == hs)
+      return FALSE;
+  }
+  if (*end != '\0' || !(w >= 1 && w <= 4) || !(h >= 0.5 && h <= w))
+    return FALSE;
+  *width = (float) w;
+  *aspect = h / w;
+  return TRUE;
 }
 
 /* The reference: the first frame of clip C, its face and mouth from the ROI, the
@@ -513,7 +536,7 @@ make_reference (Build *b, Clip *c, const ThMouthTrackParams *params, ThLandmarke
     goto out;
   }
   if (!b->size_given)
-    mouth_size_for (&mouth, &p);
+    mouth_size_for (&mouth, b->window_aspect, &p);
   ref = th_mouth_reference_new (&p, v.rgb, v.info.width, v.info.height, &face, &mouth, error);
   if (ref != NULL)
     g_print ("reference: %s frame 0, face %.0f,%.0f %.0fx%.0f, mouth %.1f,%.1f %.1fx%.1f (%s)\n",
@@ -604,6 +627,7 @@ int
 main (int argc, char **argv)
 {
   g_autofree char *out = NULL, *held_list = NULL, *roi_s = NULL, *size_s = NULL;
+  g_autofree char *window_s = NULL;
   g_autofree char *background = NULL, *motion_s = NULL, *write_align = NULL;
   g_autofree char *shape_model = NULL;
   gboolean no_landmarks = FALSE;
@@ -622,6 +646,9 @@ main (int argc, char **argv)
     { "mouth-size", 0, 0, G_OPTION_ARG_STRING, &size_s,
       "normalized mouth image size (default: the recording's scale, the window "
       "1.6 mouth widths mapped 1:1)", "WxH" },
+    { "window", 0, 0, G_OPTION_ARG_STRING, &window_s,
+      "the normalized window (what the compositor pastes) in mouth widths, width or "
+      "width x height (default 1.6x1.2)", "W[xH]" },
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "
@@ -670,6 +697,12 @@ main (int argc, char **argv)
     return 2;
   }
   th_mouth_track_params_init (&params);
+  b.window_aspect = 0.75;
+  if (window_s != NULL && !parse_window (window_s, &params.window_scale, &b.window_aspect)) {
+    g_printerr ("th-build-db: --window wants W or WxH in mouth widths (W 1..4, H 0.5..W), "
+                "not %s\n", window_s);
+    return 2;
+  }
   if (size_s != NULL && !parse_size (size_s, &params.mouth_width, &params.mouth_height)) {
     g_printerr ("th-build-db: --mouth-size wants WxH in 16..512, not %s\n", size_s);
     return 2;
