@@ -183,12 +183,8 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
   return TRUE;
 }
 
-/* PLACEMENTS (N x 6) smoothed over time into OUT: each point of the mouth image
- * goes to the Gaussian-weighted mean of where the frames around put it (an
- * element-wise mean of the affine maps), the weights renormalized at the clip's
- * ends. */
-static void
-smooth_placements (const float *placements, guint n, float sigma, float *out)
+void
+th_analysis_smooth_placements (const float *placements, guint n, float sigma, float *out)
 {
   int reach = (int) ceilf (3 * sigma);
   for (guint i = 0; i < n; i++) {
@@ -251,8 +247,8 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   g_return_if_fail (a != NULL && out != NULL);
   {
     g_autofree float *smooth = g_new (float, 6 * MAX (a->n_frames, 1));
-    smooth_placements ((const float *) a->raw_placements->data, a->n_frames,
-                       PLACEMENT_SMOOTHING_FRAMES, smooth);
+    th_analysis_smooth_placements ((const float *) a->raw_placements->data, a->n_frames,
+                                   PLACEMENT_SMOOTHING_FRAMES, smooth);
     for (guint i = 0; i < a->n_frames; i++)
       measure_frame (a, i, smooth + 6 * i);
   }

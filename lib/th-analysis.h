@@ -81,6 +81,13 @@ typedef struct {
 /* Hands over what the frames gave (the caller frees the arrays with
  * th_clip_result_clear); the analysis is then empty. */
 void th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out);
+
+/* PLACEMENTS (N x 6 affine maps) smoothed over time into OUT: each point of the
+ * mouth image goes to the Gaussian-weighted (SIGMA frames) mean of where the
+ * frames around put it, an element-wise mean of the maps, the weights
+ * renormalized at the clip's ends. A constant or uniformly moving placement is
+ * kept (away from the ends); frame-to-frame noise is averaged out. */
+void th_analysis_smooth_placements (const float *placements, guint n, float sigma, float *out);
 void th_clip_result_clear (ThClipResult *r);
 
 /* ---- closed mouths -------------------------------------------------------- */

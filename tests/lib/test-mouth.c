@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "th-analysis.h"
 #include "th-check.h"
 #include "th-mouth-features.h"
 #include "th-mouth-track.h"
@@ -415,6 +416,41 @@ START_TEST (test_extract)
 }
 END_TEST
 
+/* The analysis smooths a clip's placements over time: a uniform motion is kept
+ * away from the clip's ends, frame-to-frame registration noise is averaged out. */
+START_TEST (test_smooth_placements)
+{
+  enum { N = 40 };
+  float raw[N * 6], out[N * 6];
+  double noise_in = 0, noise_out = 0;
+
+  for (int i = 0; i < N; i++) {
+    const float jitter = (i % 2 ? 0.4f : -0.4f);   /* the worst case: alternating */
+    const float p[6] = { 1.03f, -0.1f, 130.f + 0.25f * i + jitter,
+                         0.1f, 1.03f, 185.f - 0.1f * i };
+    memcpy (raw + 6 * i, p, sizeof p);
+  }
+  th_analysis_smooth_placements (raw, N, 2.f, out);
+  for (int i = 0; i < N; i++) {
+    /* the constant parts stay exactly (up to rounding) */
+    ck_assert_float_eq_tol (out[6 * i + 0], 1.03f, 1e-5f);
+    ck_assert_float_eq_tol (out[6 * i + 1], -0.1f, 1e-5f);
+    if (i >= 6 && i < N - 6) {
+      /* the uniform motion: interior frames keep it */
+      ck_assert_float_eq_tol (out[6 * i + 5], 185.f - 0.1f * i, 1e-3f);
+      noise_in += fabs (raw[6 * i + 2] - (130.f + 0.25f * i));
+      noise_out += fabs (out[6 * i + 2] - (130.f + 0.25f * i));
+    }
+  }
+  ck_assert_msg (noise_out < 0.05 * noise_in, "jitter %.3f -> %.3f px per frame",
+                 noise_in / (N - 12), noise_out / (N - 12));
+  /* one frame: itself */
+  th_analysis_smooth_placements (raw, 1, 2.f, out);
+  for (int c = 0; c < 6; c++)
+    ck_assert_float_eq (out[c], raw[c]);
+}
+END_TEST
+
 START_TEST (test_reference_invalid)
 {
   g_autofree guint8 *rgb = g_malloc0 ((gsize) FW * FH * 3);
@@ -445,6 +481,7 @@ mouth_suite (void)
   tcase_add_test (tc, test_track_euclidean);
   tcase_add_test (tc, test_extract);
   tcase_add_test (tc, test_reference_invalid);
+  tcase_add_test (tc, test_smooth_placements);
   suite_add_tcase (s, tc);
   return s;
 }
