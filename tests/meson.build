@@ -261,3 +261,13 @@ if is_variable('th_build_db') and have_landmarks and is_variable('th_say')
     env : shell_env, suite : 'tools', timeout : 600,
     depends : [gst_plugin, th_build_db, th_eval_exe, th_db_exe])
 endif
+
+# th-serve: the live page in headless Chromium over WebRTC (skipped, 77, only without
+# Chromium, chromedriver or Selenium)
+if is_variable('th_serve') and is_variable('shell_env')
+  serve_python = find_program('/usr/bin/python3', 'python3')
+  test('serve-live', serve_python,
+    args : [files('tools/test-serve-live.py'), meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
+    depends : [gst_plugin, th_serve, th_db_exe])
+endif

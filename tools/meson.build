@@ -131,3 +131,32 @@ if have_gst and get_option('bench').allowed()
     dependencies : [th_dep, gst_dep, dependency('gstreamer-app-1.0', version : gst_req)],
     install : true)
 endif
+
+# th-serve: the talking head in a web browser over WebRTC (libsoup 3, webrtcbin),
+# and the web Turing test (SQLite) where its sources are there
+soup_dep = dependency('libsoup-3.0', required : false)
+gstwebrtc_dep = dependency('gstreamer-webrtc-1.0', version : gst_req, required : false)
+gstsdp_dep = dependency('gstreamer-sdp-1.0', version : gst_req, required : false)
+gstrtp_dep = dependency('gstreamer-rtp-1.0', version : gst_req, required : false)
+if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found() and gstsdp_dep.found() and gstrtp_dep.found()
+  th_serve_data_dir = get_option('prefix') / get_option('datadir') / 'talkinghead' / 'serve'
+  th_serve_sources = ['th-serve.c', 'th-serve-http.c', 'th-serve-session.c',
+    'th-own-plugins.c', 'th-say-input.c', 'th-say-speaker.c']
+  th_serve_deps = [th_dep, th_media_audio_dep, gst_dep, gio_dep, json_dep, soup_dep,
+    gstwebrtc_dep, gstsdp_dep, gstrtp_dep]
+  th_serve_args = ['-DTH_SERVE_DATA_DIR="@0@"'.format(th_serve_data_dir)]
+  # the Turing test (tools/th-serve-turing*.c) when its sources and SQLite are there
+  sqlite_dep = dependency('sqlite3', required : false)
+  if fs.exists('th-serve-turing.c') and sqlite_dep.found()
+    th_serve_sources += ['th-serve-turing.c']
+    th_serve_deps += [sqlite_dep]
+    th_serve_args += ['-DTH_SERVE_HAVE_TURING']
+  endif
+  th_serve = executable('th-serve', th_serve_sources,
+    dependencies : th_serve_deps,
+    c_args : th_serve_args,
+    include_directories : config_inc,
+    install : true)
+  # the pages, scripts and styles, served from build/tools/serve (nothing from a CDN)
+  subdir('serve')
+endif

@@ -1,0 +1,8 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# th-serve's pages, scripts and styles: copied into build/tools/serve, where th-serve
+# serves them from (installed: share/talkinghead/serve). Every file is listed here;
+# nothing else is served.
+foreach page : ['index.html', 'th-serve.js', 'th-serve.css']
+  configure_file(input : page, output : page, copy : true,
+    install : true, install_dir : th_serve_data_dir)
+endforeach
