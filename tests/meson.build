@@ -266,6 +266,12 @@ endif
 # Chromium, chromedriver or Selenium)
 if is_variable('th_serve') and is_variable('shell_env')
   serve_python = find_program('/usr/bin/python3', 'python3')
+  # without a browser: command line, traversal, 413/411, Origin, the signalling and
+  # its errors, --max-sessions, one mapped database, 100 connect/leave cycles
+  test('serve-http', serve_python,
+    args : [files('tools/test-serve-http.py'), meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 180,
+    depends : [gst_plugin, th_serve, th_db_exe])
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,

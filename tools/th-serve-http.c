@@ -157,6 +157,31 @@ th_serve_http_serve_file (SoupServerMessage *msg, const char *root, const char *
   soup_server_message_set_status (msg, SOUP_STATUS_OK, NULL);
 }
 
+/* Answers MSG with STATUS and a page and closes its connection at once, before
+ * the body: libsoup would read the whole body first (unless the client asked
+ * "Expect: 100-continue"), which is what the limit is there to prevent. */
+static void
+refuse_now (SoupServerMessage *msg, guint status, const char *title, const char *text)
+{
+  g_autofree char *t = g_markup_escape_text (title, -1);
+  g_autofree char *x = g_markup_escape_text (text, -1);
+  g_autofree char *page = g_strdup_printf (
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+      "<title>%s</title></head>\n<body><h1>%s</h1>\n<p>%s</p></body></html>\n", t, t, x);
+  g_autofree char *response = g_strdup_printf (
+      "HTTP/1.1 %u %s\r\nContent-Type: text/html; charset=utf-8\r\n"
+      "Content-Length: %" G_GSIZE_FORMAT "\r\nConnection: close\r\n\r\n%s",
+      status, soup_status_get_phrase (status), strlen (page), page);
+  GIOStream *stream = soup_server_message_steal_connection (msg);
+
+  if (!stream)
+    return;
+  g_output_stream_write_all (g_io_stream_get_output_stream (stream), response,
+                             strlen (response), NULL, NULL, NULL);
+  g_io_stream_close (stream, NULL, NULL);
+  g_object_unref (stream);
+}
+
 static void
 limit_body (SoupServer *server, SoupServerMessage *msg, const char *path, GHashTable *query,
             gpointer data)
@@ -167,20 +192,14 @@ limit_body (SoupServer *server, SoupServerMessage *msg, const char *path, GHashT
   g_autofree char *text = NULL;
 
   if (enc == SOUP_ENCODING_CHUNKED || enc == SOUP_ENCODING_EOF) {
-    th_serve_http_error_page (msg, SOUP_STATUS_LENGTH_REQUIRED, "Length required",
-                              "Send a request body with a Content-Length.");
-    soup_message_headers_replace (soup_server_message_get_response_headers (msg),
-                                  "Connection", "close");
+    refuse_now (msg, SOUP_STATUS_LENGTH_REQUIRED, "Length required",
+                "Send a request body with a Content-Length.");
   } else if (enc == SOUP_ENCODING_CONTENT_LENGTH
              && (guint64) soup_message_headers_get_content_length (h) > max_body) {
     text = g_strdup_printf ("The request body is %" G_GINT64_FORMAT " bytes; this server "
                             "takes at most %" G_GSIZE_FORMAT " bytes (th-serve --max-body).",
                             soup_message_headers_get_content_length (h), max_body);
-    th_serve_http_error_page (msg, SOUP_STATUS_REQUEST_ENTITY_TOO_LARGE, "Request too large",
-                              text);
-    /* the body is never read: the connection cannot be reused */
-    soup_message_headers_replace (soup_server_message_get_response_headers (msg),
-                                  "Connection", "close");
+    refuse_now (msg, SOUP_STATUS_REQUEST_ENTITY_TOO_LARGE, "Request too large", text);
   }
 }
 

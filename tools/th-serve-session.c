@@ -23,7 +23,9 @@
 
 #define WS_MAX_PAYLOAD (64 * 1024)     /* a JSON message: an SDP answer is ~5 KiB */
 #define WS_KEEPALIVE_S 15              /* pings find peers that vanished */
-#define CLOSE_TRY_AGAIN_LATER 1013     /* RFC 6455 registry: "Try Again Later" */
+/* "busy": 1013 (Try Again Later) would say it best, but libsoup sends only the
+ * codes of RFC 6455 itself and makes 1002 of others */
+#define CLOSE_BUSY SOUP_WEBSOCKET_CLOSE_POLICY_VIOLATION
 #define VIDEO_PT 96
 #define AUDIO_PT 97
 
@@ -50,9 +52,15 @@ typedef struct {
   GstClockTime speaking_pts;     /* the PTS of that frame at unitselect */
   GstClockTime start_pts;        /* the PTS of the utterance's first frame */
   GstClockTime frame_duration;   /* ns of one frame */
+  GstClockTime last_rtp_pts;     /* the PTS of the last video packet */
+  guint64 frames_sent;           /* video frames payloaded (for /status, benchmarks) */
 } Session;
 
 static void session_end (Session *s, const char *why);
+
+/* Sessions not yet freed: the pads' probes hold references, so this is 0 only
+ * when every pipeline that ended has really been finalized. */
+static gint sessions_allocated;
 
 static Session *
 session_ref (Session *s)
@@ -70,6 +78,7 @@ session_unref (Session *s)
   g_clear_object (&s->ws);
   g_mutex_clear (&s->lock);
   g_free (s);
+  g_atomic_int_add (&sessions_allocated, -1);
 }
 
 /* ---- messages to the peer ---- */
@@ -242,6 +251,10 @@ on_video_rtp (GstPad *pad, GstPadProbeInfo *info, gpointer data)
   JsonBuilder *b;
 
   g_mutex_lock (&s->lock);
+  if (GST_BUFFER_PTS (buf) != s->last_rtp_pts) {
+    s->last_rtp_pts = GST_BUFFER_PTS (buf);
+    s->frames_sent++;
+  }
   found = s->want_speaking == 2 && GST_BUFFER_PTS_IS_VALID (buf)
       && GST_BUFFER_PTS (buf) >= s->speaking_pts;
   if (found)
@@ -752,7 +765,7 @@ refuse_busy (SoupWebsocketConnection *ws, guint max)
       "{\"type\":\"busy\",\"message\":\"Every talking head of this server is in use "
       "(%u at once). Please try again in a minute.\"}", max);
   soup_websocket_connection_send_text (ws, text);
-  soup_websocket_connection_close (ws, CLOSE_TRY_AGAIN_LATER, "busy");
+  soup_websocket_connection_close (ws, CLOSE_BUSY, "busy");
 }
 
 static void
@@ -769,13 +782,14 @@ on_websocket (SoupServer *server, SoupServerMessage *msg, const char *path,
     return;
   }
   s = g_new0 (Session, 1);
+  g_atomic_int_inc (&sessions_allocated);
   g_atomic_ref_count_init (&s->ref);
   g_queue_init (&s->sentences);
   s->owner = sessions;
   s->id = ++sessions->started;
   s->ws = g_object_ref (ws);
   g_mutex_init (&s->lock);
-  s->start_pts = s->speaking_pts = GST_CLOCK_TIME_NONE;
+  s->start_pts = s->speaking_pts = s->last_rtp_pts = GST_CLOCK_TIME_NONE;
   g_object_set (ws, "max-incoming-payload-size", (guint64) WS_MAX_PAYLOAD,
                 "keepalive-interval", WS_KEEPALIVE_S, NULL);
   /* the table holds the session's own reference until it ends */
@@ -860,4 +874,38 @@ guint
 th_serve_sessions_started (ThServeSessions *sessions)
 {
   return sessions->started;
+}
+
+guint
+th_serve_sessions_allocated (void)
+{
+  return (guint) g_atomic_int_get (&sessions_allocated);
+}
+
+char *
+th_serve_sessions_status_json (ThServeSessions *sessions)
+{
+  GString *out = g_string_new (NULL);
+  GHashTableIter iter;
+  gpointer key;
+  gboolean first = TRUE;
+
+  g_string_append_printf (out, "{\"sessions\": %u, \"started\": %u, \"allocated\": %u, "
+                          "\"full\": %s, \"frames_sent\": {",
+                          th_serve_sessions_count (sessions), sessions->started,
+                          th_serve_sessions_allocated (),
+                          th_serve_sessions_full (sessions) ? "true" : "false");
+  g_hash_table_iter_init (&iter, sessions->live);
+  while (g_hash_table_iter_next (&iter, &key, NULL)) {
+    Session *s = key;
+    guint64 frames;
+    g_mutex_lock (&s->lock);
+    frames = s->frames_sent;
+    g_mutex_unlock (&s->lock);
+    g_string_append_printf (out, "%s\"%u\": %" G_GUINT64_FORMAT, first ? "" : ", ", s->id,
+                            frames);
+    first = FALSE;
+  }
+  g_string_append (out, "}}\n");
+  return g_string_free (out, FALSE);
 }

@@ -36,4 +36,12 @@ gboolean th_serve_sessions_full (ThServeSessions *sessions);
 /* Sessions started since th_serve_sessions_new. */
 guint th_serve_sessions_started (ThServeSessions *sessions);
 
+/* Sessions whose memory is not freed yet (ended ones whose pipeline is still
+ * being finalized count too): what shows a leak. */
+guint th_serve_sessions_allocated (void);
+
+/* /status: sessions now, started, allocated, full, and per session (by its
+ * number) the video frames sent so far. */
+char *th_serve_sessions_status_json (ThServeSessions *sessions);
+
 G_END_DECLS

@@ -10,6 +10,7 @@
  * Turing test when --turing-dir is given. */
 #include <glib-unix.h>
 #include <gst/gst.h>
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
@@ -122,16 +123,14 @@ on_page (SoupServer *soup, SoupServerMessage *msg, const char *path, GHashTable 
   th_serve_http_serve_file (msg, s->static_dir, path);
 }
 
-/* /status: what a monitor (and the tests) see: sessions now, started, the limit. */
+/* /status: what a monitor (and the tests) see: sessions now, started, the
+ * limit, frames sent per session. */
 static void
 on_status (SoupServer *soup, SoupServerMessage *msg, const char *path, GHashTable *query,
            gpointer data)
 {
   Server *s = data;
-  g_autofree char *json = g_strdup_printf (
-      "{\"sessions\": %u, \"started\": %u, \"full\": %s}\n",
-      th_serve_sessions_count (s->sessions), th_serve_sessions_started (s->sessions),
-      th_serve_sessions_full (s->sessions) ? "true" : "false");
+  g_autofree char *json = th_serve_sessions_status_json (s->sessions);
 
   soup_server_message_set_status (msg, SOUP_STATUS_OK, NULL);
   soup_server_message_set_response (msg, "application/json", SOUP_MEMORY_COPY, json,
@@ -340,6 +339,10 @@ main (int argc, char **argv)
     options_clear (&o);
     return 2;
   }
+  /* every session starts and ends a dozen threads; glibc's arena per thread would
+   * keep the memory of ended ones (RSS grew 120 KiB per connect/leave, 30 KiB
+   * with two arenas) */
+  mallopt (M_ARENA_MAX, 2);
   th_use_own_plugins ();
   status = serve (&o, address);
   g_object_unref (address);

@@ -144,22 +144,28 @@ def run(drv, server):
     drv.find_element(By.ID, "stop").click()
     stopped = wait_for("the interrupted end", lambda: [d for d in events(drv, "done")
                                                         if d["interrupted"]], timeout=10)[0]
-    time.sleep(0.5)   # the audio already in flight
+    # what is in flight (queues, jitter buffer) still arrives; then the energy must
+    # stand still, seconds before the long sentence (~10 s) would have ended
+    t_stop = time.time()
     c = stats(drv)
-    time.sleep(1.5)
-    d = stats(drv)
-    after_rise = d["totalAudioEnergy"] - c["totalAudioEnergy"]
+    while True:
+        time.sleep(1.0)
+        d = stats(drv)
+        after_rise = d["totalAudioEnergy"] - c["totalAudioEnergy"]
+        if after_rise <= 0.01 * speaking_rise:
+            break
+        if time.time() - t_stop > 4:
+            fail("the audio energy still rose by %g in 1 s, %.1f s after stop (%g in 0.8 s "
+                 "while speaking)" % (after_rise, time.time() - t_stop, speaking_rise))
+        c = d
     if not speaking_rise > 0:
         fail("no audio energy while the long sentence was spoken")
-    if after_rise > 0.02 * speaking_rise:
-        fail("the audio energy rose by %g in 1.5 s after stop (%g in 0.8 s while speaking)"
-             % (after_rise, speaking_rise))
-    if d["framesDecoded"] - c["framesDecoded"] < 20:
-        fail("the video stopped with the speech (%d frames in 1.5 s)"
+    if d["framesDecoded"] - c["framesDecoded"] < 12:
+        fail("the video stopped with the speech (%d frames in 1 s)"
              % (d["framesDecoded"] - c["framesDecoded"]))
-    ok("stop: audio energy rose %.4g in 0.8 s speaking, %.2g in 1.5 s after the stop "
-       "(utterance %d interrupted); the video goes on at rest" % (speaking_rise, after_rise,
-                                                                   stopped["utterance"]))
+    ok("stop: audio energy rose %.4g in 0.8 s speaking, %.2g in 1 s once stopped, "
+       "%.1f s after the stop (utterance %d interrupted); the video goes on at rest"
+       % (speaking_rise, after_rise, time.time() - t_stop - 1, stopped["utterance"]))
 
     # --max-sessions 1: a second tab gets the busy page
     drv.switch_to.new_window("tab")
