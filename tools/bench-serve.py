@@ -6,8 +6,8 @@
    screen in headless Chromium (requestVideoFrameCallback, matched by RTP
    timestamp), median over 10 sentences, loopback;
 2. capacity: concurrent sessions, each speaking all the time, until a session sends
-   fewer than 24 of its 25 frames per second (WebSocket-only peers: encoding and
-   payloading run, SRTP and UDP sending do not);
+   fewer than 24 of its 25 frames per second (the peers: webrtcbin in this process,
+   receiving to fakesink without decoding, as a browser elsewhere would);
 3. memory: th-serve's RSS per running session.
 
   tools/bench-serve.py BUILD_ROOT [--database speaker.thdb] [--max 8]
@@ -16,6 +16,7 @@ import argparse
 import os
 import statistics
 import sys
+import threading
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "tools"))
@@ -83,6 +84,74 @@ def latency(build, database):
     return lat
 
 
+class GstPeer:
+    """A WebRTC peer of th-serve: webrtcbin receiving to fakesink (no decoding)."""
+
+    def __init__(self, port):
+        import gi
+        gi.require_version("Gst", "1.0")
+        gi.require_version("GstWebRTC", "1.0")
+        gi.require_version("GstSdp", "1.0")
+        from gi.repository import Gst, GstSdp, GstWebRTC
+        self.Gst, self.GstSdp, self.GstWebRTC = Gst, GstSdp, GstWebRTC
+        Gst.init(None)
+        self.lock = threading.Lock()
+        self.ws = WebSocket(port)
+        self.pipe = Gst.Pipeline()
+        self.webrtc = Gst.ElementFactory.make("webrtcbin")
+        self.webrtc.set_property("bundle-policy", "max-bundle")
+        self.pipe.add(self.webrtc)
+        self.webrtc.connect("on-ice-candidate", self.on_ice)
+        self.webrtc.connect("pad-added", self.on_pad)
+        self.pipe.set_state(Gst.State.PLAYING)
+        self.thread = threading.Thread(target=self.read, daemon=True)
+        self.thread.start()
+
+    def send(self, obj):
+        with self.lock:
+            self.ws.send(obj)
+
+    def on_ice(self, _, mline, candidate):
+        self.send({"type": "ice", "candidate": candidate, "sdpMLineIndex": mline})
+
+    def on_pad(self, _, pad):
+        sink = self.Gst.ElementFactory.make("fakesink")
+        sink.set_property("sync", False)
+        self.pipe.add(sink)
+        sink.sync_state_with_parent()
+        pad.link(sink.get_static_pad("sink"))
+
+    def on_answer(self, promise, _):
+        reply = promise.get_reply()
+        answer = reply.get_value("answer")
+        self.webrtc.emit("set-local-description", answer, None)
+        self.send({"type": "answer", "sdp": answer.sdp.as_text()})
+
+    def read(self):
+        Gst, GstSdp, GstWebRTC = self.Gst, self.GstSdp, self.GstWebRTC
+        self.ws.sock.settimeout(None)
+        try:
+            while True:
+                m = self.ws.recv()
+                if isinstance(m, tuple):
+                    return
+                if m["type"] == "offer":
+                    _, sdp = GstSdp.SDPMessage.new_from_text(m["sdp"])
+                    offer = GstWebRTC.WebRTCSessionDescription.new(GstWebRTC.WebRTCSDPType.OFFER, sdp)
+                    self.webrtc.emit("set-remote-description", offer, None)
+                    self.webrtc.emit("create-answer", None,
+                                     Gst.Promise.new_with_change_func(self.on_answer, None))
+                elif m["type"] == "ice" and m["candidate"]:
+                    self.webrtc.emit("add-ice-candidate", m["sdpMLineIndex"], m["candidate"])
+        except (EOFError, OSError):
+            return
+
+    def close(self):
+        with self.lock:
+            self.ws.close()
+        self.pipe.set_state(self.Gst.State.NULL)
+
+
 def capacity(build, database, most):
     results = []
     with Server(build, "--max-sessions", str(most), database=database) as server:
@@ -90,9 +159,7 @@ def capacity(build, database, most):
         rss0 = server.rss_kib()
         peers = []
         for n in range(1, most + 1):
-            ws = WebSocket(server.port)
-            ws.recv_type("offer")
-            peers.append(ws)
+            peers.append(GstPeer(server.port))
             for p in peers:
                 p.send({"type": "say", "text": " ".join(SENTENCES * 3)})
             time.sleep(3)     # the new one settles

@@ -216,7 +216,8 @@ th_serve_http_origin_ok (SoupServerMessage *msg)
   const char *origin = soup_message_headers_get_one (h, "Origin");
   const char *host = soup_message_headers_get_one (h, "Host");
   g_autoptr (GUri) uri = NULL;
-  g_autofree char *origin_host = NULL;
+  g_autofree char *origin_host = NULL, *bare = NULL;
+  const char *ohost;
 
   if (!origin)
     return TRUE;
@@ -225,8 +226,10 @@ th_serve_http_origin_ok (SoupServerMessage *msg)
       || (g_strcmp0 (g_uri_get_scheme (uri), "http") != 0
           && g_strcmp0 (g_uri_get_scheme (uri), "https") != 0))
     return FALSE;
-  origin_host = g_uri_get_port (uri) > 0
-      ? g_strdup_printf ("%s:%d", g_uri_get_host (uri), g_uri_get_port (uri))
-      : g_strdup (g_uri_get_host (uri));
+  /* GUri gives an IPv6 host without its brackets; Host has them */
+  ohost = g_uri_get_host (uri);
+  bare = strchr (ohost, ':') ? g_strdup_printf ("[%s]", ohost) : g_strdup (ohost);
+  origin_host = g_uri_get_port (uri) > 0 ? g_strdup_printf ("%s:%d", bare, g_uri_get_port (uri))
+                                         : g_strdup (bare);
   return g_ascii_strcasecmp (origin_host, host) == 0;
 }

@@ -98,7 +98,14 @@ def http_rules(server):
         fail("a WebSocket from our own origin answered %d" % good.status)
     good.recv_type("hello")
     good.close()
-    ok("WebSocket Origin: another site 403, our page 101")
+    # an IPv6 page: GUri drops the brackets that Host keeps
+    v6 = WebSocket(port, origin="http://[::1]:%d" % port, host="[::1]:%d" % port)
+    v6_other = WebSocket(port, origin="http://[::2]:%d" % port, host="[::1]:%d" % port)
+    if v6.status != 101 or v6_other.status != 403:
+        fail("IPv6 origins: our page %d, another %d" % (v6.status, v6_other.status))
+    v6.close()
+    v6_other.close()
+    ok("WebSocket Origin: another site 403, our page 101 (IPv6 too)")
     server.wait_sessions(0)
 
 

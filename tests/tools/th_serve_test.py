@@ -99,12 +99,12 @@ class Server:
 class WebSocket:
     """Just enough of RFC 6455 for text messages: client frames masked."""
 
-    def __init__(self, port, path="/ws", origin=None, timeout=20):
+    def __init__(self, port, path="/ws", origin=None, timeout=20, host=None):
         self.sock = socket.create_connection(("127.0.0.1", port), timeout=timeout)
         key = base64.b64encode(os.urandom(16)).decode()
-        head = ("GET %s HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nUpgrade: websocket\r\n"
+        head = ("GET %s HTTP/1.1\r\nHost: %s\r\nUpgrade: websocket\r\n"
                 "Connection: Upgrade\r\nSec-WebSocket-Key: %s\r\n"
-                "Sec-WebSocket-Version: 13\r\n" % (path, port, key))
+                "Sec-WebSocket-Version: 13\r\n" % (path, host or "127.0.0.1:%d" % port, key))
         if origin:
             head += "Origin: %s\r\n" % origin
         self.sock.sendall((head + "\r\n").encode())
