@@ -7,6 +7,12 @@
  * length), payload one ThPhonemeRecord. Caps name the symbols' alphabet
  * (alphabet=ipa|espeak|arpabet|sampa|polly|internal).
  *
+ * Caps field utterances=whole: the source knows each utterance's phonemes all at
+ * once and sends them ahead of their time (phonemesrc from text or a timing file),
+ * each utterance closed by a serialized custom downstream event of structure name
+ * TH_UTTERANCE_COMPLETE_EVENT (field "end", guint64: the utterance's end in stream
+ * time, ns). Without the field the phonemes stream in and may come just in time.
+ *
  * application/x-th-mouth-units, framerate=N/D: one buffer per video frame, payload
  * one ThMouthUnitRecord.
  */
@@ -18,6 +24,9 @@ G_BEGIN_DECLS
 
 #define TH_PHONEMES_CAPS_NAME "application/x-th-phonemes"
 #define TH_MOUTH_UNITS_CAPS_NAME "application/x-th-mouth-units"
+#define TH_PHONEMES_UTTERANCES_FIELD "utterances"
+#define TH_PHONEMES_UTTERANCES_WHOLE "whole"
+#define TH_UTTERANCE_COMPLETE_EVENT "th-utterance-complete"
 
 #define TH_PHONEME_SYMBOL_MAX 27
 

@@ -61,6 +61,18 @@
  * utterances queued after it are still spoken. A live element never sends EOS
  * from text; from a timing file it does once the file has been played.
  *
+ * ## Whole utterances
+ * Both sources know an utterance's phonemes all at once. With
+ * #GstThPhonemeSrc:whole-utterances (the default) the element says so in its caps
+ * (`utterances=whole`) and sends all phonemes of an utterance as soon as it is
+ * synthesized (or the timing file read), with their own future timestamps, then
+ * the custom downstream event `th-utterance-complete` (serialized, field "end":
+ * the utterance's end in stream time; TH_UTTERANCE_COMPLETE_EVENT in
+ * lib/th-stream.h). unitselect then searches the utterance at once, with the
+ * batch search's result and without waiting for its lookahead, and reports only
+ * half a frame of latency. The audio and the GAP events keep their pace. With it
+ * off, each phoneme leaves when its tick is due, as a streaming TTS would send it.
+ *
  * When an utterance has been sent (or interrupted) the element posts an element
  * message "phonemesrc-utterance-end" with the fields "position" (guint64, stream
  * time in ns) and "interrupted" (gboolean), so applications know when to speak on.
@@ -119,6 +131,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_phoneme_src_debug);
 #define MAX_RATE 450
 #define DEFAULT_PITCH 50
 #define DEFAULT_IS_LIVE FALSE
+#define DEFAULT_WHOLE_UTTERANCES FALSE
 
 enum
 {
@@ -130,6 +143,7 @@ enum
   PROP_RATE,
   PROP_PITCH,
   PROP_IS_LIVE,
+  PROP_WHOLE_UTTERANCES,
 };
 
 enum
@@ -153,6 +167,7 @@ typedef struct
   GstClockTime end;       /* ns of stream time at the end */
   guint next;             /* next segment of timing to send */
   gboolean tts;           /* spoken from text (interrupt applies) */
+  gboolean completed;     /* whole mode: th-utterance-complete sent */
 } Utterance;
 
 struct _GstThPhonemeSrc
@@ -170,6 +185,7 @@ struct _GstThPhonemeSrc
   gint rate;              /* words per minute */
   gint pitch;             /* 0..99 */
   gboolean is_live;
+  gboolean whole_utterances;
 
   /* control, between the signals, the state changes and the streaming thread:
    * object lock; cond is signalled whenever one of them changes */
@@ -178,6 +194,7 @@ struct _GstThPhonemeSrc
   gboolean active;        /* READY -> PAUSED done, until PAUSED -> READY */
   gboolean live;          /* is_live as latched at READY -> PAUSED */
   gboolean file_mode;     /* playing the timing file, latched at READY -> PAUSED */
+  gboolean whole;         /* whole_utterances as latched at READY -> PAUSED */
   gboolean playing;       /* in PLAYING: a live source runs only then */
   gboolean flushing;      /* stopping: the streaming thread must return */
   gboolean speaking;      /* a spoken utterance is being synthesized or sent */
@@ -385,6 +402,23 @@ gst_th_phoneme_src_class_init (GstThPhonemeSrcClass * klass)
       G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION,
       G_CALLBACK (gst_th_phoneme_src_interrupt), NULL, NULL, NULL, G_TYPE_NONE, 0);
 
+  /**
+   * GstThPhonemeSrc:whole-utterances:
+   *
+   * Whether to send each utterance's phonemes as soon as they are known (caps
+   * utterances=whole, then the th-utterance-complete event) so that unitselect
+   * searches the whole utterance at once; FALSE sends each phoneme when it is due,
+   * as a streaming TTS would (unitselect then decides with its bounded lookahead).
+   */
+  g_object_class_install_property (gobject_class, PROP_WHOLE_UTTERANCES,
+      g_param_spec_boolean ("whole-utterances", "Whole utterances",
+          "Send an utterance's phonemes as soon as they are known (caps "
+          "utterances=whole, then a th-utterance-complete event): unitselect "
+          "searches it at once, without lookahead latency. FALSE: each phoneme "
+          "when it is due, as a streaming TTS sends them",
+          DEFAULT_WHOLE_UTTERANCES, G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+          GST_PARAM_MUTABLE_READY));
+
   gst_element_class_add_static_pad_template (element_class, &phonemes_template);
   gst_element_class_add_static_pad_template (element_class, &audio_template);
   gst_element_class_set_static_metadata (element_class, "Phoneme source",
@@ -429,6 +463,7 @@ gst_th_phoneme_src_init (GstThPhonemeSrc * self)
   self->rate = DEFAULT_RATE;
   self->pitch = DEFAULT_PITCH;
   self->is_live = DEFAULT_IS_LIVE;
+  self->whole_utterances = DEFAULT_WHOLE_UTTERANCES;
 
   g_cond_init (&self->cond);
   g_queue_init (&self->utterances);
@@ -538,6 +573,9 @@ gst_th_phoneme_src_set_property (GObject * object, guint prop_id,
     case PROP_IS_LIVE:
       self->is_live = g_value_get_boolean (value);
       break;
+    case PROP_WHOLE_UTTERANCES:
+      self->whole_utterances = g_value_get_boolean (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -573,6 +611,9 @@ gst_th_phoneme_src_get_property (GObject * object, guint prop_id, GValue * value
       break;
     case PROP_IS_LIVE:
       g_value_set_boolean (value, self->is_live);
+      break;
+    case PROP_WHOLE_UTTERANCES:
+      g_value_set_boolean (value, self->whole_utterances);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -653,6 +694,33 @@ gst_th_phoneme_src_src_query (GstPad * pad, GstObject * parent, GstQuery * query
       GST_DEBUG_OBJECT (pad, "latency: live %d", live);
       return TRUE;
     }
+    case GST_QUERY_CAPS:{
+      GstCaps *caps, *filter;
+      gboolean whole;
+
+      if (pad != self->phonemes_pad || gst_pad_has_current_caps (pad))
+        return gst_pad_query_default (pad, parent, query);
+      /* before the caps are sent (a live pipeline asks for the latency first):
+       * what they will say about whole utterances, so unitselect can answer */
+      GST_OBJECT_LOCK (self);
+      whole = self->active ? self->whole : self->whole_utterances;
+      GST_OBJECT_UNLOCK (self);
+      caps = gst_pad_get_pad_template_caps (pad);
+      if (whole) {
+        caps = gst_caps_make_writable (caps);
+        gst_caps_set_simple (caps, TH_PHONEMES_UTTERANCES_FIELD, G_TYPE_STRING,
+        TH_PHONEMES_UTTERANCES_WHOLE, NULL);
+      }
+      gst_query_parse_caps (query, &filter);
+      if (filter) {
+        GstCaps *both = gst_caps_intersect_full (filter, caps, GST_CAPS_INTERSECT_FIRST);
+        gst_caps_unref (caps);
+        caps = both;
+      }
+      gst_query_set_caps_result (query, caps);
+      gst_caps_unref (caps);
+      return TRUE;
+    }
     default:
       return gst_pad_query_default (pad, parent, query);
   }
@@ -712,8 +780,8 @@ item_free (GstDataQueueItem * item)
  * of QUEUE; blocks while that queue is full. FLUSHING when stopping, otherwise
  * the combined flow of the pushes so far. */
 static GstFlowReturn
-enqueue (GstThPhonemeSrc * self, GstDataQueue * queue, gpointer obj,
-    GstClockTime duration)
+enqueue_item (GstThPhonemeSrc * self, GstDataQueue * queue, gpointer obj,
+    GstClockTime duration, gboolean visible)
 {
   GstDataQueueItem *item = g_new0 (GstDataQueueItem, 1);
   GstFlowReturn ret;
@@ -721,7 +789,7 @@ enqueue (GstThPhonemeSrc * self, GstDataQueue * queue, gpointer obj,
   item->object = GST_MINI_OBJECT_CAST (obj);
   item->size = GST_IS_BUFFER (obj) ? gst_buffer_get_size (GST_BUFFER_CAST (obj)) : 0;
   item->duration = duration;
-  item->visible = TRUE;
+  item->visible = visible;
   item->destroy = (GDestroyNotify) item_free;
   if (!gst_data_queue_push (queue, item)) {
     item_free (item);
@@ -731,6 +799,22 @@ enqueue (GstThPhonemeSrc * self, GstDataQueue * queue, gpointer obj,
   ret = self->flow_ret;
   GST_OBJECT_UNLOCK (self);
   return ret;
+}
+
+static GstFlowReturn
+enqueue (GstThPhonemeSrc * self, GstDataQueue * queue, gpointer obj,
+    GstClockTime duration)
+{
+  return enqueue_item (self, queue, obj, duration, TRUE);
+}
+
+/* A phoneme sent ahead of its time (whole mode): it does not count towards the
+ * queue's fill level, or the producer would block on a whole utterance before it
+ * sends the audio that a sink needs to preroll. */
+static GstFlowReturn
+enqueue_ahead (GstThPhonemeSrc * self, gpointer obj)
+{
+  return enqueue_item (self, self->phonemes_queue, obj, 0, FALSE);
 }
 
 static GstFlowReturn
@@ -826,6 +910,9 @@ start_streams (GstThPhonemeSrc * self)
 
   caps = gst_caps_new_simple (TH_PHONEMES_CAPS_NAME, "alphabet", G_TYPE_STRING,
       th_alphabet_name (self->alphabet), NULL);
+  if (self->whole)
+    gst_caps_set_simple (caps, TH_PHONEMES_UTTERANCES_FIELD, G_TYPE_STRING,
+        TH_PHONEMES_UTTERANCES_WHOLE, NULL);
   enqueue (self, self->phonemes_queue, gst_event_new_caps (caps), 0);
   gst_caps_unref (caps);
   caps = gst_caps_new_simple ("audio/x-raw",
@@ -1098,28 +1185,34 @@ segment_times (const Utterance * u, const ThSegment * seg, GstClockTime * start,
   }
 }
 
+/* AHEAD: sent before its time, as part of a whole utterance (enqueue_ahead). */
 static GstFlowReturn
-push_gap (GstThPhonemeSrc * self, GstClockTime end)
+push_gap (GstThPhonemeSrc * self, GstClockTime end, gboolean ahead)
 {
   GstFlowReturn ret = GST_FLOW_OK;
 
   if (end > self->phonemes_end) {
+    GstEvent *gap = gst_event_new_gap (self->phonemes_end, end - self->phonemes_end);
+
     GST_LOG_OBJECT (self, "gap %" GST_TIME_FORMAT " - %" GST_TIME_FORMAT,
         GST_TIME_ARGS (self->phonemes_end), GST_TIME_ARGS (end));
-    ret = enqueue (self, self->phonemes_queue,
-        gst_event_new_gap (self->phonemes_end, end - self->phonemes_end),
-        end - self->phonemes_end);
+    ret = ahead ? enqueue_ahead (self, gap) :
+        enqueue (self, self->phonemes_queue, gap, end - self->phonemes_end);
     self->phonemes_end = end;
   }
   return ret;
 }
 
-/* The phonemes that start before TICK_END, GAP events for the time between them. */
+/* The phonemes that start before TICK_END, GAP events for the time between them.
+ * In whole mode the utterance's phonemes all go at once, then the
+ * th-utterance-complete event. */
 static GstFlowReturn
 push_phonemes (GstThPhonemeSrc * self, GstClockTime tick_end)
 {
   Utterance *u = self->current;
   GstFlowReturn ret = GST_FLOW_OK;
+  gboolean ahead = self->whole && u && !u->completed;
+  GstClockTime until = ahead ? GST_CLOCK_TIME_NONE : tick_end;
 
   while (u && u->next < th_timing_n_segments (u->timing)) {
     const ThSegment *seg = th_timing_segment (u->timing, u->next);
@@ -1128,10 +1221,10 @@ push_phonemes (GstThPhonemeSrc * self, GstClockTime tick_end)
     GstBuffer *buf;
 
     segment_times (u, seg, &start, &end);
-    if (start >= tick_end)
+    if (start >= until)
       break;
     u->next++;
-    ret = push_gap (self, start);
+    ret = push_gap (self, start, ahead);
     if (ret != GST_FLOW_OK)
       return ret;
     start = MAX (start, self->phonemes_end);
@@ -1149,12 +1242,21 @@ push_phonemes (GstThPhonemeSrc * self, GstClockTime tick_end)
     GST_LOG_OBJECT (self, "phoneme \"%s\" %" GST_TIME_FORMAT " + %" GST_TIME_FORMAT,
         rec.symbol, GST_TIME_ARGS (start), GST_TIME_ARGS (end - start));
     self->phonemes_end = end;
-    ret = enqueue (self, self->phonemes_queue, buf, end - start);
+    ret = ahead ? enqueue_ahead (self, buf) :
+        enqueue (self, self->phonemes_queue, buf, end - start);
+    if (ret != GST_FLOW_OK)
+      return ret;
+  }
+  if (ahead) {
+    u->completed = TRUE;
+    ret = enqueue_ahead (self, gst_event_new_custom (GST_EVENT_CUSTOM_DOWNSTREAM,
+            gst_structure_new (TH_UTTERANCE_COMPLETE_EVENT, "end", G_TYPE_UINT64,
+                (guint64) u->end, NULL)));
     if (ret != GST_FLOW_OK)
       return ret;
   }
   /* nothing more starts before the end of the tick: the rest of it is a gap */
-  return push_gap (self, tick_end);
+  return push_gap (self, tick_end, FALSE);
 }
 
 /* Audio samples [self->sample, END_SAMPLE): speech, or silence between utterances. */
@@ -1310,10 +1412,11 @@ prepare (GstThPhonemeSrc * self)
 {
   g_autofree gchar *location = NULL;
   g_autoptr (GError) error = NULL;
-  gboolean live, have_text;
+  gboolean live, have_text, whole;
 
   GST_OBJECT_LOCK (self);
   live = self->is_live;
+  whole = self->whole_utterances;
   have_text = !text_is_blank (self->text);
   location = text_is_blank (self->location) ? NULL : g_strdup (self->location);
   GST_OBJECT_UNLOCK (self);
@@ -1365,6 +1468,7 @@ prepare (GstThPhonemeSrc * self)
 
   GST_OBJECT_LOCK (self);
   self->live = live;
+  self->whole = whole;
   self->file_mode = self->file_timing != NULL;
   if (self->file_mode)
     g_queue_clear_full (&self->utterances, g_free);

@@ -431,6 +431,9 @@ gst_th_talking_head_init (GstThTalkingHead *self)
   if (!self->phonemes || !self->units || !self->background || !self->compositor || !self->sync
       || !self->audio_queue || !self->phoneme_queue)
     return;
+  /* each utterance's phonemes go ahead at once and unitselect searches it whole:
+   * batch quality and no lookahead latency (the phoneme queue takes them) */
+  g_object_set (self->phonemes, "whole-utterances", TRUE, NULL);
   g_object_set (self->audio_queue, "max-size-buffers", 0, "max-size-bytes", 0,
                 "max-size-time", (guint64) 3 * GST_SECOND, NULL);
   g_object_set (self->phoneme_queue, "max-size-buffers", 0, "max-size-bytes", 0,

@@ -22,6 +22,16 @@
  * frame rate is the database's: downstream caps that force another rate are a
  * negotiation error (a random table takes any rate, 25/1 by default).
  *
+ * A source that knows each utterance's phonemes all at once (phonemesrc from text
+ * or a timing file) says so in its caps (`utterances=whole`), sends them ahead of
+ * their time and closes each utterance with the custom downstream event
+ * `th-utterance-complete` (lib/th-stream.h). unitselect then decides nothing
+ * before that event and searches the utterance whole: the result is the batch
+ * search's (no lookahead bound), its units go out at once, ahead of their time,
+ * and the element's own latency is only the half frame. Put a queue between the
+ * source and unitselect (the talkinghead bin has one): pushing an utterance's
+ * units blocks until the compositor takes them.
+ *
  * Each GAP event ends an utterance: the remaining frames are decided by a full
  * traceback and the frames of the gap get the rest unit (a closed, neutral mouth).
  * So do EOS, a new segment and a timestamp discontinuity. A flush (barge-in)
@@ -90,6 +100,9 @@ struct _GstThUnitSelect {
   guint candidates;       /* K, 0 = all */
   guint lookahead;        /* L, frames */
   gboolean params_dirty;  /* a search parameter changed: rebuild at the next utterance */
+  gboolean whole;         /* the caps say utterances=whole (written by the streaming thread) */
+  gboolean have_caps;     /* whole is known from the caps */
+  gint reported_whole;    /* whole as the last LATENCY answer assumed it, -1: none yet */
   guint explicit_props;   /* 1 << PROP_* of the parameters the application set */
 
   /* streaming thread only */
@@ -220,7 +233,8 @@ ensure_search (GstThUnitSelect *self)
   GST_OBJECT_LOCK (self);
   params = self->params;
   k = self->candidates;
-  lag = self->lookahead;
+  /* whole utterances: no bound, nothing is decided before the utterance is complete */
+  lag = self->whole ? G_MAXUINT : self->lookahead;
   dirty = self->params_dirty;
   self->params_dirty = FALSE;
   GST_OBJECT_UNLOCK (self);
@@ -349,7 +363,11 @@ gst_th_unit_select_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
     /* inside an utterance, a hole between phonemes is a pause */
     th_search_push (self->search, t < start ? TH_PH_SIL : ph);
     self->next_frame++;
-    ret = drain_decisions (self);
+    /* a whole utterance goes out when it is complete (th-utterance-complete): the
+     * frames the search could fix early would block the source's thread
+     * downstream while it still has phonemes of the utterance to send */
+    if (!self->whole)
+      ret = drain_decisions (self);
   }
   return ret;
 }
@@ -400,10 +418,36 @@ negotiate_src (GstThUnitSelect *self)
   return ok;
 }
 
+/* Whether CAPS announce whole utterances (lib/th-stream.h). */
+static gboolean
+caps_whole (const GstCaps *caps)
+{
+  const char *v;
+
+  if (caps == NULL || gst_caps_is_empty (caps) || gst_caps_is_any (caps))
+    return FALSE;
+  v = gst_structure_get_string (gst_caps_get_structure (caps, 0), TH_PHONEMES_UTTERANCES_FIELD);
+  return g_strcmp0 (v, TH_PHONEMES_UTTERANCES_WHOLE) == 0;
+}
+
 static gboolean
 set_sink_caps (GstThUnitSelect *self, GstCaps *caps)
 {
   const char *alphabet = gst_structure_get_string (gst_caps_get_structure (caps, 0), "alphabet");
+  gboolean whole = caps_whole (caps), repost;
+
+  /* the lookahead bound and the latency follow the mode */
+  GST_OBJECT_LOCK (self);
+  if (whole != self->whole || !self->have_caps)
+    self->params_dirty = TRUE;
+  self->whole = whole;
+  self->have_caps = TRUE;
+  repost = self->reported_whole >= 0 && self->reported_whole != whole;
+  GST_OBJECT_UNLOCK (self);
+  GST_INFO_OBJECT (self, "%s", whole ? "whole utterances: batch search, half a frame of latency"
+                                     : "streamed phonemes: bounded lookahead");
+  if (repost)
+    gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
 
   self->alphabet = TH_ALPHABET_AUTO;
   if (alphabet && !th_alphabet_from_name (alphabet, &self->alphabet)) {
@@ -477,6 +521,14 @@ gst_th_unit_select_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
     case GST_EVENT_FLUSH_STOP:
       reset_stream (self);
       break;
+    case GST_EVENT_CUSTOM_DOWNSTREAM:
+      if (gst_event_has_name (event, TH_UTTERANCE_COMPLETE_EVENT)) {
+        /* every phoneme of the utterance is here: decide it whole */
+        end_utterance (self);
+        gst_event_unref (event);
+        return TRUE;
+      }
+      break;
     default:
       break;
   }
@@ -489,7 +541,7 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
   GstThUnitSelect *self = GST_TH_UNIT_SELECT (parent);
 
   if (GST_QUERY_TYPE (query) == GST_QUERY_LATENCY) {
-    gboolean live;
+    gboolean live, whole, known;
     GstClockTime min, max, own;
     guint frames;
 
@@ -497,12 +549,24 @@ gst_th_unit_select_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
       return FALSE;
     gst_query_parse_latency (query, &live, &min, &max);
     GST_OBJECT_LOCK (self);
-    frames = self->lookahead + context_frames (&self->params);
+    known = self->have_caps;
+    whole = self->whole;
+    GST_OBJECT_UNLOCK (self);
+    if (!known) {
+      /* a live pipeline asks before the caps come: what upstream will send */
+      GstCaps *peer = gst_pad_peer_query_caps (self->sinkpad, NULL);
+      whole = caps_whole (peer);
+      gst_caps_unref (peer);
+    }
+    GST_OBJECT_LOCK (self);
+    /* whole utterances come ahead and are decided at once: no frames of lookahead */
+    frames = whole ? 0 : self->lookahead + context_frames (&self->params);
+    self->reported_whole = whole;
     GST_OBJECT_UNLOCK (self);
     /* and half a frame: a frame is targeted at its middle */
     own = frame_time (self, frames) + frame_time (self, 1) / 2;
-    GST_DEBUG_OBJECT (self, "own latency %" GST_TIME_FORMAT " (%u frames)", GST_TIME_ARGS (own),
-                      frames);
+    GST_DEBUG_OBJECT (self, "own latency %" GST_TIME_FORMAT " (%u frames%s)", GST_TIME_ARGS (own),
+                      frames, whole ? ", whole utterances" : "");
     gst_query_set_latency (query, live, min + own,
                            GST_CLOCK_TIME_IS_VALID (max) ? max + own : GST_CLOCK_TIME_NONE);
     return TRUE;
@@ -608,6 +672,9 @@ gst_th_unit_select_change_state (GstElement *element, GstStateChange transition)
     if (!open_database (self))
       return GST_STATE_CHANGE_FAILURE;
     reset_stream (self);
+    GST_OBJECT_LOCK (self);
+    self->have_caps = self->whole = FALSE;
+    GST_OBJECT_UNLOCK (self);
     self->fps_n = DEFAULT_FPS_N;
     self->fps_d = DEFAULT_FPS_D;
     gst_segment_init (&self->segment, GST_FORMAT_TIME);
@@ -846,5 +913,6 @@ gst_th_unit_select_init (GstThUnitSelect *self)
   self->db_fps_n = 0;
   self->db_fps_d = 1;
   self->last_unit = -1;
+  self->reported_whole = -1;
   self->unknown_symbols = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
 }

@@ -171,6 +171,7 @@ if have_gst and gstcheck_dep.found()
   element_tests = {
     'unitselect' : ['elements/unitselect.c'],
     'phonemesrc' : ['elements/phonemesrc.c'],
+    'whole-utterances' : ['elements/whole-utterances.c'],
     'avsync' : ['elements/avsync.c'],
     'speakersrc' : ['elements/speakersrc.c'],
     'mouthcompositor' : ['elements/mouthcompositor.c'],

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-bench-live: live latency from "say" to the first speaking frame at the sink.
  *
- *   th-bench-live [--database DB] [--text TEXT] [--repeat N]
+ *   th-bench-live [--database DB] [--text TEXT] [--repeat N] [--streamed]
  *
  * A live talkinghead bin (is-live=true) runs into an appsink (video) and a fakesink
  * (audio), both sync=true, as a window or an RTP sender would. After a second of
@@ -18,8 +18,11 @@
  * speech's own lead-in (first speaking frame's running time minus the say's: espeak's
  * leading pause is silent in the audio too, so it is no lag of the video); and the
  * lookahead's share: (lookahead + n) frames of unitselect, the delay the unit
- * search needs before it may decide a frame. Target: at most 250 ms plus the
- * lookahead.
+ * search needs before it may decide a frame when phonemes stream in. The
+ * talkinghead bin sends whole utterances (phonemesrc whole-utterances=true):
+ * unitselect searches each at once and that share is 0; --streamed turns that off
+ * and measures the bounded lookahead instead. Target (issue 15): a median of at
+ * most 150 ms with whole utterances, 250 ms plus the lookahead streamed.
  *
  * Without --database it uses the default speaker (th-say --default-speaker, made
  * on first use, cached). GST_PLUGIN_PATH must name the plugin (build/plugins).
@@ -207,11 +210,15 @@ main (int argc, char **argv)
 {
   g_autofree char *database = NULL, *text = NULL;
   int repeat = 5;
+  gboolean streamed = FALSE;
   GOptionEntry entries[] = {
     { "database", 'd', 0, G_OPTION_ARG_FILENAME, &database,
       "Speaker database (default: the default speaker)", "DB" },
     { "text", 't', 0, G_OPTION_ARG_STRING, &text, "What to say (\"Hello there.\")", "TEXT" },
     { "repeat", 'r', 0, G_OPTION_ARG_INT, &repeat, "Runs (5)", "N" },
+    { "streamed", 0, 0, G_OPTION_ARG_NONE, &streamed,
+      "Phonemes streamed in when due (phonemesrc whole-utterances=false): the lookahead applies",
+      NULL },
     { NULL },
   };
   g_autoptr (GOptionContext) ctx = g_option_context_new ("- live latency from say to the "
@@ -226,7 +233,7 @@ main (int argc, char **argv)
   double lat[64], lead[64], sinklat[64];
   int done = 0;
   GstClockTime min_lat = 0, max_lat = 0;
-  gboolean live;
+  gboolean live, whole = FALSE;
 
   g_option_context_add_main_entries (ctx, entries, NULL);
   g_option_context_add_group (ctx, gst_init_get_option_group ());
@@ -276,6 +283,20 @@ main (int argc, char **argv)
     return 1;
   }
   g_object_get (units, "lookahead", &lookahead, "n", &n_ctx, NULL);
+  {
+    GstElement *src = find_child (GST_BIN (b.head), "phonemesrc");
+    if (src == NULL) {
+      g_printerr ("th-bench-live: no phonemesrc in the talkinghead bin\n");
+      return 1;
+    }
+    if (streamed)
+      g_object_set (src, "whole-utterances", FALSE, NULL);
+    g_object_get (src, "whole-utterances", &whole, NULL);
+    gst_object_unref (src);
+  }
+  /* whole utterances are searched at once: no lookahead to wait for */
+  if (whole)
+    lookahead = n_ctx = 0;
   pad = gst_element_get_static_pad (units, "src");
   gst_pad_add_probe (pad, GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM,
                      on_unit, &b, NULL);
@@ -307,8 +328,9 @@ main (int argc, char **argv)
     gst_query_unref (q);
   }
 
-  printf ("th-bench-live: %s, \"%s\", lookahead %u + n %u frames = %u ms at %u fps; "
-          "pipeline latency %.0f ms\n", database, text, lookahead, n_ctx,
+  printf ("th-bench-live: %s, \"%s\", %s: lookahead %u + n %u frames = %u ms at %u fps; "
+          "pipeline latency %.0f ms\n", database, text,
+          whole ? "whole utterances" : "streamed phonemes", lookahead, n_ctx,
           (lookahead + n_ctx) * 1000 / fps_n, fps_n, min_lat / 1e6);
   printf ("  %-4s %12s %14s %16s\n", "run", "latency ms", "lead-in ms", "after lead-in ms");
   for (int i = 0; i < repeat && !b.failed; i++) {
@@ -348,13 +370,14 @@ main (int argc, char **argv)
   }
   if (done > 0) {
     double la = (lookahead + n_ctx) * 1000.0 / fps_n;
+    double target = whole ? 150 : 250 + la;
     qsort (lat, done, sizeof (double), compare_double);
     qsort (lead, done, sizeof (double), compare_double);
     qsort (sinklat, done, sizeof (double), compare_double);
     printf ("median: latency %.1f ms (lead-in %.1f ms, after it %.1f ms); lookahead share "
-            "%.0f ms; target <= 250 ms + lookahead = %.0f ms: %s\n",
-            lat[done / 2], lead[done / 2], sinklat[done / 2], la, 250 + la,
-            lat[done / 2] <= 250 + la ? "PASS" : "FAIL");
+            "%.0f ms; target <= %.0f ms%s: %s\n",
+            lat[done / 2], lead[done / 2], sinklat[done / 2], la, target,
+            whole ? "" : " (250 ms + lookahead)", lat[done / 2] <= target ? "PASS" : "FAIL");
   }
   gst_element_set_state (b.pipeline, GST_STATE_NULL);
   gst_bus_remove_watch (bus);
