@@ -248,6 +248,11 @@ if is_variable('th_say') and is_variable('th_avcheck')
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+  # th-say's MP4 in headless Chromium (skips without chromium, chromium-driver, selenium)
+  test('chromium-mp4', find_program('tools/test-chromium-mp4.sh'),
+    args : [meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
+    depends : [gst_plugin, th_say, th_db_exe])
   if is_variable('th_align_exe')
     test('th-say-files', find_program('tools/test-th-say-files.sh'),
       args : [meson.project_build_root(), meson.project_source_root()],
