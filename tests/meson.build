@@ -267,6 +267,12 @@ endif
 # Chromium, chromedriver or Selenium)
 if is_variable('th_serve') and is_variable('shell_env')
   serve_python = find_program('/usr/bin/python3', 'python3')
+  # the security helpers alone: traversal, links out, constant-time compare, tokens
+  test_serve_http_rules = executable('test-serve-http-rules',
+    'tools/test-serve-http-rules.c', '../tools/th-serve-http.c',
+    include_directories : include_directories('../tools'),
+    dependencies : [soup_dep, gio_dep])
+  test('serve-http-rules', test_serve_http_rules, suite : 'tools')
   # without a browser: command line, traversal, 413/411, Origin, the signalling and
   # its errors, --max-sessions, one mapped database, 100 connect/leave cycles
   test('serve-http', serve_python,
