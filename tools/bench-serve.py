@@ -152,6 +152,13 @@ class GstPeer:
         self.pipe.set_state(self.Gst.State.NULL)
 
 
+def cpu_seconds(pid):
+    """User + system CPU seconds of process PID so far."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def capacity(build, database, most):
     results = []
     with Server(build, "--max-sessions", str(most), database=database) as server:
@@ -164,16 +171,18 @@ def capacity(build, database, most):
                 p.send({"type": "say", "text": " ".join(SENTENCES * 3)})
             time.sleep(3)     # the new one settles
             a = server.status()["frames_sent"]
+            c0 = cpu_seconds(server.proc.pid)
             t0 = time.time()
             time.sleep(5)
             b = server.status()["frames_sent"]
             dt = time.time() - t0
+            cpu = (cpu_seconds(server.proc.pid) - c0) / dt / n
             fps = [(b[k] - a[k]) / dt for k in b if k in a]
             rss = server.rss_kib()
             results.append((n, min(fps), statistics.mean(fps), (rss - rss0) / n / 1024,
-                            os.getloadavg()[0]))
-            print("  %d sessions: %.1f fps the slowest, %.1f on average; RSS %.1f MiB per "
-                  "session; load %.1f" % results[-1], flush=True)
+                            100 * cpu, os.getloadavg()[0]))
+            print("  %d sessions: %.1f fps the slowest, %.1f on average; RSS %.1f MiB and "
+                  "%.0f %% of a core per session; load average %.1f" % results[-1], flush=True)
             if min(fps) < 24:
                 break
         for p in peers:
@@ -198,8 +207,14 @@ def main():
     print("capacity (every session speaking all the time):", flush=True)
     res = capacity(args.build, database, args.max)
     full = [r for r in res if r[1] >= 24]
-    print("sessions at 25 fps before frames drop: %d; memory per session %.1f MiB"
-          % (full[-1][0] if full else 0, res[0][3]))
+    # the first session carries what is loaded once (plugins, codecs, the mapping)
+    last = res[-1]
+    extra = ((last[3] * last[0] - res[0][3]) / (last[0] - 1)) if last[0] > 1 else res[0][3]
+    print("sessions at 25 fps before frames drop: %d (on this machine, load average %.1f); "
+          "memory: %.1f MiB for the first session, %.1f MiB for each further one; CPU per "
+          "speaking session %.0f %% of a core (%d cores: about %.1f sessions if nothing else ran)"
+          % (full[-1][0] if full else 0, last[5], res[0][3], extra, res[0][4], os.cpu_count(),
+             os.cpu_count() * 100 / res[0][4] if res[0][4] > 0 else 0))
 
 
 if __name__ == "__main__":

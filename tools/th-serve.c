@@ -289,7 +289,7 @@ main (int argc, char **argv)
     { "database", 'd', 0, G_OPTION_ARG_FILENAME, &o.database,
       "Speaker database (default: the default speaker)", "FILE" },
     { "max-sessions", 0, 0, G_OPTION_ARG_INT, &o.max_sessions,
-      "Talking heads at once (default: one per CPU core)", "N" },
+      "Talking heads at once (default: two per CPU core)", "N" },
     { "stun", 0, 0, G_OPTION_ARG_STRING, &o.stun,
       "STUN server for peers beyond the LAN (default: none)", "stun://HOST:PORT" },
     { "video-codec", 0, 0, G_OPTION_ARG_STRING, &o.video_codec,
@@ -332,8 +332,10 @@ main (int argc, char **argv)
     o.listen = g_strdup (DEFAULT_LISTEN);
   if (!o.video_codec)
     o.video_codec = g_strdup ("h264");
+  /* a speaking session at 640x480 takes about 30 % of a core (tools/bench-serve.py):
+   * two per core keep 25 fps with room for the rest of the machine */
   if (o.max_sessions == 0)
-    o.max_sessions = (int) MAX (1, g_get_num_processors ());
+    o.max_sessions = (int) MIN (256, 2 * MAX (1, g_get_num_processors ()));
   if (!check_options (&o, &address)) {
     g_clear_object (&address);
     options_clear (&o);
