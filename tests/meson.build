@@ -278,9 +278,9 @@ if is_variable('th_serve') and is_variable('shell_env')
   test('serve-http', serve_python,
     args : [files('tools/test-serve-http.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 180,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
 endif

@@ -152,9 +152,12 @@ if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found(
     th_serve_deps += [sqlite_dep]
     th_serve_args += ['-DTH_SERVE_HAVE_TURING']
   endif
+  # libsoup's pkg-config asks for --export-dynamic; the plugin, which has its own copy
+  # of libtalkinghead, would then bind to ours (ASan: an ODR violation)
   th_serve = executable('th-serve', th_serve_sources,
     dependencies : th_serve_deps,
     c_args : th_serve_args,
+    link_args : cc.get_supported_link_arguments('-Wl,--exclude-libs,ALL'),
     include_directories : config_inc,
     install : true)
   # the pages, scripts and styles, served from build/tools/serve (nothing from a CDN)

@@ -218,7 +218,9 @@ def cycles(server):
     if st["allocated"] != 0:
         fail("%d sessions never freed after %d cycles" % (st["allocated"], CYCLES))
     grown = rss1 - rss0
-    if grown > 8 * 1024:
+    # AddressSanitizer keeps freed memory in its quarantine (256 MiB): RSS tells
+    # nothing there, the freed sessions still do
+    if grown > 8 * 1024 and not server.sanitized:
         fail("RSS grew by %d KiB over %d connect/leave cycles (%d -> %d KiB)"
              % (grown, CYCLES, rss0, rss1))
     ok("%d connect/leave cycles in %.1f s: no session left, all freed, RSS %d -> %d KiB (%+d KiB)"

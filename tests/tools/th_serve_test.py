@@ -40,6 +40,13 @@ class Server:
         env = dict(os.environ)
         env.setdefault("GST_PLUGIN_PATH_1_0", os.path.join(build, "plugins"))
         env.setdefault("GST_REGISTRY_1_0", os.path.join(self.tmp.name, "registry.bin"))
+        # a sanitizer build's plugin cannot load into the (uninstrumented) plugin
+        # scanner: scan in process, as the shell tests do
+        ldd = subprocess.run(["ldd", os.path.join(build, "tools", "th-serve")],
+                             capture_output=True, text=True).stdout
+        self.sanitized = "libasan" in ldd
+        if self.sanitized:
+            env["GST_REGISTRY_FORK"] = "no"
         self.log = open(os.path.join(self.tmp.name, "server.log"), "w+")
         self.proc = subprocess.Popen(
             [os.path.join(build, "tools", "th-serve"), "--listen", "127.0.0.1:0",

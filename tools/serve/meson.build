@@ -2,7 +2,7 @@
 # th-serve's pages, scripts and styles: copied into build/tools/serve, where th-serve
 # serves them from (installed: share/talkinghead/serve). Every file is listed here;
 # nothing else is served.
+th_serve_page_targets = []
 foreach page : ['index.html', 'th-serve.js', 'th-serve.css']
-  configure_file(input : page, output : page, copy : true,
-    install : true, install_dir : th_serve_data_dir)
+  th_serve_page_targets += fs.copyfile(page, install : true, install_dir : th_serve_data_dir)
 endforeach
