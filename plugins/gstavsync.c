@@ -23,8 +23,11 @@
  *   from a thread of its own (so a muxer never waits for it, whatever the queues
  *   and encoders before it hold back); at the second EOS the shorter one is padded
  *   (silence, or the last frame repeated) up to the end of the longer one
- *   rounded up to a whole frame of the video's grid, and both end. Audio and video durations then differ by at most
- *   half a frame.
+ *   rounded up to a whole frame of the video's grid, and both end. Audio and
+ *   video durations then differ by at most half a frame. A video that ends
+ *   before an audio whose duration upstream knows (a file) is padded to that end
+ *   and ends there at once: an encoder may hold its last frames back until EOS.
+ *   An audio that ends without a sample becomes silence under the video.
  * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
  *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
  *   cut does not click. The flush stops at avsync: downstream (encoders,

@@ -20,7 +20,8 @@
  * (any format phonemesrc reads); the bin then plays that audio instead of
  * espeak-ng's, with the mouth following the timing. When the two differ in
  * length, the shorter is padded (silence, or the resting mouth) to the longer on
- * the frame grid, so the streams end together.
+ * the frame grid, so the streams end together. A timing without audio-location
+ * gives silence under the video.
  *
  * Without #GstThTalkingHead:database it uses the default speaker, the synthetic
  * speaker that `th-say --default-speaker` makes once and caches ($TH_CACHE_DIR, else
