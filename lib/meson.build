@@ -107,6 +107,10 @@ if have_mouth_track
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
     have_landmarks ? files('th-landmarks.cpp') : [],
     'th-analysis-track.c', 'th-analysis-rest.c', 'th-analysis-truth.c',
+    # the run over a recordings folder (th-build-db's steps): it aligns with espeak-ng
+    espeak_dep.found() ? files('th-analysis-build.c', 'th-analysis-timing.c',
+      'th-analysis-reference.c', 'th-analysis-clips.c', 'th-analysis-features.c',
+      'th-analysis-write.c') : [],
     c_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [glib_dep, opencv_dep, dlib_dep, lib_deps],
     include_directories : config_inc,

@@ -120,6 +120,12 @@ if have_landmarks
   lm_env.set('TH_FIXTURES', meson.current_source_dir() / 'fixtures')
   lm_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
   test('landmarks', exe, env : lm_env, suite : 'lib', timeout : 300)
+  # th-build-db's steps run on the synthetic speaker rendered into memory (no GStreamer)
+  if have_render and espeak_dep.found()
+    exe = executable('test-analysis-build', 'lib/test-analysis-build.c',
+      dependencies : [th_mouth_track_dep, th_render_dep, check_dep])
+    test('analysis-build', exe, env : lm_env, suite : 'lib', timeout : 600)
+  endif
 endif
 if is_variable('th_build_db')
   build_db_env = environment()

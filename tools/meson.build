@@ -65,7 +65,10 @@ if have_gst and espeak_dep.found() and have_mouth_track
   th_media_video_dep = declare_dependency(link_with : th_media_video_lib,
     include_directories : include_directories('.'),
     dependencies : [gst_dep, gstvideo_dep])
-  th_build_db = executable('th-build-db', 'th-build-db.c',
+  # the steps are lib/th-analysis-build.h's: the tool reads options, hands in the
+  # decoders (th-analysis-media.c) and reports
+  th_build_db = executable('th-build-db', 'th-build-db.c', 'th-build-db-report.c',
+    'th-analysis-media.c',
     dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep,
                     dependency('libpng')],
     install : true)
