@@ -116,3 +116,14 @@ if have_mouth_track
     compile_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [th_dep, opencv_dep, dlib_dep])
 endif
+
+# The web Turing test's answers (SQLite) and its table (th-serve /turing). Apart from
+# libtalkinghead so that only what stores answers links SQLite.
+sqlite_dep = dependency('sqlite3', required : false)
+if sqlite_dep.found()
+  th_turing_lib = static_library('talkinghead-turing', 'th-turing-store.c', 'th-turing-stats.c',
+    dependencies : [th_dep, sqlite_dep],
+    include_directories : config_inc)
+  th_turing_dep = declare_dependency(link_with : th_turing_lib,
+    dependencies : [th_dep, sqlite_dep])
+endif

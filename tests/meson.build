@@ -136,6 +136,13 @@ if is_variable('th_build_db')
     depends : th_build_db)
 endif
 
+# The web Turing test's answer store (SQLite) and its table
+if is_variable('th_turing_dep')
+  exe = executable('test-turing', 'lib/test-turing.c',
+    dependencies : [th_turing_dep, check_dep])
+  test('turing', exe, env : test_env, suite : 'lib', timeout : 120)
+endif
+
 # Every source file carries the SPDX licence identifier (COPYING has the text)
 test('spdx', find_program('tools/test-spdx.sh'), args : [meson.project_source_root()],
   suite : 'lib')
