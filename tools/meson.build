@@ -131,3 +131,11 @@ if have_gst and get_option('bench').allowed()
     dependencies : [th_dep, gst_dep, dependency('gstreamer-app-1.0', version : gst_req)],
     install : true)
 endif
+
+# th-turing-set: the clip set of the web Turing test (th-serve --turing-dir): real
+# recordings of held-out sentences and th-say's animations of their audio, as WebM
+if is_variable('th_say')
+  th_turing_set = executable('th-turing-set', 'th-turing-set.c', 'th-turing-transcode.c',
+    dependencies : [th_dep, gst_dep, json_dep],
+    install : true)
+endif
