@@ -132,10 +132,31 @@ if have_gst and get_option('bench').allowed()
     install : true)
 endif
 
-# th-turing-set: the clip set of the web Turing test (th-serve --turing-dir): real
-# recordings of held-out sentences and th-say's animations of their audio, as WebM
-if is_variable('th_say')
-  th_turing_set = executable('th-turing-set', 'th-turing-set.c', 'th-turing-transcode.c',
-    dependencies : [th_dep, gst_dep, json_dep],
+# th-serve: the talking head in a web browser over WebRTC (libsoup 3, webrtcbin),
+# and the web Turing test (SQLite) where its sources are there
+soup_dep = dependency('libsoup-3.0', required : false)
+gstwebrtc_dep = dependency('gstreamer-webrtc-1.0', version : gst_req, required : false)
+gstsdp_dep = dependency('gstreamer-sdp-1.0', version : gst_req, required : false)
+gstrtp_dep = dependency('gstreamer-rtp-1.0', version : gst_req, required : false)
+if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found() and gstsdp_dep.found() and gstrtp_dep.found()
+  th_serve_data_dir = get_option('prefix') / get_option('datadir') / 'talkinghead' / 'serve'
+  th_serve_sources = ['th-serve.c', 'th-serve-http.c', 'th-serve-session.c',
+    'th-own-plugins.c', 'th-say-input.c', 'th-say-speaker.c']
+  th_serve_deps = [th_dep, th_media_audio_dep, gst_dep, gio_dep, json_dep, soup_dep,
+    gstwebrtc_dep, gstsdp_dep, gstrtp_dep]
+  th_serve_args = ['-DTH_SERVE_DATA_DIR="@0@"'.format(th_serve_data_dir)]
+  # the Turing test (tools/th-serve-turing*.c) when its sources and SQLite are there
+  if fs.exists('th-serve-turing.c') and is_variable('th_turing_dep')
+    th_serve_sources += ['th-serve-turing.c', 'th-serve-turing-manifest.c',
+      'th-serve-turing-results.c', 'th-serve-turing-set.c', 'th-turing-transcode.c']
+    th_serve_deps += [th_turing_dep]
+    th_serve_args += ['-DTH_SERVE_HAVE_TURING']
+  endif
+  th_serve = executable('th-serve', th_serve_sources,
+    dependencies : th_serve_deps,
+    c_args : th_serve_args,
+    include_directories : config_inc,
     install : true)
+  # the pages, scripts and styles, served from build/tools/serve (nothing from a CDN)
+  subdir('serve')
 endif

@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
-/* th-turing-set: makes the clip set of the web Turing test (th-serve --turing-dir).
+/* th-serve-turing-set.c: `th-serve --make-turing-set`, the clip set of the web Turing
+ * test (th-serve --turing-dir).
  *
- *   th-turing-set OUTDIR --database DB --recordings DIR [--count 8] [--sentences ID,ID]
+ *   th-serve --make-turing-set OUTDIR --database DB --recordings DIR [--count 8] [--sentences ID,ID]
  *
  * As in the seed paper: for each held-out sentence of DB (never offered to unit
  * selection) the real recording, and a synthesized clip of the same sentence
@@ -21,6 +22,7 @@
 #include "th-db.h"
 #include "th-default-speaker.h"
 #include "th-recordings.h"
+#include "th-serve-turing.h"
 #include "th-turing-transcode.h"
 
 typedef struct {
@@ -201,12 +203,14 @@ dir_is_empty_or_absent (const char *dir)
 }
 
 int
-main (int argc, char **argv)
+th_serve_turing_make_set_main (int argc, char **argv)
 {
-  g_autofree char *database = NULL, *recordings = NULL, *sentences = NULL;
+  g_autofree char *outdir = NULL, *database = NULL, *recordings = NULL, *sentences = NULL;
   gint count = 8, seed = -1;
   gboolean quiet = FALSE;
   GOptionEntry entries[] = {
+    { "make-turing-set", 0, 0, G_OPTION_ARG_FILENAME, &outdir,
+      "Make the clip set in OUTDIR (a new or empty folder)", "OUTDIR" },
     { "database", 'd', 0, G_OPTION_ARG_FILENAME, &database,
       "Speaker database whose held-out sentences are synthesized (default: the default speaker)",
       "DB" },
@@ -220,7 +224,7 @@ main (int argc, char **argv)
     { "quiet", 'q', 0, G_OPTION_ARG_NONE, &quiet, "No progress lines", NULL },
     { NULL }
   };
-  g_autoptr (GOptionContext) ctx = g_option_context_new ("OUTDIR - make the clip set of the web Turing test");
+  g_autoptr (GOptionContext) ctx = g_option_context_new ("--make-turing-set OUTDIR - make the clip set of the web Turing test");
   g_autoptr (GError) error = NULL;
   g_autoptr (ThRecordings) recs = NULL;
   g_autoptr (GPtrArray) ids = NULL;
@@ -228,29 +232,28 @@ main (int argc, char **argv)
   g_autoptr (GHashTable) used = g_hash_table_new_full (g_str_hash, g_str_equal, g_free, NULL);
   g_autofree char *th_say = th_say_path (), *work = NULL;
   g_autoptr (GRand) rand = NULL;
-  const char *outdir;
   int width = 0, height = 0;
 
   g_option_context_add_main_entries (ctx, entries, NULL);
   g_option_context_add_group (ctx, gst_init_get_option_group ());
   if (!g_option_context_parse (ctx, &argc, &argv, &error)) {
-    g_printerr ("th-turing-set: %s\n", error->message);
+    g_printerr ("th-serve: %s\n", error->message);
     return 2;
   }
-  if (argc != 2 || !recordings || count < 1 || count > 1000) {
-    g_printerr ("th-turing-set: give OUTDIR and --recordings DIR (--count 1..1000); see --help\n");
+  if (argc != 1 || !outdir || !recordings || count < 1 || count > 1000) {
+    g_printerr ("th-serve: --make-turing-set OUTDIR needs --recordings DIR (--count 1..1000); "
+                "see th-serve --make-turing-set x --help\n");
     return 2;
   }
-  outdir = argv[1];
   if (!database)
     database = th_default_speaker_path ();
   if (!dir_is_empty_or_absent (outdir)) {
-    g_printerr ("th-turing-set: %s is not empty: give a new folder for the set\n", outdir);
+    g_printerr ("th-serve: %s is not empty: give a new folder for the set\n", outdir);
     return 2;
   }
   recs = th_recordings_open (recordings, &error);
   if (!recs) {
-    g_printerr ("th-turing-set: %s\n", error->message);
+    g_printerr ("th-serve: %s\n", error->message);
     return 1;
   }
   if (sentences) {
@@ -260,11 +263,11 @@ main (int argc, char **argv)
       if (*g_strstrip (list[i]))
         g_ptr_array_add (ids, g_strdup (list[i]));
   } else if (!(ids = held_out_sentences (database, &error))) {
-    g_printerr ("th-turing-set: %s\n", error->message);
+    g_printerr ("th-serve: %s\n", error->message);
     return 1;
   }
   if (ids->len == 0) {
-    g_printerr ("th-turing-set: %s has no held-out sentences: build it with th-build-db "
+    g_printerr ("th-serve: %s has no held-out sentences: build it with th-build-db "
                 "--held-out N, or name recordings with --sentences\n", database);
     return 1;
   }
@@ -273,19 +276,19 @@ main (int argc, char **argv)
   for (guint i = 0; i < ids->len; i++) {
     const ThRecording *r = find_recording (recs, g_ptr_array_index (ids, i));
     if (!r || !r->media) {
-      g_printerr ("th-turing-set: no recording %s in %s\n", (char *) g_ptr_array_index (ids, i),
+      g_printerr ("th-serve: no recording %s in %s\n", (char *) g_ptr_array_index (ids, i),
                   recordings);
       return 1;
     }
     if (!r->align && !r->transcript) {
-      g_printerr ("th-turing-set: %s has neither align/%s.* nor a line in transcripts.tsv\n",
+      g_printerr ("th-serve: %s has neither align/%s.* nor a line in transcripts.tsv\n",
                   r->media, r->id);
       return 1;
     }
   }
   gst_init (NULL, NULL);
   if (g_mkdir_with_parents (outdir, 0755) != 0) {
-    g_printerr ("th-turing-set: cannot create %s: %s\n", outdir, g_strerror (errno));
+    g_printerr ("th-serve: cannot create %s: %s\n", outdir, g_strerror (errno));
     return 1;
   }
   work = g_build_filename (outdir, ".work", NULL);
@@ -337,6 +340,6 @@ main (int argc, char **argv)
              outdir);
   return 0;
 fail:
-  g_printerr ("th-turing-set: %s\n", error->message);
+  g_printerr ("th-serve: %s\n", error->message);
   return 1;
 }
