@@ -280,6 +280,22 @@ if is_variable('th_serve') and is_variable('shell_env')
     args : [files('tools/test-serve-http.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_serve, th_db_exe])
+  # the Turing test: answers over HTTP, kill -9 and restart, token, traversal, bad sets
+  # (the clip set is made once per build by th-serve --make-turing-set, from GRID or,
+  # without it, the synthetic speaker: never skipped); then in headless Chromium
+  if is_variable('th_turing_dep')
+    turing_deps = [gst_plugin, th_serve, th_db_exe, th_say]
+    if is_variable('th_record_synthetic')
+      turing_deps += th_record_synthetic
+    endif
+    test('turing-http', serve_python,
+      args : [files('tools/test-turing-http.py'), meson.project_build_root()],
+      env : shell_env, suite : 'tools', timeout : 600, depends : turing_deps)
+    test('turing-browser', serve_python,
+      args : [files('tools/test-turing-browser.py'), meson.project_build_root()],
+      env : shell_env, suite : 'tools', timeout : 600, is_parallel : false,
+      depends : turing_deps)
+  endif
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,

@@ -209,6 +209,12 @@ th_serve_http_limit_bodies (SoupServer *server, gsize max_body)
   soup_server_add_early_handler (server, NULL, limit_body, GSIZE_TO_POINTER (max_body), NULL);
 }
 
+void
+th_serve_http_limit_bodies_under (SoupServer *server, const char *path, gsize max_body)
+{
+  soup_server_add_early_handler (server, path, limit_body, GSIZE_TO_POINTER (max_body), NULL);
+}
+
 gboolean
 th_serve_http_origin_ok (SoupServerMessage *msg)
 {

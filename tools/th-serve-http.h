@@ -35,6 +35,9 @@ void th_serve_http_error_page (SoupServerMessage *msg, guint status, const char 
  * for a body longer than MAX_BODY bytes and 411 for one of unknown length
  * (chunked), so that no large body is ever read into memory. */
 void th_serve_http_limit_bodies (SoupServer *server, gsize max_body);
+/* The same for the paths under PATH: libsoup runs the early handler of the longest
+ * matching path only, so a path with handlers of its own needs its own limit. */
+void th_serve_http_limit_bodies_under (SoupServer *server, const char *path, gsize max_body);
 
 /* Whether the WebSocket request MSG comes from a page of this server: no Origin
  * (not a browser), or an Origin whose host:port is the request's Host. */

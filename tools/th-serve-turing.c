@@ -323,6 +323,10 @@ on_turing (SoupServer *server, SoupServerMessage *msg, const char *path, GHashTa
                                   "GET, HEAD");
     th_serve_http_error_page (msg, SOUP_STATUS_METHOD_NOT_ALLOWED, "Method not allowed",
                               "Pages here are read with GET.");
+  } else if (!g_str_equal (path, "/turing") && !g_str_has_prefix (path, "/turing/")) {
+    /* libsoup hands every path that starts with "/turing" here: /turing.js and
+     * /turing.css are static files like the others */
+    th_serve_http_serve_file (msg, turing->static_dir, path);
   } else if (g_str_equal (path, "/turing") || g_str_equal (path, "/turing/")) {
     g_autofree char *session = ensure_session (msg);
     th_serve_http_serve_file (msg, turing->static_dir, "/turing.html");
@@ -363,6 +367,7 @@ th_serve_turing_attach (SoupServer *server, const ThServeTuringOptions *opts, GE
   turing->store = g_steal_pointer (&store);
   turing->token = g_strdup (opts->results_token);
   turing->static_dir = g_strdup (opts->static_dir);
+  th_serve_http_limit_bodies_under (server, "/turing", opts->max_body);
   soup_server_add_handler (server, "/turing", on_turing, NULL, NULL);
   return TRUE;
 }
