@@ -183,6 +183,7 @@ if have_gst and gstcheck_dep.found()
     'speakersrc' : ['elements/speakersrc.c'],
     'mouthcompositor' : ['elements/mouthcompositor.c'],
     'database-context' : ['elements/database-context.c'],
+    'mp4opusfix' : ['elements/mp4opusfix.c'],
   }
   foreach name, srcs : element_tests
     exe = executable('test-element-' + name, srcs,
@@ -254,6 +255,11 @@ if is_variable('th_say') and is_variable('th_avcheck')
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_say, th_avcheck, th_db_exe])
+  # th-say's MP4 in headless Chromium (skips without chromium, chromium-driver, selenium)
+  test('chromium-mp4', find_program('tools/test-chromium-mp4.sh'),
+    args : [meson.project_build_root()],
+    env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
+    depends : [gst_plugin, th_say, th_db_exe])
   if is_variable('th_align_exe')
     test('th-say-files', find_program('tools/test-th-say-files.sh'),
       args : [meson.project_build_root(), meson.project_source_root()],
@@ -274,17 +280,23 @@ endif
 # Chromium, chromedriver or Selenium)
 if is_variable('th_serve') and is_variable('shell_env')
   serve_python = find_program('/usr/bin/python3', 'python3')
+  # the security helpers alone: traversal, links out, constant-time compare, tokens
+  test_serve_http_rules = executable('test-serve-http-rules',
+    'tools/test-serve-http-rules.c', '../tools/th-serve-http.c',
+    include_directories : include_directories('../tools'),
+    dependencies : [soup_dep, gio_dep])
+  test('serve-http-rules', test_serve_http_rules, suite : 'tools')
   # without a browser: command line, traversal, 413/411, Origin, the signalling and
   # its errors, --max-sessions, one mapped database, 100 connect/leave cycles
   test('serve-http', serve_python,
     args : [files('tools/test-serve-http.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 180,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
   # the Turing test: answers over HTTP, kill -9 and restart, token, traversal, bad sets
   # (the clip set is made once per build by th-serve --make-turing-set, from GRID or,
   # without it, the synthetic speaker: never skipped); then in headless Chromium
   if is_variable('th_turing_dep')
-    turing_deps = [gst_plugin, th_serve, th_db_exe, th_say]
+    turing_deps = [gst_plugin, th_serve, th_db_exe, th_say] + th_serve_page_targets
     if is_variable('th_record_synthetic')
       turing_deps += th_record_synthetic
     endif
@@ -299,5 +311,5 @@ if is_variable('th_serve') and is_variable('shell_env')
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
 endif
