@@ -149,10 +149,10 @@ if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found(
     gstwebrtc_dep, gstsdp_dep, gstrtp_dep]
   th_serve_args = ['-DTH_SERVE_DATA_DIR="@0@"'.format(th_serve_data_dir)]
   # the Turing test (tools/th-serve-turing*.c) when its sources and SQLite are there
-  sqlite_dep = dependency('sqlite3', required : false)
-  if fs.exists('th-serve-turing.c') and sqlite_dep.found()
-    th_serve_sources += ['th-serve-turing.c']
-    th_serve_deps += [sqlite_dep]
+  if fs.exists('th-serve-turing.c') and is_variable('th_turing_dep')
+    th_serve_sources += ['th-serve-turing.c', 'th-serve-turing-manifest.c',
+      'th-serve-turing-results.c', 'th-serve-turing-set.c', 'th-turing-transcode.c']
+    th_serve_deps += [th_turing_dep]
     th_serve_args += ['-DTH_SERVE_HAVE_TURING']
   endif
   # libsoup's pkg-config asks for --export-dynamic; the plugin, which has its own copy
