@@ -23,6 +23,14 @@ struct _ThCandidateSelector {
   ThContinuation *continuations; /* [capacity] */
   guint8 *marked;     /* [units] already a candidate of the frame being built */
   float v[TH_CONTEXT_LEN]; /* normalised context weights of eq. (1) */
+  /* Every unit's context window (2n+1 phonemes) packed per viseme in the order of
+   * th_unit_table_viseme_units: scoring a frame reads them one after the other
+   * instead of one scattered ThUnit each. */
+  guint width;
+  guint8 *contexts[TH_N_VISEMES];
+  /* the frame's v_t * M[target_t][q], rows of TH_N_PHONEMES (th_target_cost_weighted's
+   * products, so the sums are the same to the bit) */
+  float *weighted;    /* [width * TH_N_PHONEMES] */
 };
 
 ThViseme
@@ -72,6 +80,15 @@ th_candidate_selector_new (const ThUnitTable *table, const ThCostParams *params,
   s->continuations = g_new (ThContinuation, MAX (s->capacity, 1));
   s->marked = g_new0 (guint8, MAX (th_unit_table_size (table), 1));
   th_target_weights (params, s->v);
+  s->width = 2 * params->n + 1;
+  s->weighted = g_new (float, s->width * TH_N_PHONEMES);
+  for (int v = 0; v < TH_N_VISEMES; v++) {
+    const guint32 *units = th_unit_table_viseme_units (table, v, &n);
+    s->contexts[v] = g_new (guint8, MAX ((gsize) n * s->width, 1));
+    for (guint i = 0; i < n; i++)
+      memcpy (s->contexts[v] + (gsize) i * s->width,
+              th_unit_table_unit (table, units[i])->context + TH_MAX_CONTEXT - params->n, s->width);
+  }
   return s;
 }
 
@@ -83,6 +100,9 @@ th_candidate_selector_free (ThCandidateSelector *s)
   g_free (s->work);
   g_free (s->continuations);
   g_free (s->marked);
+  g_free (s->weighted);
+  for (int v = 0; v < TH_N_VISEMES; v++)
+    g_free (s->contexts[v]);
   g_free (s);
 }
 
@@ -146,6 +166,19 @@ score (ThCandidateSelector *s, const guint8 *targets, const float *predicted, gu
   return c;
 }
 
+/* Eq. (1) of the I-th unit of VIS from the packed contexts and the frame's
+ * weighted rows: th_target_cost_weighted's sum in its order. */
+static inline float
+packed_cost (const ThCandidateSelector *s, ThViseme vis, guint i)
+{
+  const guint8 *ctx = s->contexts[vis] + (gsize) i * s->width;
+  float sum = 0.f;
+
+  for (guint t = 0; t < s->width; t++)
+    sum += s->weighted[t * TH_N_PHONEMES + ctx[t]];
+  return sum;
+}
+
 guint
 th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
                               const float *predicted, const ThColumn *prev, ThCandidate *out)
@@ -158,17 +191,36 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
   if (vis == TH_N_VISEMES)
     return 0;
   units = th_unit_table_viseme_units (s->table, vis, &n);
+  if (!s->traj) {
+    const float *m = th_phoneme_distance_matrix ();
+    for (guint t = 0; t < s->width; t++)
+      for (guint q = 0; q < TH_N_PHONEMES; q++)
+        s->weighted[t * TH_N_PHONEMES + q] = s->v[t] * m[targets[t] * TH_N_PHONEMES + q];
+  }
   if (s->k == 0 || n <= s->k) {
     /* every unit of the viseme: continuations are among them */
+    if (!s->traj) {
+      for (guint i = 0; i < n; i++)
+        out[i] = (ThCandidate) { units[i], packed_cost (s, vis, i), 0.f };
+      return n;
+    }
     for (guint i = 0; i < n; i++)
       out[i] = score (s, targets, predicted, units[i]);
     return n;
   }
 
-  for (guint i = 0; i < n; i++) {
-    Scored *w = &s->work[i];
-    w->c = score (s, targets, predicted, units[i]);
-    w->key = s->traj ? s->key_tc * w->c.tc + s->key_tj * w->c.tj : w->c.tc;
+  if (!s->traj) {
+    for (guint i = 0; i < n; i++) {
+      Scored *w = &s->work[i];
+      w->c = (ThCandidate) { units[i], packed_cost (s, vis, i), 0.f };
+      w->key = w->c.tc;
+    }
+  } else {
+    for (guint i = 0; i < n; i++) {
+      Scored *w = &s->work[i];
+      w->c = score (s, targets, predicted, units[i]);
+      w->key = s->key_tc * w->c.tc + s->key_tj * w->c.tj;
+    }
   }
   select_smallest (s->work, n, s->k);
   n = s->k;

@@ -9,7 +9,7 @@
  *   pipeline phonemesrc location=... ! unitselect ! fakesink over the same
  *   sentences (the batch search's speed alongside, from the same run).
  *
- *   th-bench-select speaker.thdb [--lookaheads 2,4,8,16] [--candidates 200] [--repeat 3]
+ *   th-bench-select speaker.thdb [--lookaheads 2,4,8,16,24,32,48] [--candidates 200] [--repeat 3]
  */
 #include <glib/gstdio.h>
 #include <gst/gst.h>
@@ -135,7 +135,7 @@ bench_element (const char *db_path, const char *timing_path, guint k, guint lag,
 int
 main (int argc, char **argv)
 {
-  g_autofree char *lookaheads = g_strdup ("2,4,8,16");
+  g_autofree char *lookaheads = g_strdup ("2,4,8,16,24,32,48");
   int k = 200;
   GOptionEntry entries[] = {
     { "lookaheads", 0, 0, G_OPTION_ARG_STRING, &lookaheads, "Lookaheads L to compare", "L,L" },

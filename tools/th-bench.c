@@ -2,16 +2,18 @@
 /* th-bench: speed and search quality of unit selection on random unit tables.
  *
  * Prints, for tables of 1k, 10k and 100k units (15 visemes, 24 feature
- * dimensions): frames per second of the batch search with all candidates and with
+ * dimensions): frames per second (of this thread's CPU time) of the batch search with all candidates and with
  * K = 100 and 200 (and the factor over real time at 25 fps), the path-cost gap of
  * pruning against no pruning, and the gap of the incremental search against the
- * batch search for lookaheads L = 0, 2, 4, 8, 16. Single-threaded: one core.
+ * batch search for lookaheads L (0 .. 48), each with the latency it gives
+ * ((L + n) frames at 25 fps). Single-threaded: one core.
  *
  *   th-bench [--sizes 1000,10000,100000] [--frames 1500] [--utterances 20] [--seed 1]
- *            [--wtraj W] (the trajectory term, 0 = off as in the paper)
+ *            [--lookaheads 0,2,4,8,16,24,32,48] [--wtraj W] (the trajectory term, 0 = off)
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "th-search.h"
 #include "th-units-random.h"
@@ -22,31 +24,44 @@ now (void)
   return g_get_monotonic_time () / 1e6;
 }
 
+/* CPU seconds of this thread: on a shared machine wall time counts the other
+ * processes too, and the figures are those of one core. */
+static double
+cpu_now (void)
+{
+  struct timespec ts;
+  clock_gettime (CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec / 1e9;
+}
+
 typedef struct {
   double fps;
   double pc;
 } Run;
 
-/* Frames per second of the batch search over TARGETS, repeated for at least 1 s. */
+/* Frames per CPU second of the batch search over TARGETS, repeated for at least
+ * 1 s of CPU. */
 static Run
 time_batch (const ThUnitTable *t, const ThCostParams *p, const guint8 *targets, guint n,
             guint k)
 {
   Run run = { 0 };
-  double start = now (), elapsed;
+  double start = cpu_now (), elapsed;
   guint frames = 0;
 
   do {
     g_autoptr (ThPath) path = th_viterbi_search (t, p, targets, n, k, NULL);
     run.pc = path->pc;
     frames += n;
-    elapsed = now () - start;
+    elapsed = cpu_now () - start;
   } while (elapsed < 1.0);
   run.fps = frames / elapsed;
   return run;
 }
 
 static ThCostParams bench_params;
+static guint lags[64];
+static guint n_lags;
 
 static void
 bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
@@ -54,7 +69,6 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
   g_autoptr (ThUnitTable) t = th_unit_table_new_random (n_units, seed);
   g_autofree guint8 *targets = th_random_targets (n_frames, seed + 1);
   static const guint ks[] = { 0, 100, 200 };
-  static const guint lags[] = { 0, 2, 4, 8, 16 };
   ThCostParams p;
   Run runs[G_N_ELEMENTS (ks)];
   guint frames_all = n_frames;
@@ -86,7 +100,7 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
     }
   }
   /* incremental against batch, K = 200, over utterances of 2-10 s */
-  for (gsize l = 0; l < G_N_ELEMENTS (lags); l++) {
+  for (guint l = 0; l < n_lags; l++) {
     double gap_sum = 0.0, gap_max = 0.0, start = now ();
     guint frames = 0;
     for (guint u = 0; u < n_utterances; u++) {
@@ -100,10 +114,10 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
       frames += len;
       fprintf (stderr, "  incremental L=%u: %u/%u\r", lags[l], u + 1, n_utterances);
     }
-    printf ("  incremental L=%-2u K=200: gap %+.4f%% mean, %+.4f%% max over %u utterances"
-            " (batch + incremental %0.f frames/s)\n",
+    printf ("  incremental L=%-2u K=200: gap %+.4f%% mean, %+.4f%% max over %u utterances;"
+            " latency %u frames = %u ms (batch + incremental %0.f frames/s)\n",
             lags[l], 100.0 * gap_sum / n_utterances, 100.0 * gap_max, n_utterances,
-            frames / (now () - start));
+            lags[l] + p.n, (lags[l] + p.n) * 40, frames / (now () - start));
   }
 }
 
@@ -111,6 +125,8 @@ int
 main (int argc, char **argv)
 {
   g_autofree char *sizes = g_strdup ("1000,10000,100000");
+  g_autofree char *lookaheads = g_strdup ("0,2,4,8,16,24,32,48");
+  g_auto (GStrv) lag_list = NULL;
   int frames = 1500, utterances = 20, seed = 1, p = TH_COST_DEFAULT_P;
   double wtc = TH_COST_DEFAULT_WTC, wcc = TH_COST_DEFAULT_WEIGHT;
   double wccf = TH_COST_DEFAULT_WEIGHT, wccg = TH_COST_DEFAULT_WEIGHT, wtraj = TH_COST_DEFAULT_WTRAJ;
@@ -125,6 +141,8 @@ main (int argc, char **argv)
     { "beta2", 0, 0, G_OPTION_ARG_DOUBLE, &beta2, "Skip cost growth", "B" },
     { "p", 0, 0, G_OPTION_ARG_INT, &p, "Skip cost saturation (frames)", "P" },
     { "sizes", 0, 0, G_OPTION_ARG_STRING, &sizes, "Table sizes, comma separated", "N,N" },
+    { "lookaheads", 0, 0, G_OPTION_ARG_STRING, &lookaheads,
+      "Lookaheads L of the incremental search, comma separated", "L,L" },
     { "frames", 0, 0, G_OPTION_ARG_INT, &frames, "Target frames per timing run", "N" },
     { "utterances", 0, 0, G_OPTION_ARG_INT, &utterances, "Utterances for the lookahead gaps", "N" },
     { "seed", 0, 0, G_OPTION_ARG_INT, &seed, "Random seed", "N" },
@@ -142,6 +160,15 @@ main (int argc, char **argv)
   if (frames < 10 || utterances < 1) {
     fprintf (stderr, "th-bench: --frames must be >= 10 and --utterances >= 1\n");
     return 2;
+  }
+  lag_list = g_strsplit (lookaheads, ",", -1);
+  for (int i = 0; lag_list[i] && *lag_list[i]; i++) {
+    guint64 l = g_ascii_strtoull (lag_list[i], NULL, 10);
+    if (n_lags == G_N_ELEMENTS (lags) || l > 1000) {
+      fprintf (stderr, "th-bench: --lookaheads: at most 64 values of 0 .. 1000\n");
+      return 2;
+    }
+    lags[n_lags++] = (guint) l;
   }
   th_cost_params_init (&bench_params);
   bench_params.wtc = wtc;

@@ -2,6 +2,7 @@
 /* Tests of the batch and incremental searches: brute force on random small
  * graphs, incremental against batch, latency, reset and fallbacks. */
 #include <math.h>
+#include <stdlib.h>
 
 #include "th-check.h"
 #include "th-search.h"
@@ -299,6 +300,166 @@ START_TEST (test_errors)
 }
 END_TEST
 
+/* ---- the fast paths against plain references ------------------------------ */
+
+/* Sequences of speech-like phoneme runs with random features in GROUPS. */
+static ThUnitTable *
+grouped_table (GRand *rand, guint n_units, guint n_groups, const guint *groups)
+{
+  ThUnitTable *t = th_unit_table_new (n_groups, groups);
+  guint dim = 0, u = 0;
+  float x[64];
+
+  for (guint g = 0; g < n_groups; g++)
+    dim += groups[g];
+  ck_assert_uint_le (dim, G_N_ELEMENTS (x));
+  for (guint seq = 0; u < n_units; seq++) {
+    guint len = g_rand_int_range (rand, 20, 80);
+    ThPhoneme ph = TH_PH_SIL;
+    for (guint f = 0; f < len && u < n_units; f++, u++) {
+      if (g_rand_int_range (rand, 0, 3) == 0)
+        ph = g_rand_int_range (rand, 0, TH_N_PHONEMES);
+      for (guint d = 0; d < dim; d++)
+        x[d] = g_rand_double_range (rand, -1.0, 1.0);
+      ck_assert (th_unit_table_add (t, seq, f, ph, x, NULL));
+    }
+  }
+  ck_assert (th_unit_table_finish (t, NULL));
+  return t;
+}
+
+static int
+candidate_cmp (gconstpointer a, gconstpointer b)
+{
+  const ThCandidate *x = a, *y = b;
+  if (x->tc != y->tc)
+    return x->tc < y->tc ? -1 : 1;
+  return (x->unit > y->unit) - (x->unit < y->unit);
+}
+
+/* The selector's K best are those of th_target_cost over every unit of the
+ * viseme, with the same target costs to the bit. */
+START_TEST (test_selector_matches_reference)
+{
+  static const guint groups[] = { 16, 4, 4 };
+  g_autoptr (GRand) rand = g_rand_new_with_seed (11);
+  g_autoptr (ThUnitTable) t = grouped_table (rand, 4000, 3, groups);
+  const guint k = 40;
+  ThCostParams p;
+  ThCandidateSelector *sel;
+  g_autofree ThCandidate *out = NULL, *ref = NULL;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  sel = th_candidate_selector_new (t, &p, k);
+  out = g_new (ThCandidate, th_candidate_selector_capacity (sel));
+  ref = g_new (ThCandidate, th_unit_table_size (t));
+  for (guint round = 0; round < 200; round++) {
+    guint8 window[TH_CONTEXT_LEN];
+    const guint32 *units;
+    guint n, m;
+    ThViseme vis;
+
+    for (guint i = 0; i < 2 * p.n + 1; i++)
+      window[i] = g_rand_int_range (rand, 0, TH_N_PHONEMES);
+    vis = th_candidates_viseme (t, th_phoneme_viseme (window[p.n]));
+    units = th_unit_table_viseme_units (t, vis, &n);
+    for (guint i = 0; i < n; i++)
+      ref[i] = (ThCandidate) { units[i], th_target_cost (&p, window, th_unit_table_unit (t, units[i])), 0.f };
+    qsort (ref, n, sizeof *ref, candidate_cmp);
+    m = th_candidate_selector_select (sel, window, NULL, NULL, out);
+    ck_assert_uint_eq (m, MIN (n, k));
+    qsort (out, m, sizeof *out, candidate_cmp);
+    for (guint i = 0; i < m; i++) {
+      ck_assert_uint_eq (out[i].unit, ref[i].unit);
+      ck_assert (out[i].tc == ref[i].tc);
+    }
+  }
+  th_candidate_selector_free (sel);
+}
+END_TEST
+
+/* th_viterbi_step against every transition scored with th_visual_cost and
+ * th_skip_cost, for group layouts of whole vectors, with remainders (GRID's
+ * 20, 3, 1) and of more than four groups. */
+START_TEST (test_step_matches_reference)
+{
+  static const guint layouts[3][5] = { { 16, 4, 4 }, { 20, 3, 1 }, { 8, 5, 4, 3, 2 } };
+  static const guint n_groups[3] = { 3, 3, 5 };
+  g_autoptr (GRand) rand = g_rand_new_with_seed (12);
+
+  for (guint l = 0; l < 3; l++) {
+    g_autoptr (ThUnitTable) t = grouped_table (rand, 3000, n_groups[l], layouts[l]);
+    g_autofree guint8 *targets = th_random_targets (60, 100 + l);
+    ThCandidateSelector *sel;
+    ThStepScratch *scratch;
+    ThColumn cols[2];
+    ThCostParams p;
+    guint max, checked = 0;
+
+    th_cost_params_init (&p);
+    th_cost_params_resolve (&p, t);
+    sel = th_candidate_selector_new (t, &p, 30);
+    max = th_candidate_selector_capacity (sel);
+    scratch = th_step_scratch_new (t, max);
+    for (guint c = 0; c < 2; c++) {
+      cols[c].cand = g_new (ThCandidate, max);
+      cols[c].acc = g_new (double, max);
+      cols[c].back = g_new (gint32, max);
+      cols[c].order = g_new (guint32, max);
+      cols[c].heap = g_new (guint32, max);
+    }
+    for (guint i = 0; i < 60; i++) {
+      ThColumn *cur = &cols[i % 2], *prev = i > 0 ? &cols[(i + 1) % 2] : NULL;
+      guint8 window[TH_CONTEXT_LEN];
+
+      th_target_window (targets, 60, i, p.n, window);
+      cur->n = th_candidate_selector_select (sel, window, NULL, prev, cur->cand);
+      th_viterbi_step (t, &p, prev, cur, scratch);
+      for (guint j = 0; prev && j < cur->n; j++) {
+        guint32 u = cur->cand[j].unit;
+        double best = INFINITY, second = INFINITY, ref;
+        gint32 best_i = -1;
+        for (guint k = 0; k < prev->n; k++) {
+          guint32 pu = prev->cand[k].unit;
+          double c;
+          if (!isfinite (prev->acc[k]))
+            continue;
+          c = prev->acc[k]
+              + (double) p.wcc * ((double) p.wccf * th_visual_cost (&p, t, th_unit_table_features (t, u),
+                                                                    th_unit_table_features (t, pu))
+                                  + (double) p.wccg * th_skip_cost (&p, th_unit_table_unit (t, u),
+                                                                    th_unit_table_unit (t, pu)));
+          if (c < best) {
+            second = best;
+            best = c;
+            best_i = k;
+          } else if (c < second) {
+            second = c;
+          }
+        }
+        ref = (double) p.wtc * cur->cand[j].tc + best;
+        ck_assert_msg (fabs (cur->acc[j] - ref) <= 1e-5 * MAX (1.0, fabs (ref)),
+                       "layout %u frame %u: acc %.9f, reference %.9f", l, i, cur->acc[j], ref);
+        if (second - best > 1e-4 * MAX (1.0, fabs (best)))
+          ck_assert_int_eq (cur->back[j], best_i);
+        checked++;
+      }
+    }
+    ck_assert_uint_gt (checked, 1000);
+    for (guint c = 0; c < 2; c++) {
+      g_free (cols[c].cand);
+      g_free (cols[c].acc);
+      g_free (cols[c].back);
+      g_free (cols[c].order);
+      g_free (cols[c].heap);
+    }
+    th_step_scratch_free (scratch);
+    th_candidate_selector_free (sel);
+  }
+}
+END_TEST
+
 static Suite *
 viterbi_suite (void)
 {
@@ -313,6 +474,8 @@ viterbi_suite (void)
   tcase_add_test (tc, test_reset_and_utterances);
   tcase_add_test (tc, test_viseme_fallback);
   tcase_add_test (tc, test_errors);
+  tcase_add_test (tc, test_selector_matches_reference);
+  tcase_add_test (tc, test_step_matches_reference);
   suite_add_tcase (s, tc);
   return s;
 }
