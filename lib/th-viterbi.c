@@ -6,10 +6,6 @@
 
 #include <math.h>
 #include <stdlib.h>
-#include <string.h>
-#ifdef __SSE__
-#include <xmmintrin.h>
-#endif
 
 G_DEFINE_QUARK (th-search-error-quark, th_search_error)
 
@@ -94,11 +90,8 @@ struct _ThStepScratch {
   /* the table's feature layout, copied here so the hot loop inlines it */
   guint n_groups;
   guint group_offset[TH_MAX_FEATURE_GROUPS + 1];
-  /* The previous column's candidates packed for the step: their features one
-   * after the other (rows of `stride` floats) and where they were recorded.
-   * Scattered over a large table they miss the cache on every transition. */
-  guint stride;
-  float *prev_features;   /* [max * stride] */
+  /* where the previous column's candidates were recorded, packed for the step's
+   * skip costs (their ThUnit lie scattered over the table) */
   guint32 *prev_sequence; /* [max] */
   guint32 *prev_frame;    /* [max] */
 };
@@ -116,8 +109,6 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   for (guint g = 0; g < s->n_groups; g++)
     s->group_offset[g] = th_unit_table_group_offset (table, g);
   s->group_offset[s->n_groups] = th_unit_table_dim (table);
-  s->stride = MAX (th_unit_table_dim (table), 1);
-  s->prev_features = g_new (float, (gsize) s->max * s->stride);
   s->prev_sequence = g_new (guint32, s->max);
   s->prev_frame = g_new (guint32, s->max);
   return s;
@@ -129,7 +120,6 @@ th_step_scratch_free (ThStepScratch *scratch)
   if (!scratch)
     return;
   g_free (scratch->position);
-  g_free (scratch->prev_features);
   g_free (scratch->prev_sequence);
   g_free (scratch->prev_frame);
   g_free (scratch);
@@ -144,35 +134,6 @@ static inline float
 visual_cost (const ThStepScratch *s, const float *k, const float *a, const float *b)
 {
   float f = 0.f;
-#ifdef __SSE__
-  /* up to four groups: the same sums, their roots in one instruction (each lane
-   * rounded as sqrtf rounds, so the result is the same to the bit) */
-  if (s->n_groups <= 4) {
-    float d2s[4] = { 0.f, 0.f, 0.f, 0.f }, r[4];
-    for (guint g = 0; g < s->n_groups; g++) {
-      guint d = s->group_offset[g], end = s->group_offset[g + 1];
-      v4sf acc4 = { 0.f, 0.f, 0.f, 0.f };
-      float d2;
-      for (; d + 4 <= end; d += 4) {
-        v4sf x, y, e;
-        __builtin_memcpy (&x, a + d, sizeof x);
-        __builtin_memcpy (&y, b + d, sizeof y);
-        e = x - y;
-        acc4 += e * e;
-      }
-      d2 = acc4[0] + acc4[1] + acc4[2] + acc4[3];
-      for (; d < end; d++) {
-        float e = a[d] - b[d];
-        d2 += e * e;
-      }
-      d2s[g] = d2;
-    }
-    _mm_storeu_ps (r, _mm_sqrt_ps (_mm_loadu_ps (d2s)));
-    for (guint g = 0; g < s->n_groups; g++)
-      f += k[g] * r[g];
-    return f;
-  }
-#endif
   for (guint g = 0; g < s->n_groups; g++) {
     guint d = s->group_offset[g], end = s->group_offset[g + 1];
     v4sf acc4 = { 0.f, 0.f, 0.f, 0.f };
@@ -216,7 +177,7 @@ transition (const ThUnitTable *table, const ThCostParams *params, const ThStepSc
   if (c >= best)
     return INFINITY;
   return c + (double) params->wcc * params->wccf
-                 * visual_cost (s, params->k, fu, s->prev_features + (gsize) i * s->stride);
+                 * visual_cost (s, params->k, fu, th_unit_table_features_fast (table, prev->cand[i].unit));
 }
 
 void
@@ -248,8 +209,6 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     s->position[pu] = i;
     s->prev_sequence[i] = pred->sequence;
     s->prev_frame[i] = pred->frame;
-    memcpy (s->prev_features + (gsize) i * s->stride, th_unit_table_features_fast (table, pu),
-            th_unit_table_dim (table) * sizeof (float));
   }
 
   for (guint j = 0; j < cur->n; j++) {

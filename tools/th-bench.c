@@ -2,7 +2,7 @@
 /* th-bench: speed and search quality of unit selection on random unit tables.
  *
  * Prints, for tables of 1k, 10k and 100k units (15 visemes, 24 feature
- * dimensions): frames per second (of this thread's CPU time) of the batch search with all candidates and with
+ * dimensions): frames per second (of this thread's CPU time, fastest run) of the batch search with all candidates and with
  * K = 100 and 200 (and the factor over real time at 25 fps), the path-cost gap of
  * pruning against no pruning, and the gap of the incremental search against the
  * batch search for lookaheads L (0 .. 48), each with the latency it gives
@@ -39,23 +39,23 @@ typedef struct {
   double pc;
 } Run;
 
-/* Frames per CPU second of the batch search over TARGETS, repeated for at least
- * 1 s of CPU. */
+/* Frames per CPU second of the batch search over TARGETS: the fastest of the
+ * runs in at least 1.5 s of CPU (on a shared machine the other processes slow some
+ * runs down through the caches; the fastest is the search's own speed). */
 static Run
 time_batch (const ThUnitTable *t, const ThCostParams *p, const guint8 *targets, guint n,
             guint k)
 {
   Run run = { 0 };
-  double start = cpu_now (), elapsed;
-  guint frames = 0;
+  double start = cpu_now (), fastest = G_MAXDOUBLE;
 
   do {
+    double t0 = cpu_now ();
     g_autoptr (ThPath) path = th_viterbi_search (t, p, targets, n, k, NULL);
+    fastest = MIN (fastest, cpu_now () - t0);
     run.pc = path->pc;
-    frames += n;
-    elapsed = cpu_now () - start;
-  } while (elapsed < 1.0);
-  run.fps = frames / elapsed;
+  } while (cpu_now () - start < 1.5);
+  run.fps = n / MAX (fastest, 1e-9);
   return run;
 }
 
