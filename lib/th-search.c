@@ -6,6 +6,10 @@
 #include <math.h>
 #include <string.h>
 
+/* forced_choice's temperature, in units of the skip-cost weight wcc * wccg
+ * (measured: 0.2 .. 0.3 best on random tables and GRID, 1 too soft) */
+#define TH_SEARCH_DECISION_TEMPERATURE 0.25
+
 struct _ThSearch {
   ThUnitTable *table;
   ThCostParams params;
@@ -18,6 +22,7 @@ struct _ThSearch {
   ThCandidateSelector *selector;
   gint32 *ancestors, *next; /* [max] convergence tracing */
   guint8 *seen;             /* [max] */
+  double *vote;             /* [max] forced_choice */
 
   /* the utterance */
   GByteArray *targets;      /* target phonemes from frame target_base on */
@@ -99,6 +104,7 @@ th_search_new (const ThUnitTable *table, const ThCostParams *params, guint k, gu
   s->ancestors = g_new (gint32, s->max);
   s->next = g_new (gint32, s->max);
   s->seen = g_new0 (guint8, s->max);
+  s->vote = g_new (double, s->max);
   s->targets = g_byte_array_new ();
   s->columns = g_ptr_array_new_with_free_func (column_free);
   s->pool = g_ptr_array_new_with_free_func (column_free);
@@ -118,6 +124,7 @@ th_search_free (ThSearch *s)
   g_free (s->ancestors);
   g_free (s->next);
   g_free (s->seen);
+  g_free (s->vote);
   g_byte_array_unref (s->targets);
   g_ptr_array_unref (s->columns);
   g_ptr_array_unref (s->pool);
@@ -279,6 +286,36 @@ score_next (ThSearch *s)
   s->scored = f + 1;
 }
 
+/* The index at frame F for a forced decision at LAST. Not the unit under the
+ * single best partial path: the one that the surviving partial paths favour
+ * together, each weighted by exp (-(acc - best) / T) (the most probable unit of
+ * the frame rather than of the best path). Where the best path leads by a hair,
+ * a unit that many nearly as good paths share is the safer commitment: it costs
+ * fewer jumps later (th-bench: the gap to batch at L = 8 falls from 2.7% to
+ * about 2.3% on random tables, from 6.0% to 4.7% on GRID). T is a quarter of the
+ * skip-cost scale wcc * wccg; T = 0 is the best path's unit. */
+static gint32
+forced_choice (ThSearch *s, guint64 last, guint64 f)
+{
+  ThColumn *col = column_at (s, last), *cf = column_at (s, f);
+  double temp = TH_SEARCH_DECISION_TEMPERATURE * s->params.wcc * s->params.wccg, best;
+  gint32 choice = -1;
+
+  if (col->n_ranked == 0 || !(temp > 0.0))
+    return trace (s, last, best_index (col), f);
+  best = col->acc[th_column_ranked (col, 0)];
+  for (guint i = 0; i < cf->n; i++)
+    s->vote[i] = 0.0;
+  for (guint i = 0; i < col->n; i++)
+    if (isfinite (col->acc[i]))
+      s->vote[trace (s, last, i, f)] += exp (-(col->acc[i] - best) / temp);
+  /* ties (and underflow to 0 far behind the best) go to the lower index */
+  for (guint i = 0; i < cf->n; i++)
+    if (s->vote[i] > 0.0 && (choice < 0 || s->vote[i] > s->vote[choice]))
+      choice = i;
+  return choice >= 0 ? choice : trace (s, last, best_index (col), f);
+}
+
 /* Decides what the lag allows after frame LAST has been scored. */
 static void
 decide_ready (ThSearch *s, guint64 last)
@@ -293,8 +330,7 @@ decide_ready (ThSearch *s, guint64 last)
   }
   while (s->decided <= last && last - s->decided >= s->lag) {
     guint64 f = s->decided;
-    gint32 best = best_index (column_at (s, last));
-    gint32 jf = trace (s, last, best, f);
+    gint32 jf = forced_choice (s, last, f);
     gint32 agree_j;
     decide (s, f, jf);
     /* Paths that avoided the decided unit are gone: recompute the columns after

@@ -3,8 +3,9 @@
  *
  * Target phonemes arrive one video frame at a time. Frame i is scored once the
  * target context needs nothing unknown (frames up to i+n are known); frame t is
- * decided once frames up to t+L are scored, by traceback from the best partial
- * path, and is then fixed, so later decisions stay consistent with what was
+ * decided once frames up to t+L are scored, as the unit the surviving partial
+ * paths favour together (each weighted by its cost behind the best), and is then
+ * fixed, so later decisions stay consistent with what was
  * emitted. Frames on which all surviving partial paths already agree are decided
  * at once (early emission). With L at least the utterance's length the result is
  * the batch search's.

@@ -2,7 +2,8 @@
 /* th-bench-select: unit selection on a speaker database, as unitselect runs it.
  *
  * For the database's held-out sentences (never offered as units) it takes the
- * phoneme of every recorded frame as the target and prints:
+ * phoneme of every recorded frame from the first sound on as the target (the
+ * leading silence gets the rest mouth in unitselect, unsearched) and prints:
  * - the path-cost gap of the incremental search against the batch search for
  *   each lookahead L, with the latency it gives ((L + n) frames);
  * - frames per second and CPU use of the unitselect element itself, in a
@@ -53,11 +54,21 @@ held_out_sentences (ThDb *db)
     sen = g_new0 (Sentence, 1);
     sen->name = g_strdup (th_db_sequence_name (db, s));
     sen->targets = g_new (guint8, MAX (n, 1));
-    sen->n_frames = n;
+    sen->n_frames = 0;
     for (guint i = 0; i < n; i++) {
       ThDbUnit unit;
       th_db_get_unit (db, first + i, &unit);
-      sen->targets[i] = unit.phoneme;
+      /* unitselect gives the frames before an utterance's first sound the rest
+       * mouth without searching them: so does the comparison */
+      if (sen->n_frames == 0 && unit.phoneme == TH_PH_SIL)
+        continue;
+      sen->targets[sen->n_frames++] = unit.phoneme;
+    }
+    if (sen->n_frames == 0) {
+      g_free (sen->name);
+      g_free (sen->targets);
+      g_free (sen);
+      continue;
     }
     g_ptr_array_add (out, sen);
   }

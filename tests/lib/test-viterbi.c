@@ -460,6 +460,29 @@ START_TEST (test_step_matches_reference)
 }
 END_TEST
 
+/* Forced decisions take the unit the surviving paths favour together: on these
+ * 20 utterances the gap to batch at L = 8 is 2.29%; the best path's unit (the
+ * rule before) gives 2.71%. */
+START_TEST (test_forced_decisions_quality)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (10000, 1);
+  ThCostParams p;
+  double gap = 0.0;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  for (guint u = 0; u < 20; u++) {
+    guint len = 50 + (u * 37) % 200;
+    g_autofree guint8 *utt = th_random_targets (len, 1000 + u);
+    g_autoptr (ThPath) batch = th_viterbi_search (t, &p, utt, len, 200, NULL);
+    g_autoptr (ThPath) inc = th_search_run (t, &p, utt, len, 200, 8, NULL);
+    ck_assert (inc->pc >= batch->pc - 1e-6 * batch->pc);
+    gap += (inc->pc - batch->pc) / batch->pc / 20;
+  }
+  ck_assert_msg (gap < 0.025, "mean gap %.3f%%", 100 * gap);
+}
+END_TEST
+
 static Suite *
 viterbi_suite (void)
 {
@@ -476,6 +499,7 @@ viterbi_suite (void)
   tcase_add_test (tc, test_errors);
   tcase_add_test (tc, test_selector_matches_reference);
   tcase_add_test (tc, test_step_matches_reference);
+  tcase_add_test (tc, test_forced_decisions_quality);
   suite_add_tcase (s, tc);
   return s;
 }
