@@ -35,7 +35,10 @@ typedef struct _ThLandmarker ThLandmarker;
  * normalized mouth image, its texture vector, the geometry and the placement. With
  * a landmarker, the 68 points are predicted in the reference frame's landmark face box carried by the
  * head motion; the teeth area, and everything without one, from the image
- * (th_mouth_geometry_measure). Stored: the width (lip corners) from the landmarks;
+ * (th_mouth_geometry_measure). The frames are kept until th_clip_analysis_finish,
+ * which smooths the clip's placements over time (registration noise would make the
+ * cut-out mouths jitter against the face) and only then cuts the mouths out and
+ * measures them. Stored: the width (lip corners) from the landmarks;
  * opening, inner and teeth area from the image, which measured closures best (the
  * candidates are in ThClipResult.openings; th-analysis-track.c has the figures).
  * One per thread. */
@@ -78,6 +81,13 @@ typedef struct {
 /* Hands over what the frames gave (the caller frees the arrays with
  * th_clip_result_clear); the analysis is then empty. */
 void th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out);
+
+/* PLACEMENTS (N x 6 affine maps) smoothed over time into OUT: each point of the
+ * mouth image goes to the Gaussian-weighted (SIGMA frames) mean of where the
+ * frames around put it, an element-wise mean of the maps, the weights
+ * renormalized at the clip's ends. A constant or uniformly moving placement is
+ * kept (away from the ends); frame-to-frame noise is averaged out. */
+void th_analysis_smooth_placements (const float *placements, guint n, float sigma, float *out);
 void th_clip_result_clear (ThClipResult *r);
 
 /* ---- closed mouths -------------------------------------------------------- */

@@ -6,8 +6,8 @@
    screen in headless Chromium (requestVideoFrameCallback, matched by RTP
    timestamp), median over 10 sentences, loopback;
 2. capacity: concurrent sessions, each speaking all the time, until a session sends
-   fewer than 24 of its 25 frames per second (WebSocket-only peers: encoding and
-   payloading run, SRTP and UDP sending do not);
+   fewer than 24 of its 25 frames per second (the peers: webrtcbin in this process,
+   receiving to fakesink without decoding, as a browser elsewhere would);
 3. memory: th-serve's RSS per running session.
 
   tools/bench-serve.py BUILD_ROOT [--database speaker.thdb] [--max 8]
@@ -16,6 +16,7 @@ import argparse
 import os
 import statistics
 import sys
+import threading
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "tools"))
@@ -83,6 +84,81 @@ def latency(build, database):
     return lat
 
 
+class GstPeer:
+    """A WebRTC peer of th-serve: webrtcbin receiving to fakesink (no decoding)."""
+
+    def __init__(self, port):
+        import gi
+        gi.require_version("Gst", "1.0")
+        gi.require_version("GstWebRTC", "1.0")
+        gi.require_version("GstSdp", "1.0")
+        from gi.repository import Gst, GstSdp, GstWebRTC
+        self.Gst, self.GstSdp, self.GstWebRTC = Gst, GstSdp, GstWebRTC
+        Gst.init(None)
+        self.lock = threading.Lock()
+        self.ws = WebSocket(port)
+        self.pipe = Gst.Pipeline()
+        self.webrtc = Gst.ElementFactory.make("webrtcbin")
+        self.webrtc.set_property("bundle-policy", "max-bundle")
+        self.pipe.add(self.webrtc)
+        self.webrtc.connect("on-ice-candidate", self.on_ice)
+        self.webrtc.connect("pad-added", self.on_pad)
+        self.pipe.set_state(Gst.State.PLAYING)
+        self.thread = threading.Thread(target=self.read, daemon=True)
+        self.thread.start()
+
+    def send(self, obj):
+        with self.lock:
+            self.ws.send(obj)
+
+    def on_ice(self, _, mline, candidate):
+        self.send({"type": "ice", "candidate": candidate, "sdpMLineIndex": mline})
+
+    def on_pad(self, _, pad):
+        sink = self.Gst.ElementFactory.make("fakesink")
+        sink.set_property("sync", False)
+        self.pipe.add(sink)
+        sink.sync_state_with_parent()
+        pad.link(sink.get_static_pad("sink"))
+
+    def on_answer(self, promise, _):
+        reply = promise.get_reply()
+        answer = reply.get_value("answer")
+        self.webrtc.emit("set-local-description", answer, None)
+        self.send({"type": "answer", "sdp": answer.sdp.as_text()})
+
+    def read(self):
+        Gst, GstSdp, GstWebRTC = self.Gst, self.GstSdp, self.GstWebRTC
+        self.ws.sock.settimeout(None)
+        try:
+            while True:
+                m = self.ws.recv()
+                if isinstance(m, tuple):
+                    return
+                if m["type"] == "offer":
+                    _, sdp = GstSdp.SDPMessage.new_from_text(m["sdp"])
+                    offer = GstWebRTC.WebRTCSessionDescription.new(GstWebRTC.WebRTCSDPType.OFFER, sdp)
+                    self.webrtc.emit("set-remote-description", offer, None)
+                    self.webrtc.emit("create-answer", None,
+                                     Gst.Promise.new_with_change_func(self.on_answer, None))
+                elif m["type"] == "ice" and m["candidate"]:
+                    self.webrtc.emit("add-ice-candidate", m["sdpMLineIndex"], m["candidate"])
+        except (EOFError, OSError):
+            return
+
+    def close(self):
+        with self.lock:
+            self.ws.close()
+        self.pipe.set_state(self.Gst.State.NULL)
+
+
+def cpu_seconds(pid):
+    """User + system CPU seconds of process PID so far."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def capacity(build, database, most):
     results = []
     with Server(build, "--max-sessions", str(most), database=database) as server:
@@ -90,23 +166,23 @@ def capacity(build, database, most):
         rss0 = server.rss_kib()
         peers = []
         for n in range(1, most + 1):
-            ws = WebSocket(server.port)
-            ws.recv_type("offer")
-            peers.append(ws)
+            peers.append(GstPeer(server.port))
             for p in peers:
                 p.send({"type": "say", "text": " ".join(SENTENCES * 3)})
             time.sleep(3)     # the new one settles
             a = server.status()["frames_sent"]
+            c0 = cpu_seconds(server.proc.pid)
             t0 = time.time()
             time.sleep(5)
             b = server.status()["frames_sent"]
             dt = time.time() - t0
+            cpu = (cpu_seconds(server.proc.pid) - c0) / dt / n
             fps = [(b[k] - a[k]) / dt for k in b if k in a]
             rss = server.rss_kib()
             results.append((n, min(fps), statistics.mean(fps), (rss - rss0) / n / 1024,
-                            os.getloadavg()[0]))
-            print("  %d sessions: %.1f fps the slowest, %.1f on average; RSS %.1f MiB per "
-                  "session; load %.1f" % results[-1], flush=True)
+                            100 * cpu, os.getloadavg()[0]))
+            print("  %d sessions: %.1f fps the slowest, %.1f on average; RSS %.1f MiB and "
+                  "%.0f %% of a core per session; load average %.1f" % results[-1], flush=True)
             if min(fps) < 24:
                 break
         for p in peers:
@@ -131,8 +207,14 @@ def main():
     print("capacity (every session speaking all the time):", flush=True)
     res = capacity(args.build, database, args.max)
     full = [r for r in res if r[1] >= 24]
-    print("sessions at 25 fps before frames drop: %d; memory per session %.1f MiB"
-          % (full[-1][0] if full else 0, res[0][3]))
+    # the first session carries what is loaded once (plugins, codecs, the mapping)
+    last = res[-1]
+    extra = ((last[3] * last[0] - res[0][3]) / (last[0] - 1)) if last[0] > 1 else res[0][3]
+    print("sessions at 25 fps before frames drop: %d (on this machine, load average %.1f); "
+          "memory: %.1f MiB for the first session, %.1f MiB for each further one; CPU per "
+          "speaking session %.0f %% of a core (%d cores: about %.1f sessions if nothing else ran)"
+          % (full[-1][0] if full else 0, last[5], res[0][3], extra, res[0][4], os.cpu_count(),
+             os.cpu_count() * 100 / res[0][4] if res[0][4] > 0 else 0))
 
 
 if __name__ == "__main__":

@@ -40,6 +40,13 @@ class Server:
         env = dict(os.environ)
         env.setdefault("GST_PLUGIN_PATH_1_0", os.path.join(build, "plugins"))
         env.setdefault("GST_REGISTRY_1_0", os.path.join(self.tmp.name, "registry.bin"))
+        # a sanitizer build's plugin cannot load into the (uninstrumented) plugin
+        # scanner: scan in process, as the shell tests do
+        ldd = subprocess.run(["ldd", os.path.join(build, "tools", "th-serve")],
+                             capture_output=True, text=True).stdout
+        self.sanitized = "libasan" in ldd
+        if self.sanitized:
+            env["GST_REGISTRY_FORK"] = "no"
         self.log = open(os.path.join(self.tmp.name, "server.log"), "w+")
         self.proc = subprocess.Popen(
             [os.path.join(build, "tools", "th-serve"), "--listen", "127.0.0.1:0",
@@ -99,12 +106,12 @@ class Server:
 class WebSocket:
     """Just enough of RFC 6455 for text messages: client frames masked."""
 
-    def __init__(self, port, path="/ws", origin=None, timeout=20):
+    def __init__(self, port, path="/ws", origin=None, timeout=20, host=None):
         self.sock = socket.create_connection(("127.0.0.1", port), timeout=timeout)
         key = base64.b64encode(os.urandom(16)).decode()
-        head = ("GET %s HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nUpgrade: websocket\r\n"
+        head = ("GET %s HTTP/1.1\r\nHost: %s\r\nUpgrade: websocket\r\n"
                 "Connection: Upgrade\r\nSec-WebSocket-Key: %s\r\n"
-                "Sec-WebSocket-Version: 13\r\n" % (path, port, key))
+                "Sec-WebSocket-Version: 13\r\n" % (path, host or "127.0.0.1:%d" % port, key))
         if origin:
             head += "Origin: %s\r\n" % origin
         self.sock.sendall((head + "\r\n").encode())
