@@ -225,6 +225,7 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
   g_autoptr (GPtrArray) words = g_ptr_array_new_with_free_func (g_free);
   const espeak_EVENT *pending_word = NULL;
   gboolean carry_word_start = FALSE;
+  gint64 last_end = 0;   /* the sample the previous phoneme segment ended at */
   CharIndex ci;
 
   char_index_init (&ci, text);
@@ -268,10 +269,13 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
   for (guint i = 0; i < phones->len; i++) {
     const Phone *ph = &g_array_index (phones, Phone, i);
     gint64 end = i + 1 < phones->len ? g_array_index (phones, Phone, i + 1).sample : total;
-    gint64 start_ns = sample_to_ns (ph->sample);
+    /* at fast rates espeak-ng may mark a phoneme before the one it follows: it
+     * begins where the previous one ended */
+    gint64 begin = MAX (ph->sample, last_end);
+    gint64 start_ns = sample_to_ns (begin);
     guint flags = 0;
 
-    if (end <= ph->sample) {
+    if (end <= begin) {
       /* espeak marks some phonemes without sound: nothing to show, but the
        * word still starts here */
       carry_word_start |= ph->word_start;
@@ -288,6 +292,7 @@ build_timing (ThTiming *timing, const char *text, GArray *events, gint64 total,
       g_array_unref (ci.offsets);
       return FALSE;
     }
+    last_end = end;
   }
 
   /* words: from their first phoneme to the end of their last spoken one */

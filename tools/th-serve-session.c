@@ -155,11 +155,19 @@ to_main (Session *s, JsonBuilder *message, const char *end_reason)
   g_main_context_invoke (NULL, run_main_call, c);
 }
 
+typedef struct {
+  Session *session;
+  GstElement *webrtc;   /* its own reference: the session may end meanwhile */
+} OfferCall;
+
 static void
 on_offer_created (GstPromise *promise, gpointer data)
 {
-  Session *s = data;
-  const GstStructure *reply = gst_promise_get_reply (promise);
+  OfferCall *call = data;
+  Session *s = call->session;
+  /* interrupted when the session ends before webrtcbin answers */
+  const GstStructure *reply = gst_promise_wait (promise) == GST_PROMISE_RESULT_REPLIED
+      ? gst_promise_get_reply (promise) : NULL;
   GstWebRTCSessionDescription *offer = NULL;
   g_autofree char *sdp = NULL;
   JsonBuilder *b;
@@ -169,25 +177,29 @@ on_offer_created (GstPromise *promise, gpointer data)
   gst_promise_unref (promise);
   if (!offer) {
     to_main (s, NULL, "webrtcbin made no offer");
-    session_unref (s);
-    return;
+  } else {
+    g_signal_emit_by_name (call->webrtc, "set-local-description", offer, NULL);
+    sdp = gst_sdp_message_as_text (offer->sdp);
+    gst_webrtc_session_description_free (offer);
+    b = message_begin ("offer");
+    json_builder_set_member_name (b, "sdp");
+    json_builder_add_string_value (b, sdp);
+    to_main (s, b, NULL);
   }
-  g_signal_emit_by_name (s->webrtc, "set-local-description", offer, NULL);
-  sdp = gst_sdp_message_as_text (offer->sdp);
-  gst_webrtc_session_description_free (offer);
-  b = message_begin ("offer");
-  json_builder_set_member_name (b, "sdp");
-  json_builder_add_string_value (b, sdp);
-  to_main (s, b, NULL);
+  gst_object_unref (call->webrtc);
   session_unref (s);
+  g_free (call);
 }
 
 static void
 on_negotiation_needed (GstElement *webrtc, gpointer data)
 {
-  Session *s = data;
-  GstPromise *promise = gst_promise_new_with_change_func (on_offer_created, session_ref (s),
-                                                          NULL);
+  OfferCall *call = g_new0 (OfferCall, 1);
+  GstPromise *promise;
+
+  call->session = session_ref (data);
+  call->webrtc = gst_object_ref (webrtc);
+  promise = gst_promise_new_with_change_func (on_offer_created, call, NULL);
   g_signal_emit_by_name (webrtc, "create-offer", NULL, promise);
 }
 
@@ -719,7 +731,7 @@ session_end (Session *s, const char *why)
     gst_element_set_state (s->pipeline, GST_STATE_NULL);
     if (s->webrtc)
       g_signal_handlers_disconnect_by_data (s->webrtc, s);
-    gst_clear_object (&s->head);
+    s->head = NULL;     /* the pipeline's, as webrtc */
     gst_clear_object (&s->pipeline);
     s->webrtc = NULL;
   }

@@ -88,6 +88,27 @@ START_TEST (test_options)
 }
 END_TEST
 
+/* At the fastest rate espeak-ng marks some phonemes before the end of the one they
+ * follow: the segments must still follow one another ("Segment ... overlaps the
+ * previous one" was the error of every "Good morning, everyone." at 450 wpm). */
+START_TEST (test_fastest_rate)
+{
+  ThTtsOptions fastest = { "en", 450, -1, -1 };
+  g_autofree gint16 *samples = NULL;
+  g_autoptr (ThTiming) timing = NULL;
+  g_autoptr (GError) error = NULL;
+  gsize n;
+
+  ck_assert_msg (th_tts_synthesize (&fastest, "Good morning, everyone.", &samples, &n, &timing,
+                                    &error), "%s", error ? error->message : "");
+  ck_assert_uint_gt (th_timing_n_segments (timing), 5);
+  for (guint i = 1; i < th_timing_n_segments (timing); i++) {
+    const ThSegment *a = th_timing_segment (timing, i - 1), *b = th_timing_segment (timing, i);
+    ck_assert_int_ge (b->start, a->start + a->duration);
+  }
+}
+END_TEST
+
 START_TEST (test_errors)
 {
   ThTtsOptions bad_voice = { "xx-no-such-voice", 0, -1, -1 };
@@ -269,6 +290,7 @@ tts_suite (void)
   TCase *tc = tcase_create ("general");
   tcase_add_test (tc, test_timing_matches_events);
   tcase_add_test (tc, test_options);
+  tcase_add_test (tc, test_fastest_rate);
   tcase_add_test (tc, test_errors);
   tcase_add_test (tc, test_threads);
   tcase_add_test (tc, test_languages);

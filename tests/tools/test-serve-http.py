@@ -153,6 +153,16 @@ def protocol(server):
     if saying["text"] != "Guten Tag." or done["interrupted"] or done["frames"] < 5:
         fail("say: %r then %r" % (saying, done))
     ok("say “Guten Tag.”: %d frames, done" % done["frames"])
+    # the rate reaches the speech: slow speech has more frames than fast
+    frames = {}
+    for rate in (450, 80):
+        ws.send({"type": "voice", "language": "en", "rate": rate})
+        ws.recv_type("voice")
+        ws.send({"type": "say", "text": "Good morning, everyone."})
+        frames[rate] = ws.recv_type("done", timeout=30)["frames"]
+    if not frames[80] > 2 * frames[450] > 0:
+        fail("“Good morning, everyone.” at 80 wpm: %d frames, at 450: %d" % (frames[80], frames[450]))
+    ok("the rate is spoken: %d frames at 80 wpm, %d at 450" % (frames[80], frames[450]))
     # a message above the WebSocket limit ends the connection, not the server
     ws.send(raw=b'{"type":"say","text":"' + b"a" * 100000 + b'"}')
     ws.sock.settimeout(10)

@@ -44,6 +44,8 @@ class Server:
         # scanner: scan in process, as the shell tests do
         ldd = subprocess.run(["ldd", os.path.join(build, "tools", "th-serve")],
                              capture_output=True, text=True).stdout
+        # a GLib critical (a reference dropped twice ...) ends th-serve: the test fails
+        env["G_DEBUG"] = "fatal-criticals"
         self.sanitized = "libasan" in ldd
         if self.sanitized:
             env["GST_REGISTRY_FORK"] = "no"

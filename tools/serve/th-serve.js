@@ -185,9 +185,15 @@ $('text').addEventListener('keydown', (e) => {
     $('say-form').requestSubmit();
   }
 });
-$('stop').addEventListener('click', () => {
+const stop = () => {
   state.pending = [];
   send({ type: 'stop' });
+};
+$('stop').addEventListener('click', stop);
+// Escape interrupts from anywhere on the page, as the Stop button does
+document.addEventListener('keydown', (e) => {
+  if (e.key === 'Escape' && state.connected)
+    stop();
 });
 $('connect').addEventListener('click', () => (state.connected ? leave() : connect()));
 $('sound').addEventListener('click', () => {
