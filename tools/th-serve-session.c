@@ -404,6 +404,10 @@ build_audio (Session *s, GError **error)
   for (int i = 0; i < 6; i++)
     if (!a[i])
       return FALSE;
+  /* webrtcbin holds its input until the peer has answered and ICE is through: the
+   * head runs on (utterances end, barge-in works) and only the oldest audio waiting
+   * beyond a second is dropped */
+  g_object_set (a[0], "leaky", 2 /* downstream */, NULL);
   g_object_set (a[4], "pt", AUDIO_PT, NULL);
   return link_branch (s, "audio", a, error);
 }

@@ -148,9 +148,15 @@ class WebSocket:
         out, self.buf = self.buf[:n], self.buf[n:]
         return out
 
-    def recv(self):
-        """The next message: a dict (text), ("close", code, reason), or raises EOFError."""
+    def recv(self, deadline=None):
+        """The next message: a dict (text), ("close", code, reason), or raises EOFError
+        (closed) or TimeoutError (past DEADLINE, a time.time(); pings do not count)."""
         while True:
+            if deadline is not None:
+                left = deadline - time.time()
+                if left <= 0:
+                    raise TimeoutError("no message in time")
+                self.sock.settimeout(left)
             b0, b1 = self._read(2)
             n = b1 & 0x7F
             if n == 126:
@@ -169,10 +175,13 @@ class WebSocket:
 
     def recv_type(self, kind, timeout=20):
         """Messages until one of type KIND (returned); the others are kept in .seen."""
-        self.sock.settimeout(timeout)
+        deadline = time.time() + timeout
         self.seen = getattr(self, "seen", [])
         while True:
-            m = self.recv()
+            try:
+                m = self.recv(deadline)
+            except TimeoutError:
+                fail("no %r message within %d s (got %r)" % (kind, timeout, self.seen[-3:]))
             if isinstance(m, tuple):
                 fail("the WebSocket closed (%d %s) waiting for %r" % (m[1], m[2], kind))
             self.seen.append(m)
