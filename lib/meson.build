@@ -110,6 +110,10 @@ if have_mouth_track
   th_mouth_track_lib = static_library('talkinghead-mouth-track', 'th-mouth-track.cpp',
     have_landmarks ? files('th-landmarks.cpp') : [],
     'th-analysis-track.c', 'th-analysis-rest.c', 'th-analysis-truth.c',
+    # the run over a recordings folder (th-build-db's steps): it aligns with espeak-ng
+    espeak_dep.found() ? files('th-analysis-build.c', 'th-analysis-timing.c',
+      'th-analysis-reference.c', 'th-analysis-clips.c', 'th-analysis-features.c',
+      'th-analysis-write.c') : [],
     c_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [glib_dep, opencv_dep, dlib_dep, lib_deps],
     include_directories : config_inc,
@@ -118,4 +122,15 @@ if have_mouth_track
     include_directories : include_directories('.'),
     compile_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [th_dep, opencv_dep, dlib_dep])
+endif
+
+# The web Turing test's answers (SQLite) and its table (th-serve /turing). Apart from
+# libtalkinghead so that only what stores answers links SQLite.
+sqlite_dep = dependency('sqlite3', required : false)
+if sqlite_dep.found()
+  th_turing_lib = static_library('talkinghead-turing', 'th-turing-store.c', 'th-turing-stats.c',
+    dependencies : [th_dep, sqlite_dep],
+    include_directories : config_inc)
+  th_turing_dep = declare_dependency(link_with : th_turing_lib,
+    dependencies : [th_dep, sqlite_dep])
 endif

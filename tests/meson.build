@@ -120,6 +120,12 @@ if have_landmarks
   lm_env.set('TH_FIXTURES', meson.current_source_dir() / 'fixtures')
   lm_env.set('ASAN_OPTIONS', 'detect_leaks=0:abort_on_error=1')
   test('landmarks', exe, env : lm_env, suite : 'lib', timeout : 300)
+  # th-build-db's steps run on the synthetic speaker rendered into memory (no GStreamer)
+  if have_render and espeak_dep.found()
+    exe = executable('test-analysis-build', 'lib/test-analysis-build.c',
+      dependencies : [th_mouth_track_dep, th_render_dep, check_dep])
+    test('analysis-build', exe, env : lm_env, suite : 'lib', timeout : 600)
+  endif
 endif
 if is_variable('th_build_db')
   build_db_env = environment()
@@ -134,6 +140,13 @@ if is_variable('th_build_db')
     dependencies : [th_mouth_track_dep, check_dep])
   test('build-db', exe, env : build_db_env, suite : 'tools', timeout : 900,
     depends : th_build_db)
+endif
+
+# The web Turing test's answer store (SQLite) and its table
+if is_variable('th_turing_dep')
+  exe = executable('test-turing', 'lib/test-turing.c',
+    dependencies : [th_turing_dep, check_dep])
+  test('turing', exe, env : test_env, suite : 'lib', timeout : 120)
 endif
 
 # Every source file carries the SPDX licence identifier (COPYING has the text)
@@ -285,6 +298,22 @@ if is_variable('th_serve') and is_variable('shell_env')
     args : [files('tools/test-serve-http.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 180,
     depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
+  # the Turing test: answers over HTTP, kill -9 and restart, token, traversal, bad sets
+  # (the clip set is made once per build by th-serve --make-turing-set, from GRID or,
+  # without it, the synthetic speaker: never skipped); then in headless Chromium
+  if is_variable('th_turing_dep')
+    turing_deps = [gst_plugin, th_serve, th_db_exe, th_say] + th_serve_page_targets
+    if is_variable('th_record_synthetic')
+      turing_deps += th_record_synthetic
+    endif
+    test('turing-http', serve_python,
+      args : [files('tools/test-turing-http.py'), meson.project_build_root()],
+      env : shell_env, suite : 'tools', timeout : 600, depends : turing_deps)
+    test('turing-browser', serve_python,
+      args : [files('tools/test-turing-browser.py'), meson.project_build_root()],
+      env : shell_env, suite : 'tools', timeout : 600, is_parallel : false,
+      depends : turing_deps)
+  endif
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
