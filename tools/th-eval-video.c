@@ -138,6 +138,33 @@ turing_tests (Sentence *ss, guint n, ThClassifierResult *anim_vs_real,
                             CLASSIFIER_FOLDS, NULL, real_vs_real);
 }
 
+/* Per cue, (mean animated - mean real) / the pooled standard deviation over the
+ * sentences where both are finite: the cues the classifier reads most easily. */
+static void
+cue_separation (const Sentence *ss, guint n, double out[TH_N_CUES])
+{
+  for (guint c = 0; c < TH_N_CUES; c++) {
+    double sa = 0, sr = 0, qa = 0, qr = 0, var;
+    guint k = 0;
+    for (guint i = 0; i < n; i++)
+      if (ss[i].ok && isfinite (ss[i].cues_anim[c]) && isfinite (ss[i].cues_real[c])) {
+        sa += ss[i].cues_anim[c];
+        sr += ss[i].cues_real[c];
+        qa += ss[i].cues_anim[c] * ss[i].cues_anim[c];
+        qr += ss[i].cues_real[c] * ss[i].cues_real[c];
+        k++;
+      }
+    if (k < 2) {
+      out[c] = NAN;
+      continue;
+    }
+    sa /= k;
+    sr /= k;
+    var = 0.5 * ((qa / k - sa * sa) + (qr / k - sr * sr));
+    out[c] = var > 0 ? (sa - sr) / sqrt (var) : NAN;
+  }
+}
+
 static void
 add_double (JsonBuilder *b, const char *name, double v)
 {
@@ -209,6 +236,11 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
   json_builder_add_int_value (b, rep->silence_frames);
   add_classifier (b, "turing", &rep->turing);
   add_classifier (b, "turing_real_vs_real", &rep->turing_control);
+  json_builder_set_member_name (b, "cue_separation");
+  json_builder_begin_object (b);
+  for (guint c = 0; c < TH_N_CUES; c++)
+    add_double (b, th_realism_cue_name (c), rep->cue_separation[c]);
+  json_builder_end_object (b);
   json_builder_end_object (b);
 
   json_builder_set_member_name (b, "sentences");
@@ -383,6 +415,7 @@ summarize (Sentence *ss, guint n, ThEvalVideoReport *rep)
   rep->silence_frames = silence;
   rep->rest_share = silence ? (double) rest / silence : NAN;
   turing_tests (ss, n, &rep->turing, &rep->turing_control);
+  cue_separation (ss, n, rep->cue_separation);
 }
 
 static void
@@ -418,6 +451,10 @@ print_table (const ThEvalVideoReport *rep, Sentence *ss, guint n)
   printf ("  the same classifier, real against real %.1f%% [%.1f, %.1f] (chance)\n",
           100 * rep->turing_control.cir, 100 * rep->turing_control.cir_lo,
           100 * rep->turing_control.cir_hi);
+  printf ("  what gives it away (cue separation, animated - real, in SDs):");
+  for (guint c = 0; c < TH_N_CUES; c++)
+    printf (" %s %+.2f", th_realism_cue_name (c), rep->cue_separation[c]);
+  printf ("\n");
 }
 
 typedef struct {

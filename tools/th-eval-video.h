@@ -62,6 +62,9 @@ typedef struct {
   double rest_share;          /* silence frames at rest */
   ThClassifierResult turing;          /* animated against real */
   ThClassifierResult turing_control;  /* real against real: the chance level */
+  /* what gives the animation away: per cue (th-realism.h) the separation of the
+   * animated and the real clips, (mean animated - mean real) / pooled SD */
+  double cue_separation[TH_N_CUES];
 } ThEvalVideoReport;
 
 /* Renders, measures and reports the N sentences NAMES of DB (prints a table). */

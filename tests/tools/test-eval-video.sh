@@ -43,6 +43,10 @@ at_least "$(value rest_share)" 1.0 || fail "silence frames at rest: $(value rest
 at_least "$(value opening_r)" 0.3 || fail "opening correlation: $(value opening_r)"
 at_least "$(value sharpness_ratio)" 0.5 || fail "sharpness ratio: $(value sharpness_ratio)"
 at_least "$(value turing synthesized)" 2 || fail "Turing test clips: $json"
+# every cue's separation is a number (2 sentences: finite unless a cue is constant)
+python3 -c 'import json,sys,math; c=json.load(open(sys.argv[1]))["summary"]["cue_separation"]; assert len(c) == 7 and sum(v is not None and math.isfinite(v) for v in c.values()) >= 5, c' "$dir/v.json" ||
+  fail "cue separation: $(value cue_separation jerk)"
+[[ $out == *"what gives it away"* ]] || fail "no cue separation line"
 [[ -s $dir/v.png ]] || fail "no plot"
 ls "$dir/videos"/*.mkv >/dev/null || fail "no rendered videos kept"
 echo "ok: 2 sentences measured, rest $(value rest_share), r $(value opening_r)"
