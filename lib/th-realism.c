@@ -16,6 +16,12 @@
 #define CHEEK_SIDE 1.05f
 #define CHEEK_UP 0.35f
 #define CHEEK_SIZE 0.3f
+/* ... but never nearer the face's outline (the jaw line, landmarks 2-3 and 13-14,
+ * at about that height) than this many pixels: on GRID s1, whose face is about 2.1
+ * lip widths wide at the mouth, a box 1.05 widths out fell half on the blue
+ * background once the head turned a little, and read the outline's edge and the
+ * head's motion against the background instead of the skin. */
+#define CHEEK_OUTLINE_MARGIN 1.5f
 /* The seam rings: the compositor's mask ellipse has semi-axes 0.8 and 0.6 lip
  * widths; rings from 0.85 to 1.45 of it, 0.05 apart. */
 #define SEAM_AX 0.8f
@@ -189,8 +195,13 @@ th_realism_measure_frame (const guint8 *rgb, const guint8 *prev_rgb, guint width
   s = ss = n = 0;
   for (int k = 0; k < 2; k++) {
     float side = k == 0 ? -1.f : 1.f;
-    float px = cx + side * CHEEK_SIDE * w * ux + CHEEK_UP * w * uy;
-    float py = cy + side * CHEEK_SIDE * w * uy - CHEEK_UP * w * ux;
+    /* the outline at the cheek's height: its distance beside the mouth centre */
+    int a = k == 0 ? 2 : 13, b = k == 0 ? 3 : 14;
+    float ox = 0.5f * (lx[a] + lx[b]) - cx, oy = 0.5f * (ly[a] + ly[b]) - cy;
+    float outline = fabsf (ox * ux + oy * uy);
+    float reach = MIN (CHEEK_SIDE * w, outline - 0.5f * CHEEK_SIZE * w - CHEEK_OUTLINE_MARGIN);
+    float px = cx + side * reach * ux + CHEEK_UP * w * uy;
+    float py = cy + side * reach * uy - CHEEK_UP * w * ux;
     have_cheek[k] = box_clip (px, py, 0.5f * CHEEK_SIZE * w, 0.5f * CHEEK_SIZE * w, width, height,
                               &cheek[k]);
     if (have_cheek[k])

@@ -49,6 +49,12 @@ frame_init (Frame *f, float gap, float noise, guint32 seed)
     f->x[i] = cx;
     f->y[i] = cy;
   }
+  /* the face's outline at the cheeks' height, well outside them */
+  for (int i = 2; i <= 3; i++) {
+    f->x[i] = cx - 75;
+    f->x[16 - i] = cx + 75;
+    f->y[i] = f->y[16 - i] = cy - 10;
+  }
   /* outer lip 48-59: corners 48 (left) and 54 (right) */
   for (int i = 0; i < 12; i++) {
     float a = (float) G_PI * i / 6.f;
@@ -109,6 +115,33 @@ START_TEST (test_sharpness_relative_to_cheek)
   ck_assert_float_eq_tol (a.cheek_sharpness, b.cheek_sharpness, 1e-3f);
   ck_assert_msg (b.mouth_sharpness < 0.5f * a.mouth_sharpness, "sharp %g soft %g",
                  a.mouth_sharpness, b.mouth_sharpness);
+}
+END_TEST
+
+/* The cheek boxes stay on the face: with the outline 45 px beside the mouth (a
+ * narrow face, the background beyond it a flat blue), they move in and read the
+ * skin, not the outline's edge. */
+START_TEST (test_cheeks_inside_the_outline)
+{
+  static Frame face, narrow;
+  ThFrameMeasure a, b;
+  frame_init (&face, 5, 10, 11);
+  narrow = face;
+  for (int y = 0; y < H; y++)
+    for (int x = 0; x < W; x++)
+      if (fabsf (x + 0.5f - 80) > 45) {
+        guint8 *p = narrow.rgb + (y * W + x) * 3;
+        p[0] = 20; p[1] = 120; p[2] = 200;
+      }
+  for (int i = 2; i <= 3; i++) {
+    narrow.x[i] = 80 - 45;
+    narrow.x[16 - i] = 80 + 45;
+  }
+  th_realism_measure_frame (face.rgb, NULL, W, H, face.x, face.y, &a);
+  th_realism_measure_frame (narrow.rgb, NULL, W, H, narrow.x, narrow.y, &b);
+  ck_assert_msg (b.cheek_sharpness < 1.5f * a.cheek_sharpness && b.cheek_sharpness > 0.5f * a.cheek_sharpness,
+                 "skin %g, narrow face %g (the outline's edge read)", a.cheek_sharpness,
+                 b.cheek_sharpness);
 }
 END_TEST
 
@@ -288,6 +321,7 @@ realism_suite (void)
   tcase_add_test (tc, test_opening_and_width);
   tcase_add_test (tc, test_sharpness_relative_to_cheek);
   tcase_add_test (tc, test_seam);
+  tcase_add_test (tc, test_cheeks_inside_the_outline);
   tcase_add_test (tc, test_changes_and_cues);
   tcase_add_test (tc, test_frame_kinds_and_compare);
   tcase_add_test (tc, test_classifier);
