@@ -947,10 +947,7 @@ main (int argc, char **argv)
       goto done;
     }
     groups[0] = pca->n_components;
-    /* opening, width, inner area and the landmarks' inner-lip gap: the image's
-     * opening measures closures best, the gap is what a viewer (and th-eval) sees
-     * between the lips; joins that match only the first make the gap zig-zag */
-    groups[1] = 4;
+    groups[1] = 3; /* opening, width, inner area */
     groups[2] = 1; /* teeth area */
     dim = groups[0] + groups[1] + groups[2];
     features = g_new (float, (gsize) n_units * dim);
@@ -969,8 +966,7 @@ main (int argc, char **argv)
         x[0] = g[TH_DB_GEOMETRY_OPENING];
         x[1] = g[TH_DB_GEOMETRY_WIDTH];
         x[2] = g[TH_DB_GEOMETRY_INNER_AREA];
-        x[3] = c->openings[(gsize) f * TH_ANALYSIS_N_OPENINGS + TH_OPENING_INNER];
-        x[4] = g[TH_DB_GEOMETRY_TEETH_AREA];
+        x[3] = g[TH_DB_GEOMETRY_TEETH_AREA];
       }
     }
 
@@ -1145,8 +1141,7 @@ main (int argc, char **argv)
              "%.1f%% of the variance\n",
              b.mouth_w, b.mouth_h, b.texture_dim, texture_factor, pca->n_components,
              100 * pca->kept);
-    g_print ("feature weights k_d: texture %.4g, geometry (opening, width, inner area, "
-             "inner-lip gap) %.4g, "
+    g_print ("feature weights k_d: texture %.4g, geometry (opening, width, inner area) %.4g, "
              "teeth %.4g\n", k[0], k[1], k[2]);
     if (status == 0)
       g_print ("database: %s, %.1f MB, %.0f bytes/unit, opens in %.1f ms\n", out,
