@@ -275,12 +275,39 @@ def check_bad_sets(build, set_dir):
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def check_clips(set_dir, clips):
+    """Each clip as ffprobe sees it: VP8 + Opus WebM; the two clips of a sentence have
+    the same size and last as long within two frames."""
+    if not shutil.which("ffprobe"):
+        fail("ffprobe is missing (ffmpeg: scripts/debian-packages.txt)")
+    by_sentence = {}
+    for c in clips.values():
+        r = subprocess.run(["ffprobe", "-v", "error", "-show_entries",
+                            "stream=codec_name,width,height:format=duration", "-of", "json",
+                            os.path.join(set_dir, c["file"])], capture_output=True, text=True)
+        info = json.loads(r.stdout or "{}")
+        codecs = sorted(s["codec_name"] for s in info.get("streams", []))
+        if r.returncode != 0 or codecs != ["opus", "vp8"]:
+            fail("%s: ffprobe %d, streams %r" % (c["file"], r.returncode, codecs))
+        video = [s for s in info["streams"] if s["codec_name"] == "vp8"][0]
+        by_sentence.setdefault(c["sentence"], []).append(
+            (c["truth"], video["width"], video["height"], float(info["format"]["duration"])))
+    for sentence, pair in by_sentence.items():
+        if sorted(p[0] for p in pair) != ["real", "synthetic"]:
+            fail("sentence %s: clips %r" % (sentence, pair))
+        if pair[0][1:3] != pair[1][1:3] or abs(pair[0][3] - pair[1][3]) > 0.08:
+            fail("sentence %s: real and synthetic differ in size or length: %r" % (sentence, pair))
+    ok("%d clips: VP8 + Opus; each sentence's real and synthetic clip alike in size and length"
+       % len(clips))
+
+
 def main():
     build = sys.argv[1]
     set_dir = clip_set(build)
     clips = manifest(set_dir)
     if len(clips) < 2 or {c["truth"] for c in clips.values()} != {"real", "synthetic"}:
         fail("the set has %d clips of %r" % (len(clips), {c["truth"] for c in clips.values()}))
+    check_clips(set_dir, clips)
     check_bad_sets(build, set_dir)
     check_requests(build, set_dir, clips)
     check_kill(build, set_dir, clips)

@@ -39,8 +39,9 @@ def first_ids(recordings, n):
 
 
 def clip_set(build):
-    """The set in BUILD/tests/turing-set (made once; a lock keeps parallel tests apart)."""
-    out = os.path.join(build, "tests", "turing-set")
+    """The set in BUILD/tests/turing-set-grid (or -synthetic without GRID), made once;
+    a lock keeps parallel tests apart."""
+    out = os.path.join(build, "tests", "turing-set-" + ("grid" if grid_dir() else "synthetic"))
     with open(out + ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if os.path.isfile(os.path.join(out, "manifest.json")):
