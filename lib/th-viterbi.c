@@ -90,6 +90,10 @@ struct _ThStepScratch {
   /* the table's feature layout, copied here so the hot loop inlines it */
   guint n_groups;
   guint group_offset[TH_MAX_FEATURE_GROUPS + 1];
+  /* where the previous column's candidates were recorded, packed for the step's
+   * skip costs (their ThUnit lie scattered over the table) */
+  guint32 *prev_sequence; /* [max] */
+  guint32 *prev_frame;    /* [max] */
 };
 
 ThStepScratch *
@@ -105,6 +109,8 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   for (guint g = 0; g < s->n_groups; g++)
     s->group_offset[g] = th_unit_table_group_offset (table, g);
   s->group_offset[s->n_groups] = th_unit_table_dim (table);
+  s->prev_sequence = g_new (guint32, s->max);
+  s->prev_frame = g_new (guint32, s->max);
   return s;
 }
 
@@ -114,6 +120,8 @@ th_step_scratch_free (ThStepScratch *scratch)
   if (!scratch)
     return;
   g_free (scratch->position);
+  g_free (scratch->prev_sequence);
+  g_free (scratch->prev_frame);
   g_free (scratch);
 }
 
@@ -155,23 +163,21 @@ transition (const ThUnitTable *table, const ThCostParams *params, const ThStepSc
             const float *skip_w, const ThColumn *prev, guint32 i, const ThUnit *unit,
             const float *fu, double best)
 {
-  guint32 pu = prev->cand[i].unit;
-  const ThUnit *pred = th_unit_table_unit_fast (table, pu);
   double c;
   float g;
 
   /* eq. (4) from the weights table (see th_skip_cost) */
-  if (pred->sequence != unit->sequence) {
+  if (s->prev_sequence[i] != unit->sequence) {
     g = skip_w[params->p];
   } else {
-    gint64 step = (gint64) unit->frame - (gint64) pred->frame;
+    gint64 step = (gint64) unit->frame - (gint64) s->prev_frame[i];
     g = step == 1 ? 0.f : skip_w[step == 0 ? 1 : step == -1 ? 2 : MIN ((guint64) ABS (step), params->p)];
   }
   c = prev->acc[i] + (double) params->wcc * params->wccg * g;
   if (c >= best)
     return INFINITY;
   return c + (double) params->wcc * params->wccf
-                 * visual_cost (s, params->k, fu, th_unit_table_features_fast (table, pu));
+                 * visual_cost (s, params->k, fu, th_unit_table_features_fast (table, prev->cand[i].unit));
 }
 
 void
@@ -197,8 +203,13 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     return;
   }
 
-  for (guint i = 0; i < prev->n; i++)
-    s->position[prev->cand[i].unit] = i;
+  for (guint i = 0; i < prev->n; i++) {
+    guint32 pu = prev->cand[i].unit;
+    const ThUnit *pred = th_unit_table_unit_fast (table, pu);
+    s->position[pu] = i;
+    s->prev_sequence[i] = pred->sequence;
+    s->prev_frame[i] = pred->frame;
+  }
 
   for (guint j = 0; j < cur->n; j++) {
     guint32 u = cur->cand[j].unit;
