@@ -16,9 +16,30 @@ blend_full (const ThPatch *p, const ThPlane *plane, guint c)
   for (gint j = 0; j < p->h; j++) {
     guint8 *dst = th_plane_at (plane, p->x0, p->y0 + j);
     const float *a = p->alpha + (gsize) j * p->w, *v = p->val + (gsize) j * p->w * 3 + c;
-    for (gint i = 0; i < p->w; i++, dst += plane->pstride, a++, v += 3)
-      if (*a > 0.f)
-        *dst = to_u8 (*dst + *a * (*v - *dst));
+    gint lo, hi;
+    th_patch_row_span (p, j, &lo, &hi);
+    if (plane->pstride == 1) {
+      /* planar: a loop the compiler vectorizes */
+      for (gint i = lo; i < hi; i++)
+        if (a[i] > 0.f)
+          dst[i] = to_u8 (dst[i] + a[i] * (v[i * 3] - dst[i]));
+      continue;
+    }
+    for (gint i = lo; i < hi; i++)
+      if (a[i] > 0.f) {
+        guint8 *d = dst + (gsize) i * plane->pstride;
+        *d = to_u8 (*d + a[i] * (v[i * 3] - *d));
+      }
+  }
+}
+
+/* Adds patch pixel K to a sample's sums (the pixels off the mask add nothing). */
+static inline void
+add_pixel (const ThPatch *p, gsize k, guint c, float *sa, float *sap)
+{
+  if (p->alpha[k] > 0.f) {
+    *sa += p->alpha[k];
+    *sap += p->alpha[k] * p->val[k * 3 + c];
   }
 }
 
@@ -34,21 +55,40 @@ blend_subsampled (const ThPatch *p, const ThPlane *plane, guint c)
 
   for (gint cy = cy0; cy < cy1; cy++) {
     guint8 *row = plane->data + (gsize) cy * plane->stride;
-    for (gint cx = cx0; cx < cx1; cx++) {
+    gint y_first = (cy << plane->hs) - p->y0, y_end = ((cy + 1) << plane->hs) - p->y0;
+    gint lo = p->w, hi = 0;
+    /* the samples whose pixels may be on the mask: the rows' spans */
+    for (gint y = MAX (y_first, 0); y < MIN (y_end, p->h); y++) {
+      gint l, h;
+      th_patch_row_span (p, y, &l, &h);
+      if (l < h) {
+        lo = MIN (lo, l);
+        hi = MAX (hi, h);
+      }
+    }
+    if (lo >= hi)
+      continue;
+    for (gint cx = MAX (cx0, (p->x0 + lo) >> plane->ws);
+         cx < MIN (cx1, ((p->x0 + hi - 1) >> plane->ws) + 1); cx++) {
+      gint x_first = (cx << plane->ws) - p->x0, x_end = ((cx + 1) << plane->ws) - p->x0;
       float sa = 0.f, sap = 0.f, a;
       guint8 *dst;
-      for (gint y = (cy << plane->hs) - p->y0; y < ((cy + 1) << plane->hs) - p->y0; y++) {
-        if (y < 0 || y >= p->h)
-          continue;
-        for (gint x = (cx << plane->ws) - p->x0; x < ((cx + 1) << plane->ws) - p->x0; x++) {
-          gsize k;
-          if (x < 0 || x >= p->w)
+      if (bw == 2 && x_first >= 0 && x_end <= p->w && y_first >= 0 && y_end <= p->h) {
+        /* 4:2:x inside the patch, the loops unrolled (the same order of sums) */
+        gsize k = (gsize) y_first * p->w + x_first;
+        add_pixel (p, k, c, &sa, &sap);
+        add_pixel (p, k + 1, c, &sa, &sap);
+        if (bh == 2) {
+          add_pixel (p, k + p->w, c, &sa, &sap);
+          add_pixel (p, k + p->w + 1, c, &sa, &sap);
+        }
+      } else {
+        for (gint y = y_first; y < y_end; y++) {
+          if (y < 0 || y >= p->h)
             continue;
-          k = (gsize) y * p->w + x;
-          if (p->alpha[k] > 0.f) {
-            sa += p->alpha[k];
-            sap += p->alpha[k] * p->val[k * 3 + c];
-          }
+          for (gint x = x_first; x < x_end; x++)
+            if (x >= 0 && x < p->w)
+              add_pixel (p, (gsize) y * p->w + x, c, &sa, &sap);
         }
       }
       if (sa <= 0.f)

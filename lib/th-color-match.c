@@ -4,12 +4,132 @@
 
 #include <math.h>
 
-void
-th_pull_push (float *d, float *wt, gint w, gint h)
+/* One level of the pyramid: the coarse level of a W x H field (DATA 3 per
+ * sample, WT its weights). */
+typedef struct {
+  gint w, h;
+  float *d, *wt;
+} Level;
+
+/* pull: 2x2 weighted means of the fine level into the coarse one (zeroed) */
+static void
+pull (const float *d, const float *wt, gint w, gint h, float *cd, float *cwt, gint cw, gint ch)
 {
-  gint cw = (w + 1) / 2, ch = (h + 1) / 2;
+  for (gint j = 0; j < h; j++) {
+    const float *wrow = wt + (gsize) j * w;
+    for (gint i = 0; i < w; i++) {
+      gsize k = (gsize) j * w + i, ck = (gsize) (j / 2) * cw + i / 2;
+      if (wrow[i] <= 0.f)
+        continue;
+      cwt[ck] += wrow[i];
+      for (guint c = 0; c < 3; c++)
+        cd[ck * 3 + c] += wrow[i] * d[k * 3 + c];
+    }
+  }
+  for (gsize ck = 0; ck < (gsize) cw * ch; ck++)
+    if (cwt[ck] > 0.f) {
+      for (guint c = 0; c < 3; c++)
+        cd[ck * 3 + c] /= cwt[ck];
+      cwt[ck] = MIN (cwt[ck], 1.f);
+    }
+}
+
+/* Coarse row Y interpolated to the fine columns (their coarse neighbours CX0,
+ * CX1 and weights CAX) into OUT, 3 per fine column. */
+static void
+coarse_row (const float *cd, gint cw, gint y, gint w, const gint *cx0, const gint *cx1,
+            const float *cax, float *out)
+{
+  const float *row = cd + (gsize) y * cw * 3;
+
+  for (gint i = 0; i < w; i++) {
+    const float *t0 = row + cx0[i] * 3, *t1 = row + cx1[i] * 3;
+    for (guint c = 0; c < 3; c++)
+      out[i * 3 + c] = t0[c] + cax[i] * (t1[c] - t0[c]);
+  }
+}
+
+/* push: bilinear from the coarse level where the fine one is not known. A
+ * coarse row interpolated to the fine columns serves up to four fine rows, so
+ * it is made once (two are kept: the rows above and below). */
+static void
+push (float *d, float *wt, gint w, gint h, const float *cd, gint cw, gint ch, float *scratch,
+      const ThPatch *add_to)
+{
+  gint *cx0 = g_new (gint, w), *cx1 = g_new (gint, w);
+  float *cax = g_new (float, w), *rows[2] = { scratch, scratch + (gsize) w * 3 };
+  float *coarse = scratch + (gsize) w * 6;
+  gint have[2] = { -1, -1 };
+
+  for (gint i = 0; i < w; i++) {
+    float fx = CLAMP ((i + 0.5f) / 2.f - 0.5f, 0.f, (float) (cw - 1));
+    cx0[i] = (gint) fx;
+    cx1[i] = MIN (cx0[i] + 1, cw - 1);
+    cax[i] = fx - cx0[i];
+  }
+  for (gint j = 0; j < h; j++) {
+    float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
+    gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
+    float ay = fy - y0;
+    const float *top, *bottom;
+    const float *wrow = wt + (gsize) j * w;
+    float *drow = d + (gsize) j * w * 3;
+
+    for (guint s = 0; s < 2; s++) {
+      gint y = s == 0 ? y0 : y1;
+      if (have[0] != y && have[1] != y) {
+        /* replace the row not needed now */
+        guint slot = have[0] == y0 || have[0] == y1 ? 1 : 0;
+        coarse_row (cd, cw, y, w, cx0, cx1, cax, rows[slot]);
+        have[slot] = y;
+      }
+    }
+    top = rows[have[0] == y0 ? 0 : 1];
+    bottom = rows[have[0] == y1 ? 0 : 1];
+    if (add_to) {
+      /* the finest level of th_color_match: the field is only needed on the
+       * mask, where it is added to val at once */
+      gint lo, hi;
+      float *v = add_to->val + (gsize) j * w * 3;
+      th_patch_row_span (add_to, j, &lo, &hi);
+      for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+        coarse[e] = top[e] + ay * (bottom[e] - top[e]);
+      for (gint i = lo; i < hi; i++) {
+        float keep = MIN (wrow[i], 1.f);
+        for (guint c = 0; c < 3; c++)
+          v[i * 3 + c] += keep >= 1.f ? drow[i * 3 + c]
+                          : keep > 0.f ? keep * drow[i * 3 + c] + (1 - keep) * coarse[i * 3 + c]
+                                       : coarse[i * 3 + c];
+      }
+      continue;
+    }
+    for (gsize e = 0; e < (gsize) w * 3; e++)
+      coarse[e] = top[e] + ay * (bottom[e] - top[e]);
+    for (gint i = 0; i < w; i++) {
+      float keep = MIN (wrow[i], 1.f);
+      if (keep >= 1.f)
+        continue;
+      for (guint c = 0; c < 3; c++)
+        drow[i * 3 + c] = keep > 0.f ? keep * drow[i * 3 + c] + (1 - keep) * coarse[i * 3 + c]
+                                     : coarse[i * 3 + c];
+      wt[(gsize) j * w + i] = 1.f;
+    }
+  }
+  g_free (cx0);
+  g_free (cx1);
+  g_free (cax);
+}
+
+/* th_pull_push; with ADD_TO (D and WT its corr and weight) the field is
+ * added to its val on its mask instead of filling D and WT at the finest level. */
+static void
+pull_push (float *d, float *wt, gint w, gint h, const ThPatch *add_to)
+{
+  Level levels[32];
+  guint n = 0;
+  gsize total = 0, scratch_len = (gsize) w * 9;
   gboolean any = FALSE;
-  float *cd, *cwt;
+  float *block, *scratch, *at;
 
   if (w <= 1 && h <= 1)
     return;
@@ -17,89 +137,110 @@ th_pull_push (float *d, float *wt, gint w, gint h)
     any = wt[k] > 0.f;
   if (!any)
     return;
-  cd = g_new0 (float, (gsize) cw * ch * 3);
-  cwt = g_new0 (float, (gsize) cw * ch);
-  /* pull: 2x2 weighted means */
-  for (gint j = 0; j < h; j++)
-    for (gint i = 0; i < w; i++) {
-      gsize k = (gsize) j * w + i, ck = (gsize) (j / 2) * cw + i / 2;
-      if (wt[k] <= 0.f)
-        continue;
-      cwt[ck] += wt[k];
-      for (guint c = 0; c < 3; c++)
-        cd[ck * 3 + c] += wt[k] * d[k * 3 + c];
-    }
-  for (gsize ck = 0; ck < (gsize) cw * ch; ck++)
-    if (cwt[ck] > 0.f) {
-      for (guint c = 0; c < 3; c++)
-        cd[ck * 3 + c] /= cwt[ck];
-      cwt[ck] = MIN (cwt[ck], 1.f);
-    }
-  th_pull_push (cd, cwt, cw, ch);
-  /* push: bilinear from the coarse level where the fine one is not known (the
-   * columns' coarse neighbours and weights once per level) */
+  /* the coarse levels, down to one sample (or a level with nothing known,
+   * where the recursion of the definition stops), in one zeroed block */
   {
-    gint *cx0 = g_new (gint, w), *cx1 = g_new (gint, w);
-    float *cax = g_new (float, w);
-    for (gint i = 0; i < w; i++) {
-      float fx = CLAMP ((i + 0.5f) / 2.f - 0.5f, 0.f, (float) (cw - 1));
-      cx0[i] = (gint) fx;
-      cx1[i] = MIN (cx0[i] + 1, cw - 1);
-      cax[i] = fx - cx0[i];
+    gint lw = w, lh = h;
+    while ((lw > 1 || lh > 1) && n < G_N_ELEMENTS (levels)) {
+      lw = (lw + 1) / 2;
+      lh = (lh + 1) / 2;
+      levels[n].w = lw;
+      levels[n].h = lh;
+      total += (gsize) lw * lh * 4;
+      n++;
     }
-    for (gint j = 0; j < h; j++) {
-      float fy = CLAMP ((j + 0.5f) / 2.f - 0.5f, 0.f, (float) (ch - 1));
-      gint y0 = (gint) fy, y1 = MIN (y0 + 1, ch - 1);
-      float ay = fy - y0;
-      const float *top_row = cd + (gsize) y0 * cw * 3, *bottom_row = cd + (gsize) y1 * cw * 3;
-      for (gint i = 0; i < w; i++) {
-        gsize k = (gsize) j * w + i;
-        float ax = cax[i], keep = MIN (wt[k], 1.f);
-        const float *t0 = top_row + cx0[i] * 3, *t1 = top_row + cx1[i] * 3;
-        const float *b0 = bottom_row + cx0[i] * 3, *b1 = bottom_row + cx1[i] * 3;
-        if (keep >= 1.f)
-          continue;
-        for (guint c = 0; c < 3; c++) {
-          float top = t0[c] + ax * (t1[c] - t0[c]);
-          float bottom = b0[c] + ax * (b1[c] - b0[c]);
-          float coarse = top + ay * (bottom - top);
-          d[k * 3 + c] = keep > 0.f ? keep * d[k * 3 + c] + (1 - keep) * coarse : coarse;
-        }
-        wt[k] = 1.f;
-      }
-    }
-    g_free (cx0);
-    g_free (cx1);
-    g_free (cax);
   }
-  g_free (cd);
-  g_free (cwt);
+  block = g_new0 (float, total);
+  scratch = g_new (float, scratch_len);
+  at = block;
+  for (guint l = 0; l < n; l++) {
+    levels[l].d = at;
+    at += (gsize) levels[l].w * levels[l].h * 3;
+    levels[l].wt = at;
+    at += (gsize) levels[l].w * levels[l].h;
+  }
+  /* pull down as far as something is known and the level is more than a sample */
+  {
+    guint l;
+    const float *fd = d, *fwt = wt;
+    gint fw = w, fh = h;
+    for (l = 0; l < n; l++) {
+      gboolean known = FALSE;
+      pull (fd, fwt, fw, fh, levels[l].d, levels[l].wt, levels[l].w, levels[l].h);
+      if (levels[l].w <= 1 && levels[l].h <= 1)
+        break;
+      for (gsize k = 0; k < (gsize) levels[l].w * levels[l].h && !known; k++)
+        known = levels[l].wt[k] > 0.f;
+      if (!known)
+        break;
+      fd = levels[l].d;
+      fwt = levels[l].wt;
+      fw = levels[l].w;
+      fh = levels[l].h;
+    }
+    /* l: the coarsest level pulled; push back up from it */
+    if (l == n)
+      l = n - 1;
+    for (gint m = (gint) l; m >= 0; m--) {
+      float *pd = m > 0 ? levels[m - 1].d : d, *pwt = m > 0 ? levels[m - 1].wt : wt;
+      gint pw = m > 0 ? levels[m - 1].w : w, ph = m > 0 ? levels[m - 1].h : h;
+      push (pd, pwt, pw, ph, levels[m].d, levels[m].w, levels[m].h, scratch,
+            m == 0 ? add_to : NULL);
+    }
+  }
+  g_free (scratch);
+  g_free (block);
+}
+
+void
+th_pull_push (float *d, float *wt, gint w, gint h)
+{
+  pull_push (d, wt, w, h, NULL);
+}
+
+/* Adds ring pixel Q's patch and background values to the sums. */
+static inline void
+ring_sums (const ThPatch *p, const ThPlane planes[3], gint q, double sv[3], double svv[3],
+           double sb[3], double sbb[3])
+{
+  gint i = q % p->w, j = q / p->w;
+
+  for (guint c = 0; c < 3; c++) {
+    double v = p->val[(gsize) q * 3 + c], b = *th_plane_at (&planes[c], p->x0 + i, p->y0 + j);
+    sv[c] += v;
+    svv[c] += v * v;
+    sb[c] += b;
+    sbb[c] += b * b;
+  }
 }
 
 void
 th_color_match (ThPatch *p, const ThPlane planes[3], float feather)
 {
-  gsize n = (gsize) p->w * p->h;
   float ring = th_patch_ring_width (feather), gain[3], mean_v[3];
   guint known = 0;
 
   {
     double sv[3] = { 0 }, svv[3] = { 0 }, sb[3] = { 0 }, sbb[3] = { 0 };
-    guint cnt = 0;
-    for (gint j = 0; j < p->h; j++)
-      for (gint i = 0; i < p->w; i++) {
-        gsize k = (gsize) j * p->w + i;
-        if (p->alpha[k] <= 0.f || p->dist[k] > ring)
-          continue;
-        for (guint c = 0; c < 3; c++) {
-          double v = p->val[k * 3 + c], b = *th_plane_at (&planes[c], p->x0 + i, p->y0 + j);
-          sv[c] += v;
-          svv[c] += v * v;
-          sb[c] += b;
-          sbb[c] += b * b;
+    guint cnt = 0, n_ring;
+    const gint *ring_list = th_patch_ring (p, feather, &n_ring);
+    if (ring_list) {
+      /* the placement's list of the same pixels */
+      for (guint r = 0; r < n_ring; r++)
+        ring_sums (p, planes, ring_list[r], sv, svv, sb, sbb);
+      cnt = n_ring;
+    } else {
+      for (gint j = 0; j < p->h; j++) {
+        const float *dist = p->dist + (gsize) j * p->w;
+        for (gint i = 0; i < p->w; i++) {
+          gsize k = (gsize) j * p->w + i;
+          if (dist[i] > ring || p->alpha[k] <= 0.f)
+            continue;
+          ring_sums (p, planes, (gint) k, sv, svv, sb, sbb);
+          cnt++;
         }
-        cnt++;
       }
+    }
     if (cnt < 8)
       return;
     for (guint c = 0; c < 3; c++) {
@@ -111,17 +252,31 @@ th_color_match (ThPatch *p, const ThPlane planes[3], float feather)
     }
   }
 
-  /* the difference on the edge (the outer 1.5 pixels of the mask) */
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++) {
-      gsize k = (gsize) j * p->w + i;
-      if (p->alpha[k] <= 0.f) {
-        p->weight[k] = 0.f;
-        continue;
-      }
-      for (guint c = 0; c < 3; c++)
-        p->val[k * 3 + c] = (p->val[k * 3 + c] - mean_v[c]) * gain[c] + mean_v[c];
-      if (p->dist[k] <= 1.5f) {
+  /* the gain, and the difference on the edge (the outer 1.5 pixels of the mask) */
+  for (gint j = 0; j < p->h; j++) {
+    gsize q0 = (gsize) j * p->w;
+    float *v = p->val + q0 * 3;
+    gint lo, hi;
+    th_patch_row_span (p, j, &lo, &hi);
+    for (gint i = 0; i < lo; i++)
+      p->weight[q0 + i] = 0.f;
+    for (gint i = hi; i < p->w; i++)
+      p->weight[q0 + i] = 0.f;
+    /* (pixels of the span off the mask may change too: val is only read on it) */
+    {
+      /* four pixels at a time, so that the channel of each float is known and
+       * the compiler vectorizes */
+      gint i = lo;
+      for (; i + 4 <= hi; i += 4)
+        for (guint t = 0; t < 12; t++)
+          v[i * 3 + t] = (v[i * 3 + t] - mean_v[t % 3]) * gain[t % 3] + mean_v[t % 3];
+      for (; i < hi; i++)
+        for (guint c = 0; c < 3; c++)
+          v[i * 3 + c] = (v[i * 3 + c] - mean_v[c]) * gain[c] + mean_v[c];
+    }
+    for (gint i = lo; i < hi; i++) {
+      gsize k = q0 + i;
+      if (p->alpha[k] > 0.f && p->dist[k] <= 1.5f) {
         for (guint c = 0; c < 3; c++)
           p->corr[k * 3 + c] = *th_plane_at (&planes[c], p->x0 + i, p->y0 + j)
                                - p->val[k * 3 + c];
@@ -131,11 +286,9 @@ th_color_match (ThPatch *p, const ThPlane planes[3], float feather)
         p->weight[k] = 0.f;
       }
     }
+  }
   if (known == 0)
     return;
-  th_pull_push (p->corr, p->weight, p->w, p->h);
-  for (gsize k = 0; k < n; k++)
-    if (p->alpha[k] > 0.f)
-      for (guint c = 0; c < 3; c++)
-        p->val[k * 3 + c] += p->corr[k * 3 + c];
+  /* the membrane, added to val */
+  pull_push (p->corr, p->weight, p->w, p->h, p);
 }

@@ -19,6 +19,7 @@ th_patch_clear (ThPatch *patch)
   g_free (patch->dist);
   g_free (patch->corr);
   g_free (patch->weight);
+  g_free (patch->ring);
   th_patch_init (patch);
 }
 
@@ -41,16 +42,40 @@ smoothstep (float t)
   return t * t * (3.f - 2.f * t);
 }
 
+static gboolean place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
+                       gint frame_h, float feather, gint align);
+
 gboolean
 th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
                 gint frame_h, float feather, gint align)
 {
+  g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
+  if (p->placed.valid && memcmp (p->placed.affine, affine, sizeof (p->placed.affine)) == 0
+      && p->placed.feather == feather && p->placed.mw == mw && p->placed.mh == mh
+      && p->placed.frame_w == frame_w && p->placed.frame_h == frame_h
+      && p->placed.align == align)
+    return p->placed.result;
+  p->placed.valid = TRUE;
+  memcpy (p->placed.affine, affine, sizeof (p->placed.affine));
+  p->placed.feather = feather;
+  p->placed.mw = mw;
+  p->placed.mh = mh;
+  p->placed.frame_w = frame_w;
+  p->placed.frame_h = frame_h;
+  p->placed.align = align;
+  p->placed.result = place (p, affine, mw, mh, frame_w, frame_h, feather, align);
+  return p->placed.result;
+}
+
+static gboolean
+place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint frame_h,
+       float feather, gint align)
+{
   double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
-  float i0, i1, i3, i4, s, rx, ry, r2_inner;
+  float i0, i1, i3, i4, s, rx, ry, r2_inner, ring_width = th_patch_ring_width (feather);
   float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
   gint x0, x1, y0, y1;
 
-  g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
   if (fabs (det) < 1e-6 || frame_w <= 0 || frame_h <= 0)
     return FALSE;
   for (guint k = 0; k < 4; k++) {
@@ -93,6 +118,7 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
     r2_inner = inner > 0.f ? inner * inner : 0.f;
   }
 
+  p->n_ring = 0;
   for (gint j = 0; j < p->h; j++) {
     float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
     float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
@@ -116,6 +142,13 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
       }
       p->alpha[k] = feather > 0.f ? smoothstep (MIN (d / feather, 1.f)) : MIN (d + 0.5f, 1.f);
       p->dist[k] = d;
+      if (d <= ring_width && p->alpha[k] > 0.f) {
+        if (p->n_ring == p->ring_alloc) {
+          p->ring_alloc = MAX (256, p->ring_alloc * 2);
+          p->ring = g_renew (gint, p->ring, p->ring_alloc);
+        }
+        p->ring[p->n_ring++] = (gint) k;
+      }
     }
   }
   return TRUE;

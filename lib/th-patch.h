@@ -54,6 +54,17 @@ typedef struct {
   float *corr;    /* 3 per pixel: scratch of the colour matching (membrane) */
   float *weight;  /* per pixel: scratch (where the membrane is known; detail) */
   gsize alloc;    /* pixels allocated */
+  gint *ring;     /* the pixels of the mask within th_patch_ring_width
+                   * (placed.feather) of its edge, row-major indices */
+  guint n_ring, ring_alloc;
+  /* the arguments of the last th_patch_place and its result: the same
+   * placement again keeps the box and mask as they are */
+  struct {
+    gboolean valid, result;
+    float affine[6], feather;
+    guint mw, mh;
+    gint frame_w, frame_h, align;
+  } placed;
 } ThPatch;
 
 /* An empty patch (all zero), and freeing its buffers (it stays usable). */
@@ -66,9 +77,39 @@ void th_patch_clear (ThPatch *patch);
  * fills alpha and dist: the ellipse inscribed in the mouth image, its edge
  * softened by a smoothstep FEATHER frame pixels wide (0: a hard edge,
  * antialiased over one pixel). val is not touched. Returns FALSE when AFFINE is
- * singular or nothing of the mouth lies in the frame. */
+ * singular or nothing of the mouth lies in the frame. The mask is computed once
+ * per placement: called again with the same arguments it returns at once
+ * (the other steps never change alpha or dist; whoever does, th_patch_init
+ * first). */
 gboolean th_patch_place (ThPatch *patch, const float affine[6], guint mw, guint mh,
                          gint frame_w, gint frame_h, float feather, gint align);
+
+/* The pixels of row J with alpha > 0 all lie in [*LO, *HI) (LO == HI: none);
+ * the mask is an ellipse, so in a row they are one run. */
+static inline void
+th_patch_row_span (const ThPatch *patch, gint j, gint *lo, gint *hi)
+{
+  const float *a = patch->alpha + (gsize) j * patch->w;
+  gint l = 0, h = patch->w;
+
+  while (l < h && a[l] <= 0.f)
+    l++;
+  while (h > l && a[h - 1] <= 0.f)
+    h--;
+  *lo = l;
+  *hi = h;
+}
+
+/* The ring pixels of the last placement when FEATHER is its feather (the
+ * steps measure on them), else NULL (scan dist). */
+static inline const gint *
+th_patch_ring (const ThPatch *patch, float feather, guint *n)
+{
+  if (!patch->placed.valid || !patch->placed.result || patch->placed.feather != feather)
+    return NULL;
+  *n = patch->n_ring;
+  return patch->ring;
+}
 
 /* The width of the border ring the matching steps measure on: the pixels of
  * the mask within this distance of its edge, frame pixels. */

@@ -3,6 +3,7 @@
 #include "th-sharpness.h"
 
 #include <math.h>
+#include <string.h>
 
 static inline gboolean
 inside (const ThPatch *p, gint i, gint j)
@@ -91,6 +92,83 @@ laplacian (const float *v3, const ThPatch *p, gint i, gint j, const float luma[3
          - 4.f * luma_at (v3, p, i, j, luma);
 }
 
+/* The detail layer of row J's pixels LO .. HI - 1 into corr: the deep ones
+ * (every neighbour in the mask) in runs that the compiler vectorizes, with
+ * detail_at's arithmetic, detail_at the others; 0 where the mask is not. */
+static void
+detail_row (ThPatch *p, gint j, gint lo, gint hi)
+{
+  gsize row = (gsize) p->w * 3, q0 = (gsize) j * p->w;
+  const float *dist = p->dist + q0;
+  gint i = lo;
+
+  while (i < hi) {
+    gint end = i;
+    if (j > 0 && j + 1 < p->h && i > 0)
+      while (end < hi && end + 1 < p->w && dist[end] > 2.f)
+        end++;
+    if (end > i) {
+      const float *m = p->val + q0 * 3;
+      float *out = p->corr + q0 * 3;
+      for (gsize e = (gsize) i * 3; e < (gsize) end * 3; e++) {
+        float t = m[e - row - 3] + 2.f * m[e - row] + m[e - row + 3]
+                  + 2.f * (m[e - 3] + m[e + 3]) + 4.f * m[e]
+                  + m[e + row - 3] + 2.f * m[e + row] + m[e + row + 3];
+        out[e] = m[e] - t * (1.f / 16.f);
+      }
+      i = end;
+      continue;
+    }
+    if (p->alpha[q0 + i] > 0.f) {
+      p->weight[q0 + i] = 0.f;
+      detail_at (p, i, j);
+    } else {
+      p->corr[(q0 + i) * 3] = p->corr[(q0 + i) * 3 + 1] = p->corr[(q0 + i) * 3 + 2] = 0.f;
+    }
+    i++;
+  }
+}
+
+/* val += K corr over row J's pixels LO .. HI - 1 (corr 0 off the mask). */
+static void
+sharpen_row (ThPatch *p, gint j, gint lo, gint hi, float k)
+{
+  float *v = p->val + (gsize) j * p->w * 3;
+  const float *d = p->corr + (gsize) j * p->w * 3;
+
+  for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+    v[e] += k * d[e];
+}
+
+/* The ring pixels the fit measures on (ring_pixel), as indices into the patch:
+ * found by a quick test of dist, row by row (most pixels are deeper). */
+static GArray *
+ring_pixels (const ThPatch *p, const ThPlane planes[3], float feather, float ring)
+{
+  GArray *list = g_array_new (FALSE, FALSE, sizeof (gint));
+  guint n;
+  const gint *known = th_patch_ring (p, feather, &n);
+
+  if (known) {
+    /* the placement's list: the mask's pixels within the ring */
+    for (guint r = 0; r < n; r++) {
+      gint q = known[r];
+      if (ring_pixel (p, planes, ring, q % p->w, q / p->w))
+        g_array_append_val (list, q);
+    }
+    return list;
+  }
+  for (gint j = 0; j < p->h; j++) {
+    const float *dist = p->dist + (gsize) j * p->w;
+    for (gint i = 0; i < p->w; i++)
+      if (dist[i] <= ring && ring_pixel (p, planes, ring, i, j)) {
+        gint q = j * p->w + i;
+        g_array_append_val (list, q);
+      }
+  }
+  return list;
+}
+
 float
 th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const float luma[3],
                     float max_amount)
@@ -98,46 +176,41 @@ th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const fl
   float ring = th_patch_ring_width (feather);
   gsize n_px = (gsize) p->w * p->h;
   double a = 0, b = 0, c = 0, e = 0, k;
-  guint n = 0;
+  g_autoptr (GArray) list = NULL;
+  gint prev_lo = 0, prev_hi = 0;
 
   /* Laplacian energies over the ring: of val (a) and of the background (e)
    * first (a background no sharper than the patch ends it here, cheaply), then
    * of the detail (c) and the cross term (b): the sharpened patch's is
    * a + 2 k b + k^2 c */
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++) {
-      gint x = p->x0 + i, y = p->y0 + j;
-      float lv, lb;
-      if (!ring_pixel (p, planes, ring, i, j))
-        continue;
-      lv = laplacian (p->val, p, i, j, luma);
-      lb = background_luma (planes, x - 1, y, luma) + background_luma (planes, x + 1, y, luma)
-           + background_luma (planes, x, y - 1, luma) + background_luma (planes, x, y + 1, luma)
-           - 4.f * background_luma (planes, x, y, luma);
-      a += (double) lv * lv;
-      e += (double) lb * lb;
-      n++;
-    }
-  if (n < 8 || e <= a)
+  list = ring_pixels (p, planes, feather, ring);
+  for (guint r = 0; r < list->len; r++) {
+    gint q = g_array_index (list, gint, r), i = q % p->w, j = q / p->w;
+    gint x = p->x0 + i, y = p->y0 + j;
+    float lv = laplacian (p->val, p, i, j, luma);
+    float lb = background_luma (planes, x - 1, y, luma) + background_luma (planes, x + 1, y, luma)
+               + background_luma (planes, x, y - 1, luma) + background_luma (planes, x, y + 1, luma)
+               - 4.f * background_luma (planes, x, y, luma);
+    a += (double) lv * lv;
+    e += (double) lb * lb;
+  }
+  if (list->len < 8 || e <= a)
     return 0.f;
   /* the detail is needed at the ring pixels and their 4-neighbours */
-  for (gsize q = 0; q < n_px; q++)
-    p->weight[q] = 0.f;
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++) {
-      float lv, lh;
-      if (!ring_pixel (p, planes, ring, i, j))
-        continue;
-      detail_at (p, i, j);
-      detail_at (p, i - 1, j);
-      detail_at (p, i + 1, j);
-      detail_at (p, i, j - 1);
-      detail_at (p, i, j + 1);
-      lv = laplacian (p->val, p, i, j, luma);
-      lh = laplacian (p->corr, p, i, j, luma);
-      b += (double) lv * lh;
-      c += (double) lh * lh;
-    }
+  memset (p->weight, 0, n_px * sizeof (float));
+  for (guint r = 0; r < list->len; r++) {
+    gint q = g_array_index (list, gint, r), i = q % p->w, j = q / p->w;
+    float lv, lh;
+    detail_at (p, i, j);
+    detail_at (p, i - 1, j);
+    detail_at (p, i + 1, j);
+    detail_at (p, i, j - 1);
+    detail_at (p, i, j + 1);
+    lv = laplacian (p->val, p, i, j, luma);
+    lh = laplacian (p->corr, p, i, j, luma);
+    b += (double) lv * lh;
+    c += (double) lh * lh;
+  }
   if (c <= 0)
     return 0.f;
   /* the root k >= 0 of c k^2 + 2 b k + (a - e) = 0 (a - e < 0: one of each sign) */
@@ -145,15 +218,19 @@ th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const fl
   k = CLAMP (k, 0.0, (double) max_amount);
   if (k <= 0)
     return 0.f;
-  /* the detail everywhere else, from the values before any is changed */
-  for (gint j = 0; j < p->h; j++)
-    for (gint i = 0; i < p->w; i++)
-      if (p->alpha[(gsize) j * p->w + i] > 0.f)
-        detail_at (p, i, j);
-  for (gsize q = 0; q < n_px; q++)
-    if (p->alpha[q] > 0.f)
-      for (guint ch = 0; ch < 3; ch++)
-        p->val[q * 3 + ch] += (float) k * p->corr[q * 3 + ch];
+  /* the detail of every pixel from the values before any is changed: row j - 1
+   * is sharpened once row j's detail (the last that reads it) is known */
+  for (gint j = 0; j < p->h; j++) {
+    gint lo, hi;
+    th_patch_row_span (p, j, &lo, &hi);
+    detail_row (p, j, lo, hi);
+    if (j > 0)
+      sharpen_row (p, j - 1, prev_lo, prev_hi, (float) k);
+    prev_lo = lo;
+    prev_hi = hi;
+  }
+  if (p->h > 0)
+    sharpen_row (p, p->h - 1, prev_lo, prev_hi, (float) k);
   return (float) k;
 }
 

@@ -8,6 +8,7 @@
 #include "th-warp.h"
 
 #include <math.h>
+#include <string.h>
 
 /* the widest shrink the kernel follows, and so the most taps per axis */
 #define MAX_STRETCH 8.f
@@ -133,6 +134,29 @@ stretch_of (double scale)
   return (float) MIN (f, MAX_STRETCH);
 }
 
+/* th_color_transform_apply with the three components in the lanes of one
+ * vector: the same products and sums, in the same order, per lane. */
+typedef float Vec4 __attribute__ ((vector_size (16)));
+
+typedef struct {
+  Vec4 col[3], off;
+} ColorMatrix4;
+
+static void
+color_matrix4 (const ThColorTransform *ct, ColorMatrix4 *m4)
+{
+  for (guint k = 0; k < 3; k++)
+    m4->col[k] = (Vec4) { ct->m[0][k], ct->m[1][k], ct->m[2][k], 0.f };
+  m4->off = (Vec4) { ct->off[0], ct->off[1], ct->off[2], 0.f };
+}
+
+static inline void
+color_apply4 (const ColorMatrix4 *m4, const float rgb[3], float out[3])
+{
+  Vec4 v = m4->col[0] * rgb[0] + m4->col[1] * rgb[1] + m4->col[2] * rgb[2] + m4->off;
+  memcpy (out, &v, 3 * sizeof (float));
+}
+
 /* Each pixel on its own: any affine placement. */
 static void
 warp_general (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
@@ -189,7 +213,8 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
   float radius = kernel_radius (kernel);
   Taps *cols = g_new (Taps, p->w), *rows = g_new (Taps, p->h);
   gint r_min = G_MAXINT, r_max = -1, n_rows;
-  float *hor;
+  float *hor, *acc;
+  ColorMatrix4 m4;
 
   for (gint i = 0; i < p->w; i++)
     taps_at (kernel, lanczos, radius, stretch_of (fabs (affine[0])),
@@ -240,25 +265,35 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
       out[2] = h[2];
     }
   }
+  /* the columns a row at a time (a loop over the row's floats that the
+   * compiler vectorizes: the same sums as pixel by pixel), then the colour
+   * transform of the row's pixels in the mask */
+  acc = g_new (float, (gsize) p->w * 3);
+  color_matrix4 (ct, &m4);
   for (gint j = 0; j < p->h; j++) {
     const Taps *t = &rows[j];
-    for (gint i = 0; i < p->w; i++) {
-      gsize k = (gsize) j * p->w + i;
-      float acc[3] = { 0.f, 0.f, 0.f };
-      if (p->alpha[k] <= 0.f)
+    gint lo, hi;
+    th_patch_row_span (p, j, &lo, &hi);
+    if (lo >= hi)
+      continue;
+    for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+      acc[e] = 0.f;
+    for (guint r = 0; r < t->n; r++) {
+      const float *h;
+      float w = t->w[r];
+      if (w == 0.f)
         continue;
-      for (guint r = 0; r < t->n; r++) {
-        const float *h;
-        if (t->w[r] == 0.f)
-          continue;
-        h = hor + ((gsize) (clampi (t->first + (gint) r, (gint) mh - 1) - r_min) * p->w + i) * 3;
-        acc[0] += t->w[r] * h[0];
-        acc[1] += t->w[r] * h[1];
-        acc[2] += t->w[r] * h[2];
-      }
-      th_color_transform_apply (ct, acc, p->val + k * 3);
+      h = hor + (gsize) (clampi (t->first + (gint) r, (gint) mh - 1) - r_min) * p->w * 3;
+      for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+        acc[e] += w * h[e];
+    }
+    for (gint i = lo; i < hi; i++) {
+      gsize k = (gsize) j * p->w + i;
+      if (p->alpha[k] > 0.f)
+        color_apply4 (&m4, acc + (gsize) i * 3, p->val + k * 3);
     }
   }
+  g_free (acc);
   g_free (hor);
   g_free (cols);
   g_free (rows);
