@@ -19,6 +19,12 @@ G_BEGIN_DECLS
  * Afterwards WT is 1 everywhere. Nothing known at all leaves D and WT as they are. */
 void th_pull_push (float *d, float *wt, gint w, gint h);
 
+/* One row's pixels LO .. HI - 1 of a 3-component field V: (V - MEAN) GAIN +
+ * MEAN, plus ADD (the same layout; NULL: nothing): the contrast step of
+ * th_color_match, vectorized. */
+void th_color_gain_row (float *v, const float *add, gint lo, gint hi, const float gain[3],
+                        const float mean[3]);
+
 /* Matches the patch's val (th_warp_patch) to the background in PLANES (the
  * frame's three colour components, before blending), per component: first the
  * contrast, by the ratio of the standard deviations of background and patch

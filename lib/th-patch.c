@@ -20,6 +20,8 @@ th_patch_clear (ThPatch *patch)
   g_free (patch->corr);
   g_free (patch->weight);
   g_free (patch->ring);
+  g_free (patch->fit);
+  g_free (patch->deep);
   th_patch_init (patch);
 }
 
@@ -40,6 +42,56 @@ static inline float
 smoothstep (float t)
 {
   return t * t * (3.f - 2.f * t);
+}
+
+static void
+append_index (gint **list, guint *n, guint *alloc, gint k)
+{
+  if (*n == *alloc) {
+    *alloc = MAX (256, *alloc * 2);
+    *list = g_renew (gint, *list, *alloc);
+  }
+  (*list)[(*n)++] = k;
+}
+
+static inline gboolean
+in_mask (const ThPatch *p, gint i, gint j)
+{
+  return i >= 0 && j >= 0 && i < p->w && j < p->h && p->alpha[(gsize) j * p->w + i] > 0.f;
+}
+
+/* The fit's ring pixels and the deep runs of the rows, from alpha and dist. */
+static void
+lists (ThPatch *p, gint frame_w, gint frame_h)
+{
+  p->n_fit = 0;
+  for (guint r = 0; r < p->n_ring; r++) {
+    gint q = p->ring[r], i = q % p->w, j = q / p->w, x = p->x0 + i, y = p->y0 + j;
+    if (in_mask (p, i - 1, j) && in_mask (p, i + 1, j) && in_mask (p, i, j - 1)
+        && in_mask (p, i, j + 1) && x >= 1 && y >= 1 && x + 1 < frame_w && y + 1 < frame_h)
+      append_index (&p->fit, &p->n_fit, &p->fit_alloc, q);
+  }
+  if (p->deep_alloc < (gsize) p->h * 2) {
+    p->deep_alloc = (gsize) p->h * 2;
+    p->deep = g_renew (gint, p->deep, p->deep_alloc);
+  }
+  for (gint j = 0; j < p->h; j++) {
+    const float *dist = p->dist + (gsize) j * p->w;
+    gint lo = 1, hi = p->w - 1;
+    if (j == 0 || j + 1 >= p->h)
+      lo = hi = 0;
+    while (lo < hi && !(dist[lo] > 2.f))
+      lo++;
+    while (hi > lo && !(dist[hi - 1] > 2.f))
+      hi--;
+    for (gint i = lo; i < hi; i++)
+      if (!(dist[i] > 2.f)) {
+        lo = hi = -1;
+        break;
+      }
+    p->deep[2 * j] = lo;
+    p->deep[2 * j + 1] = hi;
+  }
 }
 
 static gboolean place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
@@ -142,14 +194,10 @@ place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint
       }
       p->alpha[k] = feather > 0.f ? smoothstep (MIN (d / feather, 1.f)) : MIN (d + 0.5f, 1.f);
       p->dist[k] = d;
-      if (d <= ring_width && p->alpha[k] > 0.f) {
-        if (p->n_ring == p->ring_alloc) {
-          p->ring_alloc = MAX (256, p->ring_alloc * 2);
-          p->ring = g_renew (gint, p->ring, p->ring_alloc);
-        }
-        p->ring[p->n_ring++] = (gint) k;
-      }
+      if (d <= ring_width && p->alpha[k] > 0.f)
+        append_index (&p->ring, &p->n_ring, &p->ring_alloc, (gint) k);
     }
   }
+  lists (p, frame_w, frame_h);
   return TRUE;
 }

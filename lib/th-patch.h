@@ -57,6 +57,13 @@ typedef struct {
   gint *ring;     /* the pixels of the mask within th_patch_ring_width
                    * (placed.feather) of its edge, row-major indices */
   guint n_ring, ring_alloc;
+  gint *fit;      /* those of them with their 4-neighbours in the mask and in
+                   * the frame (the detail fit's Laplacians reach them) */
+  guint n_fit, fit_alloc;
+  gint *deep;     /* per row: the run [deep[2j], deep[2j+1]) of pixels with
+                   * dist > 2 that are not on the patch's border, -1 -1 where
+                   * they are not one run */
+  gsize deep_alloc;
   /* the arguments of the last th_patch_place and its result: the same
    * placement again keeps the box and mask as they are */
   struct {
@@ -109,6 +116,18 @@ th_patch_ring (const ThPatch *patch, float feather, guint *n)
     return NULL;
   *n = patch->n_ring;
   return patch->ring;
+}
+
+/* The fit's pixels (see ThPatch.fit) of the last placement when FEATHER is
+ * its feather and the frame FRAME_W x FRAME_H its frame, else NULL. */
+static inline const gint *
+th_patch_fit (const ThPatch *patch, float feather, gint frame_w, gint frame_h, guint *n)
+{
+  if (!patch->placed.valid || !patch->placed.result || patch->placed.feather != feather
+      || patch->placed.frame_w != frame_w || patch->placed.frame_h != frame_h)
+    return NULL;
+  *n = patch->n_fit;
+  return patch->fit;
 }
 
 /* The width of the border ring the matching steps measure on: the pixels of

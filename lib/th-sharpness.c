@@ -96,35 +96,62 @@ laplacian (const float *v3, const ThPatch *p, gint i, gint j, const float luma[3
  * (every neighbour in the mask) in runs that the compiler vectorizes, with
  * detail_at's arithmetic, detail_at the others; 0 where the mask is not. */
 static void
-detail_row (ThPatch *p, gint j, gint lo, gint hi)
+detail_deep (ThPatch *p, gint j, gint i, gint end)
 {
   gsize row = (gsize) p->w * 3, q0 = (gsize) j * p->w;
+  const float *m = p->val + q0 * 3;
+  float *out = p->corr + q0 * 3;
+
+  for (gsize e = (gsize) i * 3; e < (gsize) end * 3; e++) {
+    float t = m[e - row - 3] + 2.f * m[e - row] + m[e - row + 3]
+              + 2.f * (m[e - 3] + m[e + 3]) + 4.f * m[e]
+              + m[e + row - 3] + 2.f * m[e + row] + m[e + row + 3];
+    out[e] = m[e] - t * (1.f / 16.f);
+  }
+}
+
+/* detail_at for pixel I of row J (those with weight set are done), 0 off the mask */
+static inline void
+detail_edge (ThPatch *p, gint i, gint j)
+{
+  gsize q = (gsize) j * p->w + i;
+
+  if (p->alpha[q] > 0.f)
+    detail_at (p, i, j);
+  else
+    p->corr[q * 3] = p->corr[q * 3 + 1] = p->corr[q * 3 + 2] = 0.f;
+}
+
+static void
+detail_row (ThPatch *p, gint j, gint lo, gint hi, gboolean have_deep)
+{
+  gsize q0 = (gsize) j * p->w;
   const float *dist = p->dist + q0;
   gint i = lo;
 
+  if (have_deep && p->deep[2 * j] >= 0) {
+    /* the placement's run of deep pixels */
+    gint dlo = MAX (p->deep[2 * j], lo), dhi = MIN (p->deep[2 * j + 1], hi);
+    if (dlo < dhi) {
+      for (i = lo; i < dlo; i++)
+        detail_edge (p, i, j);
+      detail_deep (p, j, dlo, dhi);
+      for (i = dhi; i < hi; i++)
+        detail_edge (p, i, j);
+      return;
+    }
+  }
   while (i < hi) {
     gint end = i;
     if (j > 0 && j + 1 < p->h && i > 0)
       while (end < hi && end + 1 < p->w && dist[end] > 2.f)
         end++;
     if (end > i) {
-      const float *m = p->val + q0 * 3;
-      float *out = p->corr + q0 * 3;
-      for (gsize e = (gsize) i * 3; e < (gsize) end * 3; e++) {
-        float t = m[e - row - 3] + 2.f * m[e - row] + m[e - row + 3]
-                  + 2.f * (m[e - 3] + m[e + 3]) + 4.f * m[e]
-                  + m[e + row - 3] + 2.f * m[e + row] + m[e + row + 3];
-        out[e] = m[e] - t * (1.f / 16.f);
-      }
+      detail_deep (p, j, i, end);
       i = end;
       continue;
     }
-    if (p->alpha[q0 + i] > 0.f) {
-      p->weight[q0 + i] = 0.f;
-      detail_at (p, i, j);
-    } else {
-      p->corr[(q0 + i) * 3] = p->corr[(q0 + i) * 3 + 1] = p->corr[(q0 + i) * 3 + 2] = 0.f;
-    }
+    detail_edge (p, i, j);
     i++;
   }
 }
@@ -147,8 +174,15 @@ ring_pixels (const ThPatch *p, const ThPlane planes[3], float feather, float rin
 {
   GArray *list = g_array_new (FALSE, FALSE, sizeof (gint));
   guint n;
-  const gint *known = th_patch_ring (p, feather, &n);
+  const gint *known = th_patch_fit (p, feather, planes[0].width << planes[0].ws,
+                                    planes[0].height << planes[0].hs, &n);
 
+  if (known) {
+    /* the placement's list: ring_pixel holds for these */
+    g_array_append_vals (list, known, n);
+    return list;
+  }
+  known = th_patch_ring (p, feather, &n);
   if (known) {
     /* the placement's list: the mask's pixels within the ring */
     for (guint r = 0; r < n; r++) {
@@ -178,6 +212,8 @@ th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const fl
   double a = 0, b = 0, c = 0, e = 0, k;
   g_autoptr (GArray) list = NULL;
   gint prev_lo = 0, prev_hi = 0;
+  guint n_ring;
+  gboolean have_deep = th_patch_ring (p, feather, &n_ring) != NULL;
 
   /* Laplacian energies over the ring: of val (a) and of the background (e)
    * first (a background no sharper than the patch ends it here, cheaply), then
@@ -223,7 +259,7 @@ th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const fl
   for (gint j = 0; j < p->h; j++) {
     gint lo, hi;
     th_patch_row_span (p, j, &lo, &hi);
-    detail_row (p, j, lo, hi);
+    detail_row (p, j, lo, hi, have_deep);
     if (j > 0)
       sharpen_row (p, j - 1, prev_lo, prev_hi, (float) k);
     prev_lo = lo;

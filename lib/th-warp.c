@@ -213,7 +213,8 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
   float radius = kernel_radius (kernel);
   Taps *cols = g_new (Taps, p->w), *rows = g_new (Taps, p->h);
   gint r_min = G_MAXINT, r_max = -1, n_rows;
-  float *hor, *acc;
+  float *hor, *acc, *tap_w;
+  guint *tap_start, *tap_off;
   ColorMatrix4 m4;
 
   for (gint i = 0; i < p->w; i++)
@@ -245,26 +246,40 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
   /* the rows of the image the columns need, filtered horizontally */
   n_rows = r_max - r_min + 1;
   hor = g_new (float, (gsize) n_rows * p->w * 3);
+  /* the columns' taps with a weight, their byte offsets in a row, packed */
+  tap_start = g_new (guint, p->w + 1);
+  tap_off = g_new (guint, (gsize) p->w * MAX_TAPS);
+  tap_w = g_new (float, (gsize) p->w * MAX_TAPS);
+  tap_start[0] = 0;
+  for (gint i = 0; i < p->w; i++) {
+    const Taps *t = &cols[i];
+    guint n = tap_start[i];
+    for (guint c = 0; c < t->n; c++)
+      if (t->w[c] != 0.f) {
+        tap_off[n] = (guint) clampi (t->first + (gint) c, (gint) mw - 1) * 3;
+        tap_w[n++] = t->w[c];
+      }
+    tap_start[i + 1] = n;
+  }
   for (gint y = r_min; y <= r_max; y++) {
     const guint8 *row = rgb + (gsize) y * mw * 3;
     float *out = hor + (gsize) (y - r_min) * p->w * 3;
     for (gint i = 0; i < p->w; i++, out += 3) {
-      const Taps *t = &cols[i];
       float h[3] = { 0.f, 0.f, 0.f };
-      for (guint c = 0; c < t->n; c++) {
-        const guint8 *s;
-        if (t->w[c] == 0.f)
-          continue;
-        s = row + (gsize) clampi (t->first + (gint) c, (gint) mw - 1) * 3;
-        h[0] += t->w[c] * s[0];
-        h[1] += t->w[c] * s[1];
-        h[2] += t->w[c] * s[2];
+      for (guint c = tap_start[i]; c < tap_start[i + 1]; c++) {
+        const guint8 *s = row + tap_off[c];
+        h[0] += tap_w[c] * s[0];
+        h[1] += tap_w[c] * s[1];
+        h[2] += tap_w[c] * s[2];
       }
       out[0] = h[0];
       out[1] = h[1];
       out[2] = h[2];
     }
   }
+  g_free (tap_start);
+  g_free (tap_off);
+  g_free (tap_w);
   /* the columns a row at a time (a loop over the row's floats that the
    * compiler vectorizes: the same sums as pixel by pixel), then the colour
    * transform of the row's pixels in the mask */
@@ -276,16 +291,26 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
     th_patch_row_span (p, j, &lo, &hi);
     if (lo >= hi)
       continue;
-    for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
-      acc[e] = 0.f;
-    for (guint r = 0; r < t->n; r++) {
-      const float *h;
-      float w = t->w[r];
-      if (w == 0.f)
-        continue;
-      h = hor + (gsize) (clampi (t->first + (gint) r, (gint) mh - 1) - r_min) * p->w * 3;
-      for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
-        acc[e] += w * h[e];
+    {
+      const float *h[MAX_TAPS];
+      float w[MAX_TAPS];
+      guint nz = 0;
+      for (guint r = 0; r < t->n; r++)
+        if (t->w[r] != 0.f) {
+          w[nz] = t->w[r];
+          h[nz++] = hor + (gsize) (clampi (t->first + (gint) r, (gint) mh - 1) - r_min) * p->w * 3;
+        }
+      if (nz == 4) {
+        /* bicubic's four rows in one pass (the sums in the same order) */
+        for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+          acc[e] = 0.f + w[0] * h[0][e] + w[1] * h[1][e] + w[2] * h[2][e] + w[3] * h[3][e];
+      } else {
+        for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+          acc[e] = 0.f;
+        for (guint r = 0; r < nz; r++)
+          for (gsize e = (gsize) lo * 3; e < (gsize) hi * 3; e++)
+            acc[e] += w[r] * h[r][e];
+      }
     }
     for (gint i = lo; i < hi; i++) {
       gsize k = (gsize) j * p->w + i;

@@ -89,6 +89,81 @@ START_TEST (test_mask_feather)
 }
 END_TEST
 
+/* P's box and mask are those of a fresh patch placed with these arguments. */
+static void
+assert_mask_as_fresh (const ThPatch *p, const float affine[6], guint mh, gint frame_w,
+                      float feather, gint align)
+{
+  ThPatch fresh;
+
+  th_patch_init (&fresh);
+  ck_assert (th_patch_place (&fresh, affine, MW, mh, frame_w, 240, feather, align));
+  ck_assert_int_eq (p->x0, fresh.x0);
+  ck_assert_int_eq (p->y0, fresh.y0);
+  ck_assert_int_eq (p->w, fresh.w);
+  ck_assert_int_eq (p->h, fresh.h);
+  ck_assert (memcmp (p->alpha, fresh.alpha, (gsize) p->w * p->h * sizeof (float)) == 0);
+  ck_assert (memcmp (p->dist, fresh.dist, (gsize) p->w * p->h * sizeof (float)) == 0);
+  ck_assert_uint_eq (p->n_ring, fresh.n_ring);
+  ck_assert (memcmp (p->ring, fresh.ring, p->n_ring * sizeof (gint)) == 0);
+  ck_assert_uint_eq (p->n_fit, fresh.n_fit);
+  ck_assert (memcmp (p->fit, fresh.fit, p->n_fit * sizeof (gint)) == 0);
+  th_patch_clear (&fresh);
+}
+
+/* The mask is computed once per placement: placing the same again keeps it,
+ * a change of any argument recomputes it (as a fresh patch would have it), with
+ * its ring and fit lists. */
+START_TEST (test_mask_per_placement)
+{
+  const float a[6] = { 2.3f, 0, 30.4f, 0, 2.1f, 20.2f };
+  const float b[6] = { 1.5f, 0.4f, 60.f, -0.4f, 1.5f, 40.f };
+  ThPatch p;
+  guint n_ring, n_fit;
+  const gint *ring;
+
+  th_patch_init (&p);
+  ck_assert (th_patch_place (&p, a, MW, MH, 320, 240, 4.f, 2));
+  /* the steps never touch the mask: a changed one stays changed when nothing moved */
+  p.alpha[0] = 0.5f;
+  ck_assert (th_patch_place (&p, a, MW, MH, 320, 240, 4.f, 2));
+  ck_assert_float_eq (p.alpha[0], 0.5f);
+  /* each argument on its own (each call changes one) */
+  ck_assert (th_patch_place (&p, b, MW, MH, 320, 240, 4.f, 2));
+  assert_mask_as_fresh (&p, b, MH, 320, 4.f, 2);
+  ck_assert (th_patch_place (&p, a, MW, MH, 320, 240, 4.f, 2));
+  assert_mask_as_fresh (&p, a, MH, 320, 4.f, 2);
+  ck_assert (th_patch_place (&p, a, MW, MH, 320, 240, 2.f, 2));
+  assert_mask_as_fresh (&p, a, MH, 320, 2.f, 2);
+  ck_assert (th_patch_place (&p, a, MW, MH - 8, 320, 240, 2.f, 2));
+  assert_mask_as_fresh (&p, a, MH - 8, 320, 2.f, 2);
+  ck_assert (th_patch_place (&p, a, MW, MH - 8, 320, 240, 2.f, 1));
+  assert_mask_as_fresh (&p, a, MH - 8, 320, 2.f, 1);
+  ck_assert (th_patch_place (&p, a, MW, MH - 8, 120, 240, 2.f, 1));
+  assert_mask_as_fresh (&p, a, MH - 8, 120, 2.f, 1);
+  ck_assert (th_patch_place (&p, a, MW, MH, 320, 240, 4.f, 2));
+  assert_mask_as_fresh (&p, a, MH, 320, 4.f, 2);
+  /* the lists: every ring pixel of the mask, and only those */
+  ring = th_patch_ring (&p, 4.f, &n_ring);
+  ck_assert (ring != NULL);
+  for (guint r = 0, k = 0; k < (guint) (p.w * p.h); k++)
+    if (p.alpha[k] > 0.f && p.dist[k] <= th_patch_ring_width (4.f)) {
+      ck_assert_uint_lt (r, n_ring);
+      ck_assert_int_eq (ring[r++], (gint) k);
+    }
+  ck_assert (th_patch_fit (&p, 4.f, 320, 240, &n_fit) != NULL);
+  ck_assert_uint_gt (n_fit, 100);
+  /* another feather or frame: no lists (the steps scan instead) */
+  ck_assert (th_patch_ring (&p, 3.f, &n_ring) == NULL);
+  ck_assert (th_patch_fit (&p, 4.f, 321, 240, &n_fit) == NULL);
+  /* nothing in the frame is remembered too */
+  ck_assert (!th_patch_place (&p, (const float[6]) { 1, 0, 900, 0, 1, 20 }, MW, MH, 320, 240,
+                              4.f, 2));
+  ck_assert (th_patch_ring (&p, 4.f, &n_ring) == NULL);
+  th_patch_clear (&p);
+}
+END_TEST
+
 /* A patch of W x H pixels at (X0, Y0), value VAL everywhere, mask ALPHA. */
 static void
 solid_patch (ThPatch *p, gint x0, gint y0, gint w, gint h, const float val[3], float alpha)
@@ -215,6 +290,7 @@ blend_suite (void)
 
   tcase_add_test (tc, test_box);
   tcase_add_test (tc, test_mask_feather);
+  tcase_add_test (tc, test_mask_per_placement);
   tcase_add_test (tc, test_blend_subsampled);
   tcase_add_test (tc, test_blend_packed_alpha);
   tcase_add_test (tc, test_blend_clamps);
