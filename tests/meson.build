@@ -267,14 +267,20 @@ endif
 # Chromium, chromedriver or Selenium)
 if is_variable('th_serve') and is_variable('shell_env')
   serve_python = find_program('/usr/bin/python3', 'python3')
+  # the security helpers alone: traversal, links out, constant-time compare, tokens
+  test_serve_http_rules = executable('test-serve-http-rules',
+    'tools/test-serve-http-rules.c', '../tools/th-serve-http.c',
+    include_directories : include_directories('../tools'),
+    dependencies : [soup_dep, gio_dep])
+  test('serve-http-rules', test_serve_http_rules, suite : 'tools')
   # without a browser: command line, traversal, 413/411, Origin, the signalling and
   # its errors, --max-sessions, one mapped database, 100 connect/leave cycles
   test('serve-http', serve_python,
     args : [files('tools/test-serve-http.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 180,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
   test('serve-live', serve_python,
     args : [files('tools/test-serve-live.py'), meson.project_build_root()],
     env : shell_env, suite : 'tools', timeout : 240, is_parallel : false,
-    depends : [gst_plugin, th_serve, th_db_exe])
+    depends : [gst_plugin, th_serve, th_db_exe] + th_serve_page_targets)
 endif
