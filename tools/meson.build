@@ -65,7 +65,10 @@ if have_gst and espeak_dep.found() and have_mouth_track
   th_media_video_dep = declare_dependency(link_with : th_media_video_lib,
     include_directories : include_directories('.'),
     dependencies : [gst_dep, gstvideo_dep])
-  th_build_db = executable('th-build-db', 'th-build-db.c',
+  # the steps are lib/th-analysis-build.h's: the tool reads options, hands in the
+  # decoders (th-analysis-media.c) and reports
+  th_build_db = executable('th-build-db', 'th-build-db.c', 'th-build-db-report.c',
+    'th-analysis-media.c',
     dependencies : [th_mouth_track_dep, th_media_video_dep, th_media_audio_dep, json_dep,
                     dependency('libpng')],
     install : true)
@@ -146,10 +149,10 @@ if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found(
     gstwebrtc_dep, gstsdp_dep, gstrtp_dep]
   th_serve_args = ['-DTH_SERVE_DATA_DIR="@0@"'.format(th_serve_data_dir)]
   # the Turing test (tools/th-serve-turing*.c) when its sources and SQLite are there
-  sqlite_dep = dependency('sqlite3', required : false)
-  if fs.exists('th-serve-turing.c') and sqlite_dep.found()
-    th_serve_sources += ['th-serve-turing.c']
-    th_serve_deps += [sqlite_dep]
+  if fs.exists('th-serve-turing.c') and is_variable('th_turing_dep')
+    th_serve_sources += ['th-serve-turing.c', 'th-serve-turing-manifest.c',
+      'th-serve-turing-results.c', 'th-serve-turing-set.c', 'th-turing-transcode.c']
+    th_serve_deps += [th_turing_dep]
     th_serve_args += ['-DTH_SERVE_HAVE_TURING']
   endif
   # libsoup's pkg-config asks for --export-dynamic; the plugin, which has its own copy
