@@ -23,8 +23,10 @@
  * The database stores RGB; the element converts it itself into the format that
  * downstream asks for: RGB (no conversion, the first choice), BGR, RGBA, BGRA,
  * RGBx, BGRx (alpha opaque), I420, YV12, NV12 or Y444 (the colorimetry of the
- * negotiated caps, BT.601 by default). Decoded frames are kept (up to 64 MiB of
- * them), so a loop decodes each stored frame once.
+ * negotiated caps, BT.601 by default). Frames are kept once decoded and
+ * converted, in the output format (up to 64 MiB of them: all of a 640x480
+ * track of 84 frames in I420), so a loop decodes and converts each stored frame
+ * once.
  *
  * With #GstThSpeakerSrc:is-live the element behaves like `videotestsrc
  * is-live=true`: no preroll, each frame goes out when the pipeline clock reaches
@@ -67,7 +69,8 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_speaker_src_debug);
 #define DEFAULT_DATABASE NULL
 #define DEFAULT_LOOP_MODE GST_TH_SPEAKER_SRC_LOOP_PING_PONG
 #define DEFAULT_IS_LIVE FALSE
-/* decoded background frames kept in memory at most, bytes */
+/* background frames kept in memory, converted to the output format, at most
+ * (bytes; beyond it the other frames are decoded and converted each time) */
 #define MAX_CACHE_BYTES (64u << 20)
 
 enum {
@@ -100,8 +103,9 @@ struct _GstThSpeakerSrc {
   GstVideoInfo info;          /* negotiated output */
   GstVideoInfo rgb_info;      /* a stored frame: packed RGB, stride 3 W */
   GstVideoConverter *convert; /* RGB -> info, NULL when info is RGB */
-  guint8 **cache;             /* n_frames_db decoded frames (NULL: not yet), or NULL */
-  guint8 *scratch;            /* one frame, when the track is too big to keep */
+  guint8 **cache;             /* n_frames_db frames in the layout of info (NULL: not kept) */
+  gsize cache_bytes;          /* kept in cache */
+  guint8 *scratch;            /* one decoded RGB frame */
   guint64 n_frames;           /* next frame to produce */
 };
 
@@ -155,24 +159,59 @@ background_index (guint n, GstThSpeakerSrcLoopMode mode, guint64 frame)
   return (guint) (k < n ? k : period - k);
 }
 
-/* Stored frame I as packed RGB, decoded now or kept from before. */
+/* Stored frame I as packed RGB, decoded into scratch. */
 static const guint8 *
 background_rgb (GstThSpeakerSrc *self, guint i, GError **error)
 {
-  gsize size = (gsize) self->width * self->height * 3;
-  guint8 *rgb;
-
-  if (self->cache && self->cache[i])
-    return self->cache[i];
-  rgb = self->cache ? g_malloc (size) : self->scratch;
-  if (!th_db_background_frame (self->db, i, rgb, NULL, error)) {
-    if (self->cache)
-      g_free (rgb);
+  if (!th_db_background_frame (self->db, i, self->scratch, NULL, error))
     return NULL;
+  return self->scratch;
+}
+
+/* DATA (SIZE bytes in the layout of INFO) mapped as a video frame. */
+static gboolean
+map_bytes (GstVideoFrame *frame, const GstVideoInfo *info, guint8 *data, gsize size,
+           GstMapFlags flags)
+{
+  GstBuffer *buf = gst_buffer_new_wrapped_full (flags & GST_MAP_WRITE ? 0
+                                                : GST_MEMORY_FLAG_READONLY,
+                                                data, size, 0, size, NULL, NULL);
+  gboolean ok = gst_video_frame_map (frame, info, buf, flags);
+
+  gst_buffer_unref (buf); /* the frame holds its own reference */
+  return ok;
+}
+
+/* Keeps the output frame OUT of background frame I while the budget allows:
+ * the track loops, so each frame is decoded and converted only once. */
+static void
+keep_frame (GstThSpeakerSrc *self, guint i, const GstVideoFrame *out)
+{
+  gsize size = GST_VIDEO_INFO_SIZE (&self->info);
+  GstVideoFrame kept;
+  guint8 *data;
+
+  if (!self->cache || self->cache_bytes + size > MAX_CACHE_BYTES)
+    return;
+  data = g_malloc (size);
+  if (!map_bytes (&kept, &self->info, data, size, GST_MAP_WRITE)) {
+    g_free (data);
+    return;
   }
+  gst_video_frame_copy (&kept, out);
+  gst_video_frame_unmap (&kept);
+  self->cache[i] = data;
+  self->cache_bytes += size;
+}
+
+/* Drops the kept frames (the output format changed, or stop). */
+static void
+clear_kept_frames (GstThSpeakerSrc *self)
+{
   if (self->cache)
-    self->cache[i] = rgb;
-  return rgb;
+    for (guint i = 0; i < self->n_frames_db; i++)
+      g_clear_pointer (&self->cache[i], g_free);
+  self->cache_bytes = 0;
 }
 
 static GstFlowReturn
@@ -203,16 +242,28 @@ gst_th_speaker_src_fill (GstPushSrc *psrc, GstBuffer *buf)
   GST_OBJECT_UNLOCK (self);
   i = background_index (self->n_frames_db, mode, self->n_frames);
 
+  if (!gst_video_frame_map (&out, &self->info, buf, GST_MAP_WRITE)) {
+    GST_ELEMENT_ERROR (self, RESOURCE, WRITE, (NULL), ("could not map the output buffer"));
+    return GST_FLOW_ERROR;
+  }
+  if (self->cache && self->cache[i]) {
+    /* kept from an earlier loop, already in the output format */
+    if (!map_bytes (&in, &self->info, self->cache[i], GST_VIDEO_INFO_SIZE (&self->info),
+                    GST_MAP_READ)) {
+      gst_video_frame_unmap (&out);
+      GST_ELEMENT_ERROR (self, CORE, FAILED, (NULL), ("could not map a kept frame"));
+      return GST_FLOW_ERROR;
+    }
+    gst_video_frame_copy (&out, &in);
+    gst_video_frame_unmap (&in);
+    goto done;
+  }
   rgb = background_rgb (self, i, &error);
   if (!rgb) {
+    gst_video_frame_unmap (&out);
     GST_ELEMENT_ERROR (self, STREAM, DECODE, ("Damaged background frame %u in the database", i),
                        ("%s", error->message));
     g_error_free (error);
-    return GST_FLOW_ERROR;
-  }
-
-  if (!gst_video_frame_map (&out, &self->info, buf, GST_MAP_WRITE)) {
-    GST_ELEMENT_ERROR (self, RESOURCE, WRITE, (NULL), ("could not map the output buffer"));
     return GST_FLOW_ERROR;
   }
   if (!self->convert) {
@@ -228,6 +279,8 @@ gst_th_speaker_src_fill (GstPushSrc *psrc, GstBuffer *buf)
     gst_video_frame_unmap (&in);
     gst_buffer_unref (inbuf);
   }
+  keep_frame (self, i, &out);
+done:
   gst_video_frame_unmap (&out);
 
   th_db_background_placement (self->db, i, placement);
@@ -278,6 +331,7 @@ gst_th_speaker_src_set_caps (GstBaseSrc *bsrc, GstCaps *caps)
     return FALSE;
   }
   g_clear_pointer (&self->convert, gst_video_converter_free);
+  clear_kept_frames (self);
   if (GST_VIDEO_INFO_FORMAT (&info) != GST_VIDEO_FORMAT_RGB) {
     /* the converter wants both sides at one rate and interlacing */
     self->rgb_info.fps_n = info.fps_n;
@@ -389,11 +443,8 @@ gst_th_speaker_src_query (GstBaseSrc *bsrc, GstQuery *query)
 static void
 free_frames (GstThSpeakerSrc *self)
 {
-  if (self->cache) {
-    for (guint i = 0; i < self->n_frames_db; i++)
-      g_free (self->cache[i]);
-    g_clear_pointer (&self->cache, g_free);
-  }
+  clear_kept_frames (self);
+  g_clear_pointer (&self->cache, g_free);
   g_clear_pointer (&self->scratch, g_free);
 }
 
@@ -446,10 +497,9 @@ gst_th_speaker_src_start (GstBaseSrc *bsrc)
   self->rgb_info.stride[0] = (gint) self->width * 3;
   self->rgb_info.size = (gsize) self->width * self->height * 3;
   frame_size = self->rgb_info.size;
-  if (frame_size * self->n_frames_db <= MAX_CACHE_BYTES)
-    self->cache = g_new0 (guint8 *, self->n_frames_db);
-  else
-    self->scratch = g_malloc (frame_size);
+  self->cache = g_new0 (guint8 *, self->n_frames_db);
+  self->cache_bytes = 0;
+  self->scratch = g_malloc (frame_size);
   gst_video_info_init (&self->info);
   self->n_frames = 0;
   GST_INFO_OBJECT (self, "%u background frames of %ux%u at %u/%u fps from %s", self->n_frames_db,

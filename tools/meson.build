@@ -166,3 +166,15 @@ if have_gst and espeak_dep.found() and soup_dep.found() and gstwebrtc_dep.found(
   # the pages, scripts and styles, served from build/tools/serve (nothing from a CDN)
   subdir('serve')
 endif
+
+# bench-say.sh: th-say against x264 encoding its own frames alone, with the CPU of each
+# stage; at the default speaker's 640x480 and with synthetic speakers of 1280x720 and
+# 1920x1080 (made once into the speaker cache)
+if is_variable('th_say') and is_variable('th_record_synthetic') and is_variable('th_build_db') and get_option('bench').allowed()
+  bench_say = find_program('bench-say.sh')
+  foreach size : ['', '1280x720', '1920x1080']
+    benchmark('say' + (size == '' ? '' : '-' + size), bench_say,
+      args : [meson.project_build_root()] + (size == '' ? [] : ['--size', size]) + ['--runs', '3'],
+      depends : [th_say, th_record_synthetic, th_build_db, gst_plugin], timeout : 3600)
+  endforeach
+endif

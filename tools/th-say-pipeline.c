@@ -135,9 +135,12 @@ add_file_output (GstBin *bin, GstElement *head, const ThSayPipelineSpec *spec, G
   }
   mux = add (bin, c->muxer, "mux", error);
   sink = add (bin, "filesink", "sink", error);
-  v[0] = add (bin, "queue", "video-queue", error);
-  v[1] = add (bin, "videoconvert", NULL, error);
-  v[2] = add (bin, "capsfilter", NULL, error);
+  /* I420 from the head on: the speaker's frames are converted once each (and
+   * kept) by speakersrc, the mouth is composited in I420, and the encoder gets
+   * the frames as they are (videoconvert passes them through) */
+  v[0] = add (bin, "capsfilter", "head-format", error);
+  v[1] = add (bin, "queue", "video-queue", error);
+  v[2] = add (bin, "videoconvert", NULL, error);
   v[3] = add (bin, venc_name, "video-encoder", error);
   v[4] = add (bin, "queue", NULL, error);
   v[5] = NULL;
@@ -151,7 +154,7 @@ add_file_output (GstBin *bin, GstElement *head, const ThSayPipelineSpec *spec, G
       || !a[3] || !a[4])
     return FALSE;
   i420 = gst_caps_from_string ("video/x-raw,format=I420");
-  g_object_set (v[2], "caps", i420, NULL);
+  g_object_set (v[0], "caps", i420, NULL);
   gst_caps_unref (i420);
   set_encoder_options (v[3], venc_name);
   /* any bytes of a file name, as they are */
