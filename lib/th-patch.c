@@ -19,6 +19,9 @@ th_patch_clear (ThPatch *patch)
   g_free (patch->dist);
   g_free (patch->corr);
   g_free (patch->weight);
+  g_free (patch->ring);
+  g_free (patch->fit);
+  g_free (patch->deep);
   th_patch_init (patch);
 }
 
@@ -41,16 +44,90 @@ smoothstep (float t)
   return t * t * (3.f - 2.f * t);
 }
 
+static void
+append_index (gint **list, guint *n, guint *alloc, gint k)
+{
+  if (*n == *alloc) {
+    *alloc = MAX (256, *alloc * 2);
+    *list = g_renew (gint, *list, *alloc);
+  }
+  (*list)[(*n)++] = k;
+}
+
+static inline gboolean
+in_mask (const ThPatch *p, gint i, gint j)
+{
+  return i >= 0 && j >= 0 && i < p->w && j < p->h && p->alpha[(gsize) j * p->w + i] > 0.f;
+}
+
+/* The fit's ring pixels and the deep runs of the rows, from alpha and dist. */
+static void
+lists (ThPatch *p, gint frame_w, gint frame_h)
+{
+  p->n_fit = 0;
+  for (guint r = 0; r < p->n_ring; r++) {
+    gint q = p->ring[r], i = q % p->w, j = q / p->w, x = p->x0 + i, y = p->y0 + j;
+    if (in_mask (p, i - 1, j) && in_mask (p, i + 1, j) && in_mask (p, i, j - 1)
+        && in_mask (p, i, j + 1) && x >= 1 && y >= 1 && x + 1 < frame_w && y + 1 < frame_h)
+      append_index (&p->fit, &p->n_fit, &p->fit_alloc, q);
+  }
+  if (p->deep_alloc < (gsize) p->h * 2) {
+    p->deep_alloc = (gsize) p->h * 2;
+    p->deep = g_renew (gint, p->deep, p->deep_alloc);
+  }
+  for (gint j = 0; j < p->h; j++) {
+    const float *dist = p->dist + (gsize) j * p->w;
+    gint lo = 1, hi = p->w - 1;
+    if (j == 0 || j + 1 >= p->h)
+      lo = hi = 0;
+    while (lo < hi && !(dist[lo] > 2.f))
+      lo++;
+    while (hi > lo && !(dist[hi - 1] > 2.f))
+      hi--;
+    for (gint i = lo; i < hi; i++)
+      if (!(dist[i] > 2.f)) {
+        lo = hi = -1;
+        break;
+      }
+    p->deep[2 * j] = lo;
+    p->deep[2 * j + 1] = hi;
+  }
+}
+
+static gboolean place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
+                       gint frame_h, float feather, gint align);
+
 gboolean
 th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
                 gint frame_h, float feather, gint align)
 {
+  g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
+  if (p->placed.valid && memcmp (p->placed.affine, affine, sizeof (p->placed.affine)) == 0
+      && p->placed.feather == feather && p->placed.mw == mw && p->placed.mh == mh
+      && p->placed.frame_w == frame_w && p->placed.frame_h == frame_h
+      && p->placed.align == align)
+    return p->placed.result;
+  p->placed.valid = TRUE;
+  memcpy (p->placed.affine, affine, sizeof (p->placed.affine));
+  p->placed.feather = feather;
+  p->placed.mw = mw;
+  p->placed.mh = mh;
+  p->placed.frame_w = frame_w;
+  p->placed.frame_h = frame_h;
+  p->placed.align = align;
+  p->placed.result = place (p, affine, mw, mh, frame_w, frame_h, feather, align);
+  return p->placed.result;
+}
+
+static gboolean
+place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint frame_h,
+       float feather, gint align)
+{
   double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
-  float i0, i1, i3, i4, s, rx, ry, r2_inner;
+  float i0, i1, i3, i4, s, rx, ry, r2_inner, ring_width = th_patch_ring_width (feather);
   float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
   gint x0, x1, y0, y1;
 
-  g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
   if (fabs (det) < 1e-6 || frame_w <= 0 || frame_h <= 0)
     return FALSE;
   for (guint k = 0; k < 4; k++) {
@@ -93,6 +170,7 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
     r2_inner = inner > 0.f ? inner * inner : 0.f;
   }
 
+  p->n_ring = 0;
   for (gint j = 0; j < p->h; j++) {
     float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
     float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
@@ -116,7 +194,10 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
       }
       p->alpha[k] = feather > 0.f ? smoothstep (MIN (d / feather, 1.f)) : MIN (d + 0.5f, 1.f);
       p->dist[k] = d;
+      if (d <= ring_width && p->alpha[k] > 0.f)
+        append_index (&p->ring, &p->n_ring, &p->ring_alloc, (gint) k);
     }
   }
+  lists (p, frame_w, frame_h);
   return TRUE;
 }
