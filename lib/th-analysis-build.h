@@ -78,10 +78,14 @@ typedef struct {
   guint texture_factor;      /* the PCA's texture vector: luma box-filtered by this */
   double variance;           /* the fraction of the texture variance the PCA keeps */
   gboolean background_given; /* --background: clips marked background are the track */
+  /* Gaussian of this many frames over each clip's placements before the mouths are
+   * cut out (th_analysis_smooth_placements); 0: the registration's own */
+  float placement_smoothing;
 } ThAnalysisOptions;
 
 /* th-build-db's defaults: euclidean motion, the 1.6 x 1.2 window at the recording's
- * scale, landmarks off (set SHAPE_MODEL), texture factor 2, 90% of the variance. */
+ * scale, landmarks off (set SHAPE_MODEL), texture factor 2, 90% of the variance,
+ * placements not smoothed. */
 void th_analysis_options_init (ThAnalysisOptions *opts);
 
 /* ---- the clips --------------------------------------------------------------- */

@@ -182,7 +182,8 @@ analyse_clip (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ThLandmar
   r.lm = lm;
   r.timing = timing;
   r.analysis = th_clip_analysis_new (b->ref, lm, lm ? &priv->lm_face : NULL,
-                                     priv->lip_thickness, b->opts.texture_factor);
+                                     priv->lip_thickness, b->opts.texture_factor,
+                                     b->opts.placement_smoothing);
   r.frames = c->background ? g_byte_array_new () : NULL;
   /* only silent frames can be the rest run: the others are not kept */
   if (!c->background && !b->opts.background_given) {

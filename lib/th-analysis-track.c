@@ -19,12 +19,14 @@
  * inner-lip points do not meet on a small closed mouth; the image measure stays. */
 #define OPENING_STORED TH_OPENING_IMAGE
 
-/* The placements of a clip are smoothed over time (a Gaussian of this many frames)
- * before the mouths are cut out. Registration noise moves a frame's placement by
- * 0.2-0.5 px and its roll by up to 3 degrees while the head is still (GRID s1's
- * silent frames): cut out with it, the mouth jitters against the face, which a
- * viewer (and th-eval's motion cue) sees; the head's own motion is slower. */
-#define PLACEMENT_SMOOTHING_FRAMES 2.0
+/* The placements of a clip may be smoothed over time (ThAnalysisOptions'
+ * placement_smoothing, th-build-db --smooth-placements) before the mouths are cut
+ * out. Registration noise moves a frame's placement by 0.2-0.5 px and its roll by
+ * up to 3 degrees while the head is still (GRID s1's silent frames): cut out with
+ * it, the mouth jitters against the face. Measured (docs/realism.md): on the
+ * synthetic speaker's truth 2 frames take the placement error from 0.53 to 0.38
+ * px; on GRID s1 the output moved like the real one more closely but closed fewer
+ * /p b m/ (the background track chosen changed with it), so it is not the default. */
 
 struct _ThClipAnalysis {
   ThMouthReference *ref;
@@ -43,11 +45,12 @@ struct _ThClipAnalysis {
   guint n_frames, lost, landmark_failures;
   double scale_sum;
   float ref_scale;            /* the reference frame's placement scale */
+  float smoothing;            /* frames; 0: none */
 };
 
 ThClipAnalysis *
 th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref_face,
-                      float lip_thickness, guint texture_factor)
+                      float lip_thickness, guint texture_factor, float placement_smoothing)
 {
   const ThMouthTrackParams *p;
   ThClipAnalysis *a;
@@ -62,6 +65,7 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   if (ref_face != NULL)
     a->ref_face = *ref_face;
   a->lip_thickness = lip_thickness;
+  a->smoothing = placement_smoothing;
   {
     float rp[6];
     th_mouth_reference_placement (ref, rp);
@@ -187,6 +191,10 @@ void
 th_analysis_smooth_placements (const float *placements, guint n, float sigma, float *out)
 {
   int reach = (int) ceilf (3 * sigma);
+  if (!(sigma > 0)) {
+    memmove (out, placements, sizeof (float) * 6 * n);
+    return;
+  }
   for (guint i = 0; i < n; i++) {
     double sum[6] = { 0 }, wsum = 0;
     for (int d = -reach; d <= reach; d++) {
@@ -248,7 +256,7 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   {
     g_autofree float *smooth = g_new (float, 6 * MAX (a->n_frames, 1));
     th_analysis_smooth_placements ((const float *) a->raw_placements->data, a->n_frames,
-                                   PLACEMENT_SMOOTHING_FRAMES, smooth);
+                                   a->smoothing, smooth);
     for (guint i = 0; i < a->n_frames; i++)
       measure_frame (a, i, smooth + 6 * i);
   }

@@ -36,9 +36,9 @@ typedef struct _ThLandmarker ThLandmarker;
  * a landmarker, the 68 points are predicted in the reference frame's landmark face box carried by the
  * head motion; the teeth area, and everything without one, from the image
  * (th_mouth_geometry_measure). The frames are kept until th_clip_analysis_finish,
- * which smooths the clip's placements over time (registration noise would make the
- * cut-out mouths jitter against the face) and only then cuts the mouths out and
- * measures them. Stored: the width (lip corners) from the landmarks;
+ * which smooths the clip's placements over time by PLACEMENT_SMOOTHING frames (0:
+ * not; registration noise makes the cut-out mouths jitter against the face) and
+ * only then cuts the mouths out and measures them. Stored: the width (lip corners) from the landmarks;
  * opening, inner and teeth area from the image, which measured closures best (the
  * candidates are in ThClipResult.openings; th-analysis-track.c has the figures).
  * One per thread. */
@@ -49,7 +49,7 @@ typedef struct _ThClipAnalysis ThClipAnalysis;
  * reference frame's outer-lip height less its inner-lip gap). */
 ThClipAnalysis *th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm,
                                       const ThRect *ref_face, float lip_thickness,
-                                      guint texture_factor);
+                                      guint texture_factor, float placement_smoothing);
 void th_clip_analysis_free (ThClipAnalysis *a);
 G_DEFINE_AUTOPTR_CLEANUP_FUNC (ThClipAnalysis, th_clip_analysis_free)
 

@@ -3,8 +3,8 @@
  * a speaker database (paper section 2.1).
  *
  *   th-build-db RECORDINGS_DIR -o speaker.thdb [--held-out N | --held-out-list FILE]
- *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--window W[xH]] [--jobs 2]
- *               [--background ID]
+ *               [--mouth-roi X,Y,W,H] [--mouth-size WxH] [--window W[xH]]
+ *               [--smooth-placements SIGMA] [--jobs 2] [--background ID]
  *               [--shape-model FILE] [--no-landmarks]
  *
  * A recordings directory (DESIGN.md, "Recordings"): ID.<video> or video/ID.<video>
@@ -219,7 +219,7 @@ main (int argc, char **argv)
   gboolean no_landmarks = FALSE;
   g_autoptr (ThLandmarker) main_lm = NULL;
   int held_n = 0, jobs = 2, max_clips = 0, texture_factor = 2;
-  double variance = 0.9;
+  double variance = 0.9, smoothing = 0;
   gboolean quiet = FALSE;
   GOptionEntry entries[] = {
     { "output", 'o', 0, G_OPTION_ARG_FILENAME, &out, "database to write", "FILE" },
@@ -235,6 +235,9 @@ main (int argc, char **argv)
     { "window", 0, 0, G_OPTION_ARG_STRING, &window_s,
       "the normalized window (what the compositor pastes) in mouth widths, width or "
       "width x height (default 1.6x1.2)", "W[xH]" },
+    { "smooth-placements", 0, 0, G_OPTION_ARG_DOUBLE, &smoothing,
+      "smooth each clip's placements over time by a Gaussian of this many frames before "
+      "the mouths are cut out (default 0: not; docs/realism.md has the trade-off)", "SIGMA" },
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "
@@ -320,6 +323,11 @@ main (int argc, char **argv)
   }
   opts.texture_factor = (guint) texture_factor;
   opts.variance = variance;
+  if (!(smoothing >= 0 && smoothing <= 25)) {
+    g_printerr ("th-build-db: --smooth-placements wants 0..25 frames, not %g\n", smoothing);
+    return 2;
+  }
+  opts.placement_smoothing = (float) smoothing;
   if (!th_media_audio_init (&error)) {
     g_printerr ("th-build-db: %s\n", error->message);
     return 1;

@@ -444,6 +444,9 @@ START_TEST (test_smooth_placements)
   }
   ck_assert_msg (noise_out < 0.05 * noise_in, "jitter %.3f -> %.3f px per frame",
                  noise_in / (N - 12), noise_out / (N - 12));
+  /* sigma 0: the placements as they are */
+  th_analysis_smooth_placements (raw, N, 0.f, out);
+  ck_assert_int_eq (memcmp (out, raw, sizeof raw), 0);
   /* one frame: itself */
   th_analysis_smooth_placements (raw, 1, 2.f, out);
   for (int c = 0; c < 6; c++)
