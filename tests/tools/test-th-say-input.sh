@@ -80,6 +80,8 @@ printf 'Hello there.\n\xff\xfe broken\nGood bye.\n' |
   fail "live with a bad line failed: $(cat "$dir/live.err")"
 grep -q "line 2 of the input is not UTF-8: skipped" "$dir/live.err" || fail "no report of the bad line: $(cat "$dir/live.err")"
 d=$(seconds "$dir/live.webm")
-awk -v d="$d" 'BEGIN { exit !(d > 1.2) }' || fail "live: only $d s (the line after the bad one lost?)"
+# "Hello there." alone lasts about 0.7 s, with "Good bye." about 1.25 s: the midway
+# mark, not a tight one (live output timing moves with the machine's load)
+awk -v d="$d" 'BEGIN { exit !(d > 1.0) }' || fail "live: only $d s (the line after the bad one lost?)"
 echo "ok: live input: a line of invalid UTF-8 reported and skipped, $d s spoken"
 echo "all th-say input checks ok"
