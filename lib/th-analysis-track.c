@@ -191,6 +191,8 @@ void
 th_analysis_smooth_placements (const float *placements, guint n, float sigma, float *out)
 {
   int reach = (int) ceilf (3 * sigma);
+  if (n == 0)
+    return;
   if (!(sigma > 0)) {
     memmove (out, placements, sizeof (float) * 6 * n);
     return;
