@@ -29,6 +29,7 @@
 #include <errno.h>
 #include <unistd.h>
 
+#include "th-json-number.h"
 #include "th-classifier.h"
 #include "th-eval-video.h"
 #include "th-phoneme.h"
@@ -166,24 +167,14 @@ cue_separation (const Sentence *ss, guint n, double out[TH_N_CUES])
 }
 
 static void
-add_double (JsonBuilder *b, const char *name, double v)
-{
-  json_builder_set_member_name (b, name);
-  if (isfinite (v))
-    json_builder_add_double_value (b, v);
-  else
-    json_builder_add_null_value (b);
-}
-
-static void
 add_classifier (JsonBuilder *b, const char *name, const ThClassifierResult *r)
 {
   json_builder_set_member_name (b, name);
   json_builder_begin_object (b);
-  add_double (b, "cir", r->cir);
-  add_double (b, "cir_lo", r->cir_lo);
-  add_double (b, "cir_hi", r->cir_hi);
-  add_double (b, "accuracy", r->accuracy);
+  th_json_add_number (b, "cir", r->cir);
+  th_json_add_number (b, "cir_lo", r->cir_lo);
+  th_json_add_number (b, "cir_hi", r->cir_hi);
+  th_json_add_number (b, "accuracy", r->accuracy);
   json_builder_set_member_name (b, "synthesized");
   json_builder_add_int_value (b, r->n_synth);
   json_builder_set_member_name (b, "synthesized_found");
@@ -223,15 +214,15 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
   json_builder_begin_object (b);
   json_builder_set_member_name (b, "sentences");
   json_builder_add_int_value (b, rep->n_sentences);
-  add_double (b, "opening_r", rep->opening_r);
-  add_double (b, "range_ratio", rep->range_ratio);
-  add_double (b, "sharpness_ratio", rep->sharpness_ratio);
-  add_double (b, "seam", rep->seam);
-  add_double (b, "seam_real", rep->seam_real);
-  add_double (b, "closed_share", rep->closed_share);
+  th_json_add_number (b, "opening_r", rep->opening_r);
+  th_json_add_number (b, "range_ratio", rep->range_ratio);
+  th_json_add_number (b, "sharpness_ratio", rep->sharpness_ratio);
+  th_json_add_number (b, "seam", rep->seam);
+  th_json_add_number (b, "seam_real", rep->seam_real);
+  th_json_add_number (b, "closed_share", rep->closed_share);
   json_builder_set_member_name (b, "closures");
   json_builder_add_int_value (b, rep->closures);
-  add_double (b, "rest_share", rep->rest_share);
+  th_json_add_number (b, "rest_share", rep->rest_share);
   json_builder_set_member_name (b, "silence_frames");
   json_builder_add_int_value (b, rep->silence_frames);
   add_classifier (b, "turing", &rep->turing);
@@ -239,7 +230,7 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
   json_builder_set_member_name (b, "cue_separation");
   json_builder_begin_object (b);
   for (guint c = 0; c < TH_N_CUES; c++)
-    add_double (b, th_realism_cue_name (c), rep->cue_separation[c]);
+    th_json_add_number (b, th_realism_cue_name (c), rep->cue_separation[c]);
   json_builder_end_object (b);
   json_builder_end_object (b);
 
@@ -253,11 +244,11 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
     json_builder_set_member_name (b, "ok");
     json_builder_add_boolean_value (b, s->ok);
     if (s->ok) {
-      add_double (b, "opening_r", s->cmp.opening_r);
-      add_double (b, "range_ratio", s->cmp.range_ratio);
-      add_double (b, "sharpness_ratio", s->cmp.sharpness_ratio);
-      add_double (b, "seam", s->cmp.seam);
-      add_double (b, "seam_real", s->cmp.seam_real);
+      th_json_add_number (b, "opening_r", s->cmp.opening_r);
+      th_json_add_number (b, "range_ratio", s->cmp.range_ratio);
+      th_json_add_number (b, "sharpness_ratio", s->cmp.sharpness_ratio);
+      th_json_add_number (b, "seam", s->cmp.seam);
+      th_json_add_number (b, "seam_real", s->cmp.seam_real);
       json_builder_set_member_name (b, "closures");
       json_builder_add_int_value (b, s->cmp.closures);
       json_builder_set_member_name (b, "closures_closed");
@@ -270,8 +261,8 @@ write_json (const char *path, const ThEvalVideoReport *rep, Sentence *ss, guint 
       json_builder_begin_object (b);
       for (guint c = 0; c < TH_N_CUES; c++) {
         g_autofree char *real = g_strconcat (th_realism_cue_name (c), "_real", NULL);
-        add_double (b, th_realism_cue_name (c), s->cues_anim[c]);
-        add_double (b, real, s->cues_real[c]);
+        th_json_add_number (b, th_realism_cue_name (c), s->cues_anim[c]);
+        th_json_add_number (b, real, s->cues_real[c]);
       }
       json_builder_end_object (b);
       json_builder_set_member_name (b, "phonemes");

@@ -3,18 +3,8 @@
 #include <json-glib/json-glib.h>
 #include <math.h>
 
+#include "th-json-number.h"
 #include "th-serve-turing-results.h"
-
-/* NAN (no data) is null in JSON */
-static void
-add_number (JsonBuilder *b, const char *name, double v)
-{
-  json_builder_set_member_name (b, name);
-  if (isfinite (v))
-    json_builder_add_double_value (b, v);
-  else
-    json_builder_add_null_value (b);
-}
 
 static void
 add_int (JsonBuilder *b, const char *name, gint64 v)
@@ -30,12 +20,12 @@ add_class (JsonBuilder *b, const ThTuringClassStats *k)
   add_int (b, "shown", k->shown);
   add_int (b, "judged_real", k->judged_real);
   add_int (b, "correct", k->correct);
-  add_number (b, "cir", k->cir);
-  add_number (b, "cir_low", k->cir_lo);
-  add_number (b, "cir_high", k->cir_hi);
+  th_json_add_number (b, "cir", k->cir);
+  th_json_add_number (b, "cir_low", k->cir_lo);
+  th_json_add_number (b, "cir_high", k->cir_hi);
   add_int (b, "viewers", k->viewers);
-  add_number (b, "mean_correct", k->mean_correct);
-  add_number (b, "sd_correct", k->sd_correct);
+  th_json_add_number (b, "mean_correct", k->mean_correct);
+  th_json_add_number (b, "sd_correct", k->sd_correct);
   json_builder_end_object (b);
 }
 
