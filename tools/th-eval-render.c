@@ -2,7 +2,7 @@
 /* th-eval-render.c: a held-out sentence through the real elements, into a file
  * (th-eval --video; see th-eval-video.h). The pipeline is built from objects:
  *
- *   phonemesrc location=TIMING ─phonemes─ queue ─ unitselect ─┐
+ *   phonemesrc location=TIMING whole-utterances=true ─phonemes─ queue ─ unitselect ─┐
  *              └─audio─ fakesink                               mouthcompositor ─ videoconvert ─ x264enc ─ matroskamux ─ filesink
  *   speakersrc ─ queue ───────────────────────────────────────┘
  */
@@ -150,7 +150,10 @@ th_eval_video_render (const char *database, const ThEvalVideoSentence *s, int fp
     g_autoptr (GstCaps) c = gst_caps_from_string ("video/x-raw,format=I420");
     g_object_set (caps, "caps", c, NULL);
   }
-  /* th-say's settings, so the frames are what a viewer of th-say's files sees */
+  /* th-say's settings, so the frames are what a viewer of th-say's files sees:
+   * the utterance's phonemes at once and searched whole, as the talkinghead bin
+   * does (--set phonemesrc.whole-utterances=false measures the streamed search) */
+  g_object_set (src, "whole-utterances", TRUE, NULL);
   gst_util_set_object_arg (G_OBJECT (enc), "speed-preset", "veryfast");
   gst_util_set_object_arg (G_OBJECT (enc), "tune", "zerolatency");
   g_object_set (enc, "key-int-max", 50, NULL);
