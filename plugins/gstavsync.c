@@ -27,7 +27,9 @@
  *   video durations then differ by at most half a frame. A video that ends
  *   before an audio whose duration upstream knows (a file) is padded to that end
  *   and ends there at once: an encoder may hold its last frames back until EOS.
- *   An audio that ends without a sample becomes silence under the video.
+ *   An audio that ends without a sample becomes silence under the video; a
+ *   stream that ends with nothing to pad with (a video without a frame, an
+ *   audio without caps) ends at once, so that its sink prerolls.
  * - Barge-in: a flush on both branches (phonemesrc's interrupt) cuts both at
  *   once; the first audio after the cut fades in over #GstThAvSync:fade so the
  *   cut does not click. The flush stops at avsync: downstream (encoders,
@@ -491,8 +493,22 @@ pad_to (GstThAvSync *self, gboolean audio, GstClockTime target)
   return push_silence (self, target);
 }
 
+/* Whether the ended stream can ever be padded: a video needs a frame and a frame
+ * rate, an audio its format. Lock held. */
+static gboolean
+can_pad (GstThAvSync *self, gboolean audio)
+{
+  if (audio)
+    return GST_AUDIO_INFO_RATE (&self->audio_info) > 0 && GST_AUDIO_INFO_BPF (&self->audio_info) > 0;
+  return self->last_frame != NULL && frame_duration (self) > 0;
+}
+
 /* The task of an ended stream's source pad: pads it as the other stream goes
- * on, then to the final end, then sends its EOS. */
+ * on, then to the final end, then sends its EOS. A stream that cannot be padded
+ * (a video that ended without a frame, an audio without caps) sends its EOS at
+ * once: held back, its sink would never preroll, while the other stream's sink
+ * has prerolled and blocks that stream's thread before it can end (a non-live
+ * pipeline waited in PAUSED for ever). */
 static void
 padding_loop (GstThAvSync *self, gboolean audio)
 {
@@ -518,7 +534,7 @@ padding_loop (GstThAvSync *self, gboolean audio)
         continue;
       /* nothing to pad with (no frame or no caps yet) */
     }
-    if (last) {
+    if (last || !can_pad (self, audio)) {
       g_mutex_unlock (&self->lock);
       GST_DEBUG_OBJECT (pad, "padded to the end: EOS");
       gst_pad_push_event (pad, gst_event_new_eos ());

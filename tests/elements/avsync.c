@@ -473,6 +473,64 @@ GST_START_TEST (test_audio_without_samples)
 }
 GST_END_TEST;
 
+/* Runs DESC (non-live, sinks that preroll) to EOS within 10 s; the ends (ms) of
+ * what left asrc and vsrc of the avsync "av". */
+static void
+run_to_eos (const char *desc, gint *audio_ms, gint *video_ms)
+{
+  GError *error = NULL;
+  GstElement *pipeline = gst_parse_launch (desc, &error), *av;
+  GstPad *pad;
+  GstBus *bus;
+  GstMessage *msg;
+
+  fail_unless (pipeline != NULL, "%s", error ? error->message : "");
+  *audio_ms = *video_ms = 0;
+  av = gst_bin_get_by_name (GST_BIN (pipeline), "av");
+  pad = gst_element_get_static_pad (av, "asrc");
+  gst_pad_add_probe (pad, GST_PAD_PROBE_TYPE_BUFFER, track_end, audio_ms, NULL);
+  gst_object_unref (pad);
+  pad = gst_element_get_static_pad (av, "vsrc");
+  gst_pad_add_probe (pad, GST_PAD_PROBE_TYPE_BUFFER, track_end, video_ms, NULL);
+  gst_object_unref (pad);
+  fail_unless (gst_element_set_state (pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  bus = gst_element_get_bus (pipeline);
+  msg = gst_bus_timed_pop_filtered (bus, 10 * GST_SECOND, GST_MESSAGE_EOS | GST_MESSAGE_ERROR);
+  fail_unless (msg != NULL, "hung: audio at %d ms, video at %d ms (%s)",
+               g_atomic_int_get (audio_ms), g_atomic_int_get (video_ms), desc);
+  fail_unless_equals_int (GST_MESSAGE_TYPE (msg), GST_MESSAGE_EOS);
+  gst_message_unref (msg);
+  fail_unless_equals_int (gst_element_set_state (pipeline, GST_STATE_NULL),
+                          GST_STATE_CHANGE_SUCCESS);
+  gst_object_unref (bus);
+  gst_object_unref (av);
+  gst_object_unref (pipeline);
+}
+
+/* A stream that ends with nothing to pad it with: a video without a frame, an
+ * audio without caps. Its EOS must go on at once: held back until the other
+ * stream ends, its sink never prerolled, the other's sink had prerolled and held
+ * that stream's thread, and the pipeline waited in PAUSED for ever. */
+GST_START_TEST (test_nothing_to_pad_ends_at_once)
+{
+  gint audio_ms, video_ms;
+
+  /* 20 x 1024 samples at 44100 Hz: 464 ms of audio, no video at all */
+  run_to_eos ("audiotestsrc num-buffers=20 ! avsync name=av ! fakesink "
+              "videotestsrc num-buffers=0 ! video/x-raw,framerate=25/1 ! av.vsink "
+              "av.vsrc ! fakesink", &audio_ms, &video_ms);
+  fail_unless_equals_int (audio_ms, 464);
+  fail_unless_equals_int (video_ms, 0);
+
+  /* an audio that ends before its caps came, under 25 frames (1 s) */
+  run_to_eos ("appsrc name=a format=time num-buffers=0 ! avsync name=av ! fakesink "
+              "videotestsrc num-buffers=25 ! video/x-raw,framerate=25/1 ! av.vsink "
+              "av.vsrc ! fakesink", &audio_ms, &video_ms);
+  fail_unless_equals_int (audio_ms, 0);
+  fail_unless_equals_int (video_ms, 1000);
+}
+GST_END_TEST;
+
 static Suite *
 avsync_suite (void)
 {
@@ -487,6 +545,7 @@ avsync_suite (void)
   tcase_add_test (tc, test_live_video_first_audio_follows);
   tcase_add_test (tc, test_ended_video_padded_while_audio_blocked);
   tcase_add_test (tc, test_audio_without_samples);
+  tcase_add_test (tc, test_nothing_to_pad_ends_at_once);
   suite_add_tcase (s, tc);
   return s;
 }
