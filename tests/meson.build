@@ -190,6 +190,8 @@ if have_gst and gstcheck_dep.found()
     'mouthcompositor' : ['elements/mouthcompositor.c'],
     'database-context' : ['elements/database-context.c'],
     'mp4opusfix' : ['elements/mp4opusfix.c'],
+    # to NULL right after an error and at any moment while streaming, under a watchdog
+    'shutdown' : ['elements/shutdown.c'],
   }
   foreach name, srcs : element_tests
     exe = executable('test-element-' + name, srcs,
@@ -229,6 +231,13 @@ endif
 # The example pipelines (pipelines/*.sh, RTP on loopback) and th-say end to end, on a
 # random database each test makes itself; th-avcheck measures the outputs
 if is_variable('th_say') and is_variable('th_avcheck')
+  # gst-launch-1.0 for the lines that expect an error (gst-launch-1.0 1.22 may miss
+  # an error posted before its main loop runs and wait forever), and a shim that
+  # starts every main loop late, to make that race happen every time
+  th_test_launch = executable('th-test-launch', 'tools/th-test-launch.c',
+    dependencies : [gst_dep])
+  late_main_loop = shared_module('late-main-loop', 'tools/late-main-loop.c',
+    dependencies : [cc.find_library('dl', required : false)])
   shell_env = environment()
   shell_env.set('GST_PLUGIN_PATH_1_0', plugin_dir)
   shell_env.set('GST_PLUGIN_PATH', plugin_dir)
@@ -255,7 +264,7 @@ if is_variable('th_say') and is_variable('th_avcheck')
   test('th-say', find_program('tools/test-th-say.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],
     env : shell_env, suite : 'tools', timeout : 180,
-    depends : [gst_plugin, th_say, th_avcheck, th_db_exe])  # non-ASCII, languages, bad options; files as ffmpeg sees them, signals,
+    depends : [gst_plugin, th_say, th_avcheck, th_db_exe, th_test_launch, late_main_loop])  # non-ASCII, languages, bad options; files as ffmpeg sees them, signals,
   # interrupts, the speech of another TTS (th-align made its timing)
   test('th-say-input', find_program('tools/test-th-say-input.sh'),
     args : [meson.project_build_root(), meson.project_source_root()],

@@ -3,13 +3,27 @@
 # th-say end to end on a small random speaker database: MP4, WebM, Matroska and MOV
 # outputs with their durations checked by th-avcheck, and clear errors (message and
 # nonzero exit) on bad input: no database file, empty text, an unknown output
-# extension, caps that do not fit (gst-launch-1.0), a database of another frame rate.
+# extension, caps that do not fit (gst-launch-1.0, th-test-launch), a database of another
+# frame rate.
 #   test-th-say.sh BUILD_ROOT SOURCE_ROOT
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/th-shell-env.sh" "$1"
 say=$build/tools/th-say
 text="Hello, my name is Bob. Maybe we will meet at the bus stop."
+
+# The lines that expect an error run in th-test-launch, not gst-launch-1.0: 1.22 quits
+# its main loop from its bus sync handler, so an error posted before that loop runs
+# is lost and it waits forever (now and then under load: "units without a framerate"
+# hung 3 times in 20 suite runs). They run with every main loop started 300 ms late
+# (late-main-loop.c), which makes gst-launch-1.0 hang there every time.
+launch=$build/tests/th-test-launch
+late_loop=$build/tests/liblate-main-loop.so
+expect_error () { # STATUS PATTERN DESCRIPTION...: expect with th-test-launch, main loops late
+  local want=$1 pattern=$2
+  shift 2
+  LD_PRELOAD="${LD_PRELOAD:+$LD_PRELOAD }$late_loop" expect "$want" "$pattern" "$launch" "$@"
+}
 
 expect () { # STATUS PATTERN COMMAND...: exit status STATUS ('nonzero': any but 0), message
   local want=$1 pattern=$2 rc=0 err
@@ -64,7 +78,7 @@ json=$(avcheck_json "$dir/out30.webm")
 echo "ok: a 30 fps database gives 30 fps video"
 # ... and forced to another rate, unitselect refuses with a clear error
 tg=$2/tests/fixtures/formats/textgrid/mfa-words-and-ipa-phones.TextGrid
-expect 1 "recorded at 30/1 fps, but downstream wants 25/1" gst-launch-1.0 phonemesrc location="$tg" name=p \
+expect_error 1 "recorded at 30/1 fps, but downstream wants 25/1" phonemesrc location="$tg" name=p \
   p.phonemes ! unitselect database="$dir/random30.thdb" ! application/x-th-mouth-units,framerate=25/1 ! fakesink \
   p.audio ! fakesink
 
@@ -78,13 +92,14 @@ head -c 3000 "$TH_DATABASE" >"$dir/short.thdb"
 # a damaged database: exit 1 with the element's message
 expect 1 "Could not open the speaker database" "$say" "Hello" --database "$dir/short.thdb" -o "$dir/x.webm"
 [[ ! -s $dir/x.webm ]] || fail "a truncated database made a video"
-# caps that do not fit: GRAY8 into mouthcompositor
+# caps that do not fit: GRAY8 into mouthcompositor (a link error while parsing: gst-launch-1.0
+# exits before its main loop)
 expect nonzero "can't handle caps" gst-launch-1.0 videotestsrc num-buffers=10 \
   ! video/x-raw,format=GRAY8,width=320,height=240 ! m.video \
   mouthcompositor name=m database="$TH_DATABASE" mouth-x=160 mouth-y=180 mouth-width=80 ! fakesink \
   phonemesrc text=Hi name=p p.phonemes ! unitselect database="$TH_DATABASE" ! m.units p.audio ! fakesink
 # ... and units without a framerate
-expect nonzero "without a framerate" gst-launch-1.0 videotestsrc num-buffers=10 \
+expect_error 1 "without a framerate" videotestsrc num-buffers=10 \
   ! video/x-raw,format=I420,width=320,height=240 ! m.video \
   mouthcompositor name=m database="$TH_DATABASE" mouth-x=160 mouth-y=180 mouth-width=80 ! fakesink \
   phonemesrc text=Hi name=p p.phonemes ! unitselect database="$TH_DATABASE" ! capssetter replace=true \
