@@ -5,6 +5,7 @@ lib_sources = files(
   'th-cost.c',
   'th-units.c',
   'th-candidates.c',
+  'th-candidates-index.c',
   'th-trajectory.c',
   'th-viterbi.c',
   'th-search.c',

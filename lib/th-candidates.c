@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* th-candidates.c: candidate lists by viseme, pruned by target cost. */
 #include "th-candidates.h"
+#include "th-candidates-index.h"
 #include "th-trajectory.h"
 
 #include <math.h>
@@ -23,11 +24,13 @@ struct _ThCandidateSelector {
   ThContinuation *continuations; /* [capacity] */
   guint8 *marked;     /* [units] already a candidate of the frame being built */
   float v[TH_CONTEXT_LEN]; /* normalised context weights of eq. (1) */
-  /* Every unit's context window (2n+1 phonemes) packed per viseme in the order of
-   * th_unit_table_viseme_units: scoring a frame reads them one after the other
-   * instead of one scattered ThUnit each. */
+  /* Without the trajectory term a unit's target cost is that of its context:
+   * the frame scores each context of the viseme once (th-candidates-index.h). */
   guint width;
-  guint8 *contexts[TH_N_VISEMES];
+  ThContextIndex *index;
+  float *context_tc;  /* [contexts of the largest viseme] the frame's eq. (1) per context */
+  guint32 *ids;       /* [same] contexts being ranked */
+  guint32 *tied;      /* [units of the largest viseme] units at the pruning threshold */
   /* the frame's v_t * M[target_t][q], rows of TH_N_PHONEMES (th_target_cost_weighted's
    * products, so the sums are the same to the bit) */
   float *weighted;    /* [width * TH_N_PHONEMES] */
@@ -82,12 +85,14 @@ th_candidate_selector_new (const ThUnitTable *table, const ThCostParams *params,
   th_target_weights (params, s->v);
   s->width = 2 * params->n + 1;
   s->weighted = g_new (float, s->width * TH_N_PHONEMES);
-  for (int v = 0; v < TH_N_VISEMES; v++) {
-    const guint32 *units = th_unit_table_viseme_units (table, v, &n);
-    s->contexts[v] = g_new (guint8, MAX ((gsize) n * s->width, 1));
-    for (guint i = 0; i < n; i++)
-      memcpy (s->contexts[v] + (gsize) i * s->width,
-              th_unit_table_unit (table, units[i])->context + TH_MAX_CONTEXT - params->n, s->width);
+  if (!s->traj) {
+    guint most_contexts = 0;
+    s->index = th_context_index_new (table, params->n);
+    for (int v = 0; v < TH_N_VISEMES; v++)
+      most_contexts = MAX (most_contexts, th_context_index_viseme (s->index, v)->n_contexts);
+    s->context_tc = g_new (float, MAX (most_contexts, 1));
+    s->ids = g_new (guint32, MAX (most_contexts, 1));
+    s->tied = g_new (guint32, MAX (most, 1));
   }
   return s;
 }
@@ -101,8 +106,10 @@ th_candidate_selector_free (ThCandidateSelector *s)
   g_free (s->continuations);
   g_free (s->marked);
   g_free (s->weighted);
-  for (int v = 0; v < TH_N_VISEMES; v++)
-    g_free (s->contexts[v]);
+  th_context_index_free (s->index);
+  g_free (s->context_tc);
+  g_free (s->ids);
+  g_free (s->tied);
   g_free (s);
 }
 
@@ -166,80 +173,6 @@ score (ThCandidateSelector *s, const guint8 *targets, const float *predicted, gu
   return c;
 }
 
-/* Eq. (1) of the I-th unit of VIS from the packed contexts and the frame's
- * weighted rows: th_target_cost_weighted's sum in its order. */
-static inline float
-packed_cost (const ThCandidateSelector *s, ThViseme vis, guint i)
-{
-  const guint8 *ctx = s->contexts[vis] + (gsize) i * s->width;
-  float sum = 0.f;
-
-  for (guint t = 0; t < s->width; t++)
-    sum += s->weighted[t * TH_N_PHONEMES + ctx[t]];
-  return sum;
-}
-
-guint
-th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
-                              const float *predicted, const ThColumn *prev, ThCandidate *out)
-{
-  ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
-  const guint32 *units;
-  guint n;
-
-  g_return_val_if_fail (predicted != NULL || s->traj == NULL, 0);
-  if (vis == TH_N_VISEMES)
-    return 0;
-  units = th_unit_table_viseme_units (s->table, vis, &n);
-  if (!s->traj) {
-    const float *m = th_phoneme_distance_matrix ();
-    for (guint t = 0; t < s->width; t++)
-      for (guint q = 0; q < TH_N_PHONEMES; q++)
-        s->weighted[t * TH_N_PHONEMES + q] = s->v[t] * m[targets[t] * TH_N_PHONEMES + q];
-  }
-  if (s->k == 0 || n <= s->k) {
-    /* every unit of the viseme: continuations are among them */
-    if (!s->traj) {
-      for (guint i = 0; i < n; i++)
-        out[i] = (ThCandidate) { units[i], packed_cost (s, vis, i), 0.f };
-      return n;
-    }
-    for (guint i = 0; i < n; i++)
-      out[i] = score (s, targets, predicted, units[i]);
-    return n;
-  }
-
-  if (!s->traj) {
-    for (guint i = 0; i < n; i++) {
-      Scored *w = &s->work[i];
-      w->c = (ThCandidate) { units[i], packed_cost (s, vis, i), 0.f };
-      w->key = w->c.tc;
-    }
-  } else {
-    for (guint i = 0; i < n; i++) {
-      Scored *w = &s->work[i];
-      w->c = score (s, targets, predicted, units[i]);
-      w->key = s->key_tc * w->c.tc + s->key_tj * w->c.tj;
-    }
-  }
-  select_smallest (s->work, n, s->k);
-  n = s->k;
-  for (guint i = 0; i < n; i++) {
-    out[i] = s->work[i].c;
-    s->marked[out[i].unit] = 1;
-  }
-
-  if (prev)
-    n = th_candidates_add_continuations (s->table, s->params, s->v, targets,
-                                         s->traj ? predicted : NULL, vis, prev, s->k, s->marked,
-                                         s->continuations, out, n);
-  for (guint i = 0; i < n; i++)
-    s->marked[out[i].unit] = 0;
-  return n;
-}
-
-/* ---- continuations and ranking ------------------------------------------- */
-
 static inline gboolean
 continuation_less (const ThContinuation *x, const ThContinuation *y)
 {
@@ -260,6 +193,196 @@ sort_continuations (ThContinuation *c, guint n)
     c[j] = x;
   }
 }
+
+/* Eq. (1) of context C of G from the frame's weighted rows:
+ * th_target_cost_weighted's sum in its order, so the same to the bit. */
+static inline float
+context_cost (const ThCandidateSelector *s, const ThContextGroups *g, guint c)
+{
+  const guint8 *ctx = g->keys + (gsize) c * s->width;
+  float sum = 0.f;
+
+  for (guint t = 0; t < s->width; t++)
+    sum += s->weighted[t * TH_N_PHONEMES + ctx[t]];
+  return sum;
+}
+
+static int
+unit_cmp (gconstpointer a, gconstpointer b)
+{
+  guint32 x = *(const guint32 *) a, y = *(const guint32 *) b;
+  return (x > y) - (x < y);
+}
+
+/* Appends the units of context C (all with target cost TC) to OUT at N. */
+static guint
+take_context (ThCandidateSelector *s, const ThContextGroups *g, guint c, ThCandidate *out, guint n)
+{
+  for (guint32 i = g->start[c]; i < g->start[c + 1]; i++) {
+    out[n++] = (ThCandidate) { g->units[i], s->context_tc[c], 0.f };
+    s->marked[g->units[i]] = 1;
+  }
+  return n;
+}
+
+/* The K smallest units of G by (target cost, unit), the order of candidate_less,
+ * into OUT: a quickselect over contexts, each counting as many units as it has.
+ * Contexts cheaper than the K-th unit's cost come whole; of those at that cost,
+ * the lowest unit numbers. Returns K. */
+static guint
+select_by_context (ThCandidateSelector *s, const ThContextGroups *g, guint k, ThCandidate *out)
+{
+  guint32 *ids = s->ids;
+  const float *tc = s->context_tc;
+  guint lo = 0, hi = g->n_contexts, need = k, n = 0;
+
+  for (guint c = 0; c < g->n_contexts; c++)
+    ids[c] = c;
+  while (need > 0) {
+    float pivot;
+    guint lt = lo, gt = hi, i = lo, below = 0, at = 0;
+    g_assert (lo < hi);
+    pivot = tc[ids[lo + (hi - lo) / 2]];
+    /* three-way partition: [lo, lt) cheaper, [lt, gt) at pivot, [gt, hi) dearer */
+    while (i < gt) {
+      guint32 c = ids[i];
+      if (tc[c] < pivot) {
+        ids[i++] = ids[lt];
+        ids[lt++] = c;
+      } else if (tc[c] > pivot) {
+        ids[i] = ids[--gt];
+        ids[gt] = c;
+      } else {
+        i++;
+      }
+    }
+    for (guint j = lo; j < lt; j++)
+      below += g->start[ids[j] + 1] - g->start[ids[j]];
+    if (need <= below) {
+      hi = lt;
+      continue;
+    }
+    for (guint j = lo; j < lt; j++)
+      n = take_context (s, g, ids[j], out, n);
+    need -= below;
+    for (guint j = lt; j < gt; j++)
+      at += g->start[ids[j] + 1] - g->start[ids[j]];
+    if (need >= at) {
+      for (guint j = lt; j < gt; j++)
+        n = take_context (s, g, ids[j], out, n);
+      need -= at;
+      lo = gt;
+      continue;
+    }
+    /* the threshold: the lowest unit numbers of the contexts at the pivot */
+    {
+      guint m = 0;
+      for (guint j = lt; j < gt; j++)
+        for (guint32 u = g->start[ids[j]]; u < g->start[ids[j] + 1]; u++)
+          s->tied[m++] = g->units[u];
+      if (gt - lt > 1)
+        qsort (s->tied, m, sizeof *s->tied, unit_cmp);
+      for (guint j = 0; j < need; j++) {
+        out[n++] = (ThCandidate) { s->tied[j], pivot, 0.f };
+        s->marked[s->tied[j]] = 1;
+      }
+      need = 0;
+    }
+  }
+  return n;
+}
+
+/* Continuations (th_candidates_add_continuations) with their target costs read
+ * from the frame's per-context costs. */
+static guint
+add_continuations_indexed (ThCandidateSelector *s, const guint8 *targets, ThViseme vis,
+                           const ThColumn *prev, ThCandidate *out, guint n)
+{
+  ThContinuation *work = s->continuations;
+  guint m = 0;
+
+  for (guint i = 0; i < prev->n; i++) {
+    gint64 next;
+    if (!isfinite (prev->acc[i]))
+      continue;
+    next = th_unit_table_successor (s->table, prev->cand[i].unit);
+    if (next < 0 || s->marked[next] || th_unit_table_unit (s->table, next)->viseme != vis)
+      continue;
+    work[m++] = (ThContinuation) { prev->acc[i], i, (guint32) next };
+  }
+  sort_continuations (work, m);
+  m = MIN (m, s->k);
+  for (guint c = 0; c < m; c++) {
+    guint32 u = work[c].next, ctx = th_context_index_unit_context (s->index, u);
+    s->marked[u] = 1;
+    out[n++] = (ThCandidate) {
+      u, ctx != G_MAXUINT32 ? s->context_tc[ctx]
+                            : th_target_cost_weighted (s->params, s->v, targets,
+                                                       th_unit_table_unit (s->table, u)),
+      0.f };
+  }
+  return n;
+}
+
+guint
+th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
+                              const float *predicted, const ThColumn *prev, ThCandidate *out)
+{
+  ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
+  const guint32 *units;
+  guint n;
+
+  g_return_val_if_fail (predicted != NULL || s->traj == NULL, 0);
+  if (vis == TH_N_VISEMES)
+    return 0;
+  units = th_unit_table_viseme_units (s->table, vis, &n);
+  if (!s->traj) {
+    const float *m = th_phoneme_distance_matrix ();
+    const ThContextGroups *g = th_context_index_viseme (s->index, vis);
+    for (guint t = 0; t < s->width; t++)
+      for (guint q = 0; q < TH_N_PHONEMES; q++)
+        s->weighted[t * TH_N_PHONEMES + q] = s->v[t] * m[targets[t] * TH_N_PHONEMES + q];
+    for (guint c = 0; c < g->n_contexts; c++)
+      s->context_tc[c] = context_cost (s, g, c);
+    if (s->k == 0 || n <= s->k) {
+      /* every unit of the viseme: continuations are among them */
+      for (guint i = 0; i < n; i++)
+        out[i] = (ThCandidate) { units[i], s->context_tc[g->context_of[i]], 0.f };
+      return n;
+    }
+    n = select_by_context (s, g, s->k, out);
+    if (prev)
+      n = add_continuations_indexed (s, targets, vis, prev, out, n);
+    for (guint i = 0; i < n; i++)
+      s->marked[out[i].unit] = 0;
+    return n;
+  }
+
+  if (s->k == 0 || n <= s->k) {
+    for (guint i = 0; i < n; i++)
+      out[i] = score (s, targets, predicted, units[i]);
+    return n;
+  }
+  for (guint i = 0; i < n; i++) {
+    Scored *w = &s->work[i];
+    w->c = score (s, targets, predicted, units[i]);
+    w->key = s->key_tc * w->c.tc + s->key_tj * w->c.tj;
+  }
+  select_smallest (s->work, n, s->k);
+  n = s->k;
+  for (guint i = 0; i < n; i++) {
+    out[i] = s->work[i].c;
+    s->marked[out[i].unit] = 1;
+  }
+  if (prev)
+    n = th_candidates_add_continuations (s->table, s->params, s->v, targets, predicted, vis, prev,
+                                         s->k, s->marked, s->continuations, out, n);
+  for (guint i = 0; i < n; i++)
+    s->marked[out[i].unit] = 0;
+  return n;
+}
+
+/* ---- continuations and ranking ------------------------------------------- */
 
 guint
 th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *params,

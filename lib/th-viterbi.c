@@ -274,6 +274,7 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
   g_autofree gint32 *back = NULL;
   g_autofree guint32 *order = NULL;
   g_autofree guint32 *heap = NULL;
+  g_autofree guint32 *units = NULL;
   g_autofree float *predicted = NULL;
   const ThTrajectory *traj;
   ThStepScratch *scratch;
@@ -307,36 +308,44 @@ th_viterbi_search (const ThUnitTable *table, const ThCostParams *params,
     th_trajectory_predict (traj, targets, n_frames, predicted);
   }
 
-  /* one block per array for the whole trellis: n_frames x max */
-  cols = g_new0 (ThColumn, n_frames);
-  cand = g_new (ThCandidate, (gsize) n_frames * max);
-  acc = g_new (double, (gsize) n_frames * max);
+  /* The traceback needs only each frame's units and back pointers; the step
+   * reads the previous column alone, so the rest (candidates, acc, ranking) lives
+   * in two columns used in turn: the working set stays in the cache and a long
+   * utterance touches 8 bytes per candidate and frame, not 32. */
+  cols = g_new0 (ThColumn, 2);
+  cand = g_new (ThCandidate, (gsize) 2 * max);
+  acc = g_new (double, (gsize) 2 * max);
+  order = g_new (guint32, (gsize) 2 * max);
+  heap = g_new (guint32, (gsize) 2 * max);
   back = g_new (gint32, (gsize) n_frames * max);
-  order = g_new (guint32, (gsize) n_frames * max);
-  heap = g_new (guint32, (gsize) n_frames * max);
+  units = g_new (guint32, (gsize) n_frames * max);
+  for (guint c = 0; c < 2; c++) {
+    cols[c].cand = cand + (gsize) c * max;
+    cols[c].acc = acc + (gsize) c * max;
+    cols[c].order = order + (gsize) c * max;
+    cols[c].heap = heap + (gsize) c * max;
+  }
   scratch = th_step_scratch_new (table, max);
   for (guint i = 0; i < n_frames; i++) {
-    ThColumn *col = &cols[i];
-    const ThColumn *prev = i > 0 ? &cols[i - 1] : NULL;
-    col->cand = cand + (gsize) i * max;
-    col->acc = acc + (gsize) i * max;
+    ThColumn *col = &cols[i % 2];
+    const ThColumn *prev = i > 0 ? &cols[(i + 1) % 2] : NULL;
     col->back = back + (gsize) i * max;
-    col->order = order + (gsize) i * max;
-    col->heap = heap + (gsize) i * max;
     th_target_window (targets, n_frames, i, params->n, window);
     col->n = th_candidate_selector_select (
         selector, window, traj ? predicted + (gsize) i * th_trajectory_n_params (traj) : NULL, prev,
         col->cand);
     th_viterbi_step (table, params, prev, col, scratch);
+    for (guint c = 0; c < col->n; c++)
+      units[(gsize) i * max + c] = col->cand[c].unit;
   }
   th_step_scratch_free (scratch);
   th_candidate_selector_free (selector);
 
   /* traceback from the best end */
-  j = th_column_ranked (&cols[n_frames - 1], 0);
+  j = th_column_ranked (&cols[(n_frames - 1) % 2], 0);
   for (guint i = n_frames; i-- > 0;) {
-    path->units[i] = cols[i].cand[j].unit;
-    j = cols[i].back[j];
+    path->units[i] = units[(gsize) i * max + j];
+    j = back[(gsize) i * max + j];
   }
   th_path_score (path, table, params, targets);
   return path;

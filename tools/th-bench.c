@@ -9,7 +9,8 @@
  * ((L + n) frames at 25 fps). Single-threaded: one core.
  *
  *   th-bench [--sizes 1000,10000,100000] [--frames 1500] [--utterances 20] [--seed 1]
- *            [--lookaheads 0,2,4,8,16,24,32,48] [--wtraj W] (the trajectory term, 0 = off)
+ *            [--candidates 0,100,200] (0: all) [--lookaheads 0,2,4,8,16,24,32,48]
+ *            [--wtraj W] (the trajectory term, 0 = off)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -62,13 +63,14 @@ time_batch (const ThUnitTable *t, const ThCostParams *p, const guint8 *targets, 
 static ThCostParams bench_params;
 static guint lags[64];
 static guint n_lags;
+static guint ks[16];
+static guint n_ks;
 
 static void
 bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
 {
   g_autoptr (ThUnitTable) t = th_unit_table_new_random (n_units, seed);
   g_autofree guint8 *targets = th_random_targets (n_frames, seed + 1);
-  static const guint ks[] = { 0, 100, 200 };
   ThCostParams p;
   Run runs[G_N_ELEMENTS (ks)];
   guint frames_all = n_frames;
@@ -81,7 +83,7 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
 
   printf ("\n%u units, %u sequences, %u frames of targets\n", n_units,
           th_unit_table_unit (t, n_units - 1)->sequence + 1, n_frames);
-  for (gsize i = 0; i < G_N_ELEMENTS (ks); i++) {
+  for (guint i = 0; i < n_ks; i++) {
     guint n = ks[i] ? n_frames : frames_all;
     fprintf (stderr, "  batch K=%u ...\r", ks[i]);
     runs[i] = time_batch (t, &p, targets, n, ks[i]);
@@ -91,9 +93,9 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
             ks[i] ? g_strdup_printf ("%u", ks[i]) : "all", runs[i].fps, runs[i].fps / 25.0);
   }
   /* pruning gap on the frames that the unpruned search covered */
-  {
+  if (ks[0] == 0) {
     g_autoptr (ThPath) all = th_viterbi_search (t, &p, targets, frames_all, 0, NULL);
-    for (gsize i = 1; i < G_N_ELEMENTS (ks); i++) {
+    for (guint i = 1; i < n_ks; i++) {
       g_autoptr (ThPath) pruned = th_viterbi_search (t, &p, targets, frames_all, ks[i], NULL);
       printf ("  pruning gap K=%u: %+.4f%% of the path cost (over %u frames)\n", ks[i],
               100.0 * (pruned->pc - all->pc) / all->pc, frames_all);
@@ -126,7 +128,8 @@ main (int argc, char **argv)
 {
   g_autofree char *sizes = g_strdup ("1000,10000,100000");
   g_autofree char *lookaheads = g_strdup ("0,2,4,8,16,24,32,48");
-  g_auto (GStrv) lag_list = NULL;
+  g_autofree char *candidates = g_strdup ("0,100,200");
+  g_auto (GStrv) lag_list = NULL, k_list = NULL;
   int frames = 1500, utterances = 20, seed = 1, p = TH_COST_DEFAULT_P;
   double wtc = TH_COST_DEFAULT_WTC, wcc = TH_COST_DEFAULT_WEIGHT;
   double wccf = TH_COST_DEFAULT_WEIGHT, wccg = TH_COST_DEFAULT_WEIGHT, wtraj = TH_COST_DEFAULT_WTRAJ;
@@ -141,6 +144,8 @@ main (int argc, char **argv)
     { "beta2", 0, 0, G_OPTION_ARG_DOUBLE, &beta2, "Skip cost growth", "B" },
     { "p", 0, 0, G_OPTION_ARG_INT, &p, "Skip cost saturation (frames)", "P" },
     { "sizes", 0, 0, G_OPTION_ARG_STRING, &sizes, "Table sizes, comma separated", "N,N" },
+    { "candidates", 0, 0, G_OPTION_ARG_STRING, &candidates,
+      "K of the batch timings, comma separated (0: all; the pruning gaps need 0 first)", "K,K" },
     { "lookaheads", 0, 0, G_OPTION_ARG_STRING, &lookaheads,
       "Lookaheads L of the incremental search, comma separated", "L,L" },
     { "frames", 0, 0, G_OPTION_ARG_INT, &frames, "Target frames per timing run", "N" },
@@ -169,6 +174,15 @@ main (int argc, char **argv)
       return 2;
     }
     lags[n_lags++] = (guint) l;
+  }
+  k_list = g_strsplit (candidates, ",", -1);
+  for (int i = 0; k_list[i] && *k_list[i]; i++) {
+    guint64 k = g_ascii_strtoull (k_list[i], NULL, 10);
+    if (n_ks == G_N_ELEMENTS (ks) || k > 100000) {
+      fprintf (stderr, "th-bench: --candidates: at most 16 values of 0 .. 100000\n");
+      return 2;
+    }
+    ks[n_ks++] = (guint) k;
   }
   th_cost_params_init (&bench_params);
   bench_params.wtc = wtc;
