@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 G_DEFINE_QUARK (th-search-error-quark, th_search_error)
 
@@ -84,8 +85,15 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
 
 /* ---- the step ------------------------------------------------------------ */
 
+/* bits of padding on each side of the step's unit bitmap, so that a window of
+ * near predecessors never reads outside it */
+#define TH_STEP_PAD 64
+
 struct _ThStepScratch {
   gint32 *position;   /* [units] index of a unit in the previous column, or -1 */
+  /* bit u + TH_STEP_PAD: unit u is a finite candidate of the previous column. One
+   * load tells a candidate which of its near predecessors to try (usually none). */
+  guint8 *in_prev;
   guint max;
   /* the table's feature layout, copied here so the hot loop inlines it */
   guint n_groups;
@@ -105,6 +113,7 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   s->position = g_new (gint32, MAX (n_units, 1));
   for (guint u = 0; u < n_units; u++)
     s->position[u] = -1;
+  s->in_prev = g_new0 (guint8, ((gsize) n_units + 2 * TH_STEP_PAD) / 8 + 8);
   s->n_groups = th_unit_table_n_groups (table);
   for (guint g = 0; g < s->n_groups; g++)
     s->group_offset[g] = th_unit_table_group_offset (table, g);
@@ -120,6 +129,7 @@ th_step_scratch_free (ThStepScratch *scratch)
   if (!scratch)
     return;
   g_free (scratch->position);
+  g_free (scratch->in_prev);
   g_free (scratch->prev_sequence);
   g_free (scratch->prev_frame);
   g_free (scratch);
@@ -209,6 +219,8 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     s->position[pu] = i;
     s->prev_sequence[i] = pred->sequence;
     s->prev_frame[i] = pred->frame;
+    if (isfinite (prev->acc[i]))
+      s->in_prev[(pu + TH_STEP_PAD) >> 3] |= 1u << ((pu + TH_STEP_PAD) & 7);
   }
 
   for (guint j = 0; j < cur->n; j++) {
@@ -222,17 +234,39 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
      * are stored in recording order, so they are u-near .. u+near. The recorded
      * predecessor u-1 (skip cost 0) goes first: it usually wins, and then bounds
      * the rest. */
-    for (int k = 0; k <= 2 * near; k++) {
-      int d = k == 0 ? -1 : k - 1 - near + (k - 1 - near >= -1);
-      gint64 pu = (gint64) u + d;
-      gint32 i;
-      double c;
-      if (pu < 0 || pu >= n_units || (i = s->position[pu]) < 0 || !isfinite (prev->acc[i]))
-        continue;
-      c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
-      if (c < best) {
-        best = c;
+    if (2 * near + 1 <= 56) {
+      /* the window u-near .. u+near of the bitmap: bit b is d = b - near */
+      guint64 lo = (guint64) u + TH_STEP_PAD - near, window;
+      memcpy (&window, s->in_prev + (lo >> 3), sizeof window);
+      window = (GUINT64_FROM_LE (window) >> (lo & 7)) & ((G_GUINT64_CONSTANT (1) << (2 * near + 1)) - 1);
+      if (window & (G_GUINT64_CONSTANT (1) << (near - 1))) {
+        guint32 i = s->position[u - 1];
+        best = transition (table, params, s, skip_w, prev, i, unit, fu, best);
         best_i = i;
+        window &= ~(G_GUINT64_CONSTANT (1) << (near - 1));
+      }
+      while (window) {
+        guint32 i = s->position[u + __builtin_ctzll (window) - near];
+        double c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
+        window &= window - 1;
+        if (c < best) {
+          best = c;
+          best_i = i;
+        }
+      }
+    } else {
+      for (int k = 0; k <= 2 * near; k++) {
+        int d = k == 0 ? -1 : k - 1 - near + (k - 1 - near >= -1);
+        gint64 pu = (gint64) u + d;
+        gint32 i;
+        double c;
+        if (pu < 0 || pu >= n_units || (i = s->position[pu]) < 0 || !isfinite (prev->acc[i]))
+          continue;
+        c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
+        if (c < best) {
+          best = c;
+          best_i = i;
+        }
       }
     }
     /* Far ones in order of their acc, until even w_p alone cannot beat the best. */
@@ -256,8 +290,11 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     cur->back[j] = best_i;
   }
 
-  for (guint i = 0; i < prev->n; i++)
-    s->position[prev->cand[i].unit] = -1;
+  for (guint i = 0; i < prev->n; i++) {
+    guint32 pu = prev->cand[i].unit;
+    s->position[pu] = -1;
+    s->in_prev[(pu + TH_STEP_PAD) >> 3] = 0;
+  }
   th_column_rank (cur);
 }
 
