@@ -88,6 +88,9 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
 /* bits of padding on each side of the step's unit bitmap, so that a window of
  * near predecessors never reads outside it */
 #define TH_STEP_PAD 64
+/* ranks of the previous column whose features the step packs (th_viterbi_step
+ * rarely tries more far predecessors than these: about three on average) */
+#define TH_STEP_PACKED 16
 
 struct _ThStepScratch {
   gint32 *position;   /* [units] index of a unit in the previous column, or -1 */
@@ -102,6 +105,14 @@ struct _ThStepScratch {
    * skip costs (their ThUnit lie scattered over the table) */
   guint32 *prev_sequence; /* [max] */
   guint32 *prev_frame;    /* [max] */
+  /* The features of the previous column's TH_STEP_PACKED best, transposed in
+   * blocks of four (block b, dimension d: ranks 4b .. 4b+3 side by side): the far
+   * predecessors are tried in rank order, and one block gives the visual costs
+   * of four of them in the instructions of about two. */
+  guint dim;
+  float *packed;          /* [TH_STEP_PACKED * dim] */
+  guint32 packed_index[TH_STEP_PACKED]; /* index in the column of rank r */
+  guint n_packed;
 };
 
 ThStepScratch *
@@ -118,6 +129,8 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   for (guint g = 0; g < s->n_groups; g++)
     s->group_offset[g] = th_unit_table_group_offset (table, g);
   s->group_offset[s->n_groups] = th_unit_table_dim (table);
+  s->dim = th_unit_table_dim (table);
+  s->packed = g_new0 (float, (gsize) TH_STEP_PACKED * MAX (s->dim, 1));
   s->prev_sequence = g_new (guint32, s->max);
   s->prev_frame = g_new (guint32, s->max);
   return s;
@@ -130,6 +143,7 @@ th_step_scratch_free (ThStepScratch *scratch)
     return;
   g_free (scratch->position);
   g_free (scratch->in_prev);
+  g_free (scratch->packed);
   g_free (scratch->prev_sequence);
   g_free (scratch->prev_frame);
   g_free (scratch);
@@ -165,6 +179,57 @@ visual_cost (const ThStepScratch *s, const float *k, const float *a, const float
   return f;
 }
 
+static inline v4sf
+sqrt4 (v4sf x)
+{
+#if defined(__SSE__)
+  return __builtin_ia32_sqrtps (x);
+#else
+  return (v4sf) { sqrtf (x[0]), sqrtf (x[1]), sqrtf (x[2]), sqrtf (x[3]) };
+#endif
+}
+
+/* visual_cost of A against the four feature vectors of a packed block B: the
+ * same operations in the same order per lane, so the same values to the bit. */
+static inline v4sf
+visual_cost_block (const ThStepScratch *s, const float *k, const float *a, const float *b)
+{
+  v4sf f = { 0.f, 0.f, 0.f, 0.f };
+  for (guint g = 0; g < s->n_groups; g++) {
+    guint d = s->group_offset[g], end = s->group_offset[g + 1];
+    v4sf acc[4] = { { 0.f } }, d2;
+    for (; d + 4 <= end; d += 4) {
+      for (guint l = 0; l < 4; l++) {
+        v4sf y, e;
+        __builtin_memcpy (&y, b + (gsize) (d + l) * 4, sizeof y);
+        e = a[d + l] - y;
+        acc[l] += e * e;
+      }
+    }
+    d2 = acc[0] + acc[1] + acc[2] + acc[3];
+    for (; d < end; d++) {
+      v4sf y, e;
+      __builtin_memcpy (&y, b + (gsize) d * 4, sizeof y);
+      e = a[d] - y;
+      d2 += e * e;
+    }
+    f += k[g] * sqrt4 (d2);
+  }
+  return f;
+}
+
+/* Eq. (4) of unit UNIT after index I of the previous column (see th_skip_cost). */
+static inline float
+skip_weight (const ThCostParams *params, const ThStepScratch *s, const float *skip_w, guint32 i,
+             const ThUnit *unit)
+{
+  gint64 step;
+  if (s->prev_sequence[i] != unit->sequence)
+    return skip_w[params->p];
+  step = (gint64) unit->frame - (gint64) s->prev_frame[i];
+  return step == 1 ? 0.f : skip_w[step == 0 ? 1 : step == -1 ? 2 : MIN ((guint64) ABS (step), params->p)];
+}
+
 /* Cost of reaching unit U (features FU) from index I of PREV, or INFINITY as soon
  * as it is clear that it cannot beat BEST (the skip cost is cheaper to get than
  * the visual cost, so it goes first). */
@@ -173,17 +238,8 @@ transition (const ThUnitTable *table, const ThCostParams *params, const ThStepSc
             const float *skip_w, const ThColumn *prev, guint32 i, const ThUnit *unit,
             const float *fu, double best)
 {
-  double c;
-  float g;
+  double c = prev->acc[i] + (double) params->wcc * params->wccg * skip_weight (params, s, skip_w, i, unit);
 
-  /* eq. (4) from the weights table (see th_skip_cost) */
-  if (s->prev_sequence[i] != unit->sequence) {
-    g = skip_w[params->p];
-  } else {
-    gint64 step = (gint64) unit->frame - (gint64) s->prev_frame[i];
-    g = step == 1 ? 0.f : skip_w[step == 0 ? 1 : step == -1 ? 2 : MIN ((guint64) ABS (step), params->p)];
-  }
-  c = prev->acc[i] + (double) params->wcc * params->wccg * g;
   if (c >= best)
     return INFINITY;
   return c + (double) params->wcc * params->wccf
@@ -221,6 +277,15 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     s->prev_frame[i] = pred->frame;
     if (isfinite (prev->acc[i]))
       s->in_prev[(pu + TH_STEP_PAD) >> 3] |= 1u << ((pu + TH_STEP_PAD) & 7);
+  }
+  s->n_packed = MIN (prev->n_ranked, TH_STEP_PACKED);
+  for (guint r = 0; r < s->n_packed; r++) {
+    guint32 i = th_column_ranked (prev, r);
+    const float *pf = th_unit_table_features_fast (table, prev->cand[i].unit);
+    float *block = s->packed + (gsize) (r / 4) * s->dim * 4 + r % 4;
+    s->packed_index[r] = i;
+    for (guint d = 0; d < s->dim; d++)
+      block[(gsize) d * 4] = pf[d];
   }
 
   for (guint j = 0; j < cur->n; j++) {
@@ -269,22 +334,49 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
         }
       }
     }
-    /* Far ones in order of their acc, until even w_p alone cannot beat the best. */
-    for (guint r = 0; r < prev->n_ranked; r++) {
-      guint32 i = th_column_ranked (prev, r);
-      double c;
-      if (prev->acc[i] + far_skip >= best)
-        break;
-      /* done above; every other unit is at least p frames away (frame numbers
-       * grow at least as fast as the index) or in another sentence */
-      if (ABS ((gint64) prev->cand[i].unit - (gint64) u) <= near)
-        continue;
-      c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
-      if (c < best) {
-        best = c;
-        best_i = i;
+    /* Far ones in order of their acc, until even w_p alone cannot beat the best:
+     * the packed ranks four at a time, then the rest one by one. Every unit that
+     * is not near is at least p frames away (frame numbers grow at least as fast
+     * as the index) or in another sentence. */
+    {
+      guint r = 0;
+      for (; r < s->n_packed; r += 4) {
+        v4sf f4;
+        if (prev->acc[s->packed_index[r]] + far_skip >= best)
+          goto tried;
+        f4 = visual_cost_block (s, params->k, fu, s->packed + (gsize) (r / 4) * s->dim * 4);
+        for (guint l = 0; l < 4 && r + l < s->n_packed; l++) {
+          guint32 i = s->packed_index[r + l];
+          double c;
+          if (prev->acc[i] + far_skip >= best)
+            goto tried;
+          if (ABS ((gint64) prev->cand[i].unit - (gint64) u) <= near)
+            continue;
+          c = prev->acc[i] + (double) params->wcc * params->wccg * skip_weight (params, s, skip_w, i, unit);
+          if (c >= best)
+            continue;
+          c += (double) params->wcc * params->wccf * f4[l];
+          if (c < best) {
+            best = c;
+            best_i = i;
+          }
+        }
+      }
+      for (; r < prev->n_ranked; r++) {
+        guint32 i = th_column_ranked (prev, r);
+        double c;
+        if (prev->acc[i] + far_skip >= best)
+          break;
+        if (ABS ((gint64) prev->cand[i].unit - (gint64) u) <= near)
+          continue;
+        c = transition (table, params, s, skip_w, prev, i, unit, fu, best);
+        if (c < best) {
+          best = c;
+          best_i = i;
+        }
       }
     }
+  tried:
     cur->acc[j] = (double) params->wtc * cur->cand[j].tc
                   + (double) params->wtraj * cur->cand[j].tj + best;
     cur->back[j] = best_i;
