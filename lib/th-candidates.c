@@ -180,17 +180,49 @@ continuation_less (const ThContinuation *x, const ThContinuation *y)
 }
 
 static void
+sift_continuation (ThContinuation *c, guint i, guint n)
+{
+  for (;;) {
+    guint l = 2 * i + 1, top = i;
+    ThContinuation t;
+    if (l < n && continuation_less (&c[top], &c[l]))
+      top = l;
+    if (l + 1 < n && continuation_less (&c[top], &c[l + 1]))
+      top = l + 1;
+    if (top == i)
+      return;
+    t = c[i];
+    c[i] = c[top];
+    c[top] = t;
+    i = top;
+  }
+}
+
+static void
 sort_continuations (ThContinuation *c, guint n)
 {
-  /* insertion sort: a few dozen entries */
-  for (guint i = 1; i < n; i++) {
-    ThContinuation x = c[i];
-    guint j = i;
-    while (j > 0 && continuation_less (&x, &c[j - 1])) {
-      c[j] = c[j - 1];
-      j--;
+  if (n <= 32) {
+    /* insertion sort: a few dozen entries */
+    for (guint i = 1; i < n; i++) {
+      ThContinuation x = c[i];
+      guint j = i;
+      while (j > 0 && continuation_less (&x, &c[j - 1])) {
+        c[j] = c[j - 1];
+        j--;
+      }
+      c[j] = x;
     }
-    c[j] = x;
+    return;
+  }
+  /* heapsort: at K = 400 there are hundreds, and insertion sort took half the
+   * selector's time */
+  for (guint i = n / 2; i-- > 0;)
+    sift_continuation (c, i, n);
+  for (guint end = n; end-- > 1;) {
+    ThContinuation t = c[0];
+    c[0] = c[end];
+    c[end] = t;
+    sift_continuation (c, 0, end);
   }
 }
 

@@ -379,6 +379,101 @@ START_TEST (test_selector_matches_reference)
 }
 END_TEST
 
+static int
+unit_order_cmp (gconstpointer a, gconstpointer b)
+{
+  const ThCandidate *x = a, *y = b;
+  return (x->unit > y->unit) - (x->unit < y->unit);
+}
+
+/* The selection by contexts (th-candidates-index.h) on a random speech-like
+ * table, where hundreds of units share a context and so tie at the pruning
+ * threshold: the same K units as the K smallest by (th_target_cost, unit) over
+ * the whole viseme, and the same continuations as
+ * th_candidates_add_continuations from the same previous column. */
+START_TEST (test_selector_contexts_match_reference)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (20000, 5);
+  g_autofree guint8 *targets = th_random_targets (80, 6);
+  ThCostParams p;
+  ThCandidateSelector *sel;
+  ThStepScratch *scratch;
+  ThColumn cols[2];
+  g_autofree ThCandidate *ref = NULL;
+  g_autofree ThContinuation *work = NULL;
+  g_autofree guint8 *marked = NULL;
+  float v[TH_CONTEXT_LEN];
+  const guint k = 50;
+  guint max, ties = 0;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  th_target_weights (&p, v);
+  sel = th_candidate_selector_new (t, &p, k);
+  max = th_candidate_selector_capacity (sel);
+  scratch = th_step_scratch_new (t, max);
+  ref = g_new (ThCandidate, th_unit_table_size (t));
+  work = g_new (ThContinuation, max);
+  marked = g_new0 (guint8, th_unit_table_size (t));
+  for (guint c = 0; c < 2; c++) {
+    cols[c].cand = g_new (ThCandidate, max);
+    cols[c].acc = g_new (double, max);
+    cols[c].back = g_new (gint32, max);
+    cols[c].order = g_new (guint32, max);
+    cols[c].heap = g_new (guint32, max);
+  }
+  for (guint i = 0; i < 80; i++) {
+    ThColumn *cur = &cols[i % 2], *prev = i > 0 ? &cols[(i + 1) % 2] : NULL;
+    guint8 window[TH_CONTEXT_LEN];
+    const guint32 *units;
+    guint n, m;
+    ThViseme vis;
+
+    th_target_window (targets, 80, i, p.n, window);
+    vis = th_candidates_viseme (t, th_phoneme_viseme (window[p.n]));
+    units = th_unit_table_viseme_units (t, vis, &n);
+    for (guint j = 0; j < n; j++)
+      ref[j] = (ThCandidate) { units[j], th_target_cost (&p, window, th_unit_table_unit (t, units[j])), 0.f };
+    qsort (ref, n, sizeof *ref, candidate_cmp);
+    ck_assert_uint_gt (n, k);
+    if (ref[k].tc == ref[k - 1].tc)
+      ties++;
+    m = k;
+    for (guint j = 0; j < m; j++)
+      marked[ref[j].unit] = 1;
+    if (prev)
+      m = th_candidates_add_continuations (t, &p, v, window, NULL, vis, prev, k, marked, work, ref, m);
+    for (guint j = 0; j < m; j++)
+      marked[ref[j].unit] = 0;
+
+    cur->n = th_candidate_selector_select (sel, window, NULL, prev, cur->cand);
+    ck_assert_uint_eq (cur->n, m);
+    /* the step needs them in the selector's order: compare sorted copies */
+    {
+      g_autofree ThCandidate *got = g_memdup2 (cur->cand, m * sizeof *got);
+      qsort (got, m, sizeof *got, unit_order_cmp);
+      qsort (ref, m, sizeof *ref, unit_order_cmp);
+      for (guint j = 0; j < m; j++) {
+        ck_assert_uint_eq (got[j].unit, ref[j].unit);
+        ck_assert (got[j].tc == ref[j].tc);
+      }
+    }
+    th_viterbi_step (t, &p, prev, cur, scratch);
+  }
+  /* the case this is about: the K-th and the next unit cost the same */
+  ck_assert_uint_gt (ties, 20);
+  for (guint c = 0; c < 2; c++) {
+    g_free (cols[c].cand);
+    g_free (cols[c].acc);
+    g_free (cols[c].back);
+    g_free (cols[c].order);
+    g_free (cols[c].heap);
+  }
+  th_step_scratch_free (scratch);
+  th_candidate_selector_free (sel);
+}
+END_TEST
+
 /* th_viterbi_step against every transition scored with th_visual_cost and
  * th_skip_cost, for group layouts of whole vectors, with remainders (GRID's
  * 20, 3, 1) and of more than four groups. */
@@ -498,6 +593,7 @@ viterbi_suite (void)
   tcase_add_test (tc, test_viseme_fallback);
   tcase_add_test (tc, test_errors);
   tcase_add_test (tc, test_selector_matches_reference);
+  tcase_add_test (tc, test_selector_contexts_match_reference);
   tcase_add_test (tc, test_step_matches_reference);
   tcase_add_test (tc, test_forced_decisions_quality);
   suite_add_tcase (s, tc);
