@@ -103,7 +103,7 @@ typedef struct {
 
 /* The kernel at source position POS (in sample indices: pixel centre i is at
  * i), stretched by STRETCH >= 1. */
-static void
+static inline __attribute__ ((always_inline)) void
 taps_at (ThWarpKernel kernel, const float *lanczos, float radius, float stretch, float pos,
          Taps *t)
 {
@@ -157,51 +157,147 @@ color_apply4 (const ColorMatrix4 *m4, const float rgb[3], float out[3])
   memcpy (out, &v, 3 * sizeof (float));
 }
 
-/* Each pixel on its own: any affine placement. */
+/* One pixel of the general warp: the image sampled at (U, V) (sample indices)
+ * with the taps of taps_at and the sums of the straightforward loops (a tap of
+ * weight 0 adds an exact 0, so none is skipped), the three components in the
+ * lanes of one vector. Inlined with KERNEL and STRETCH known, so that the
+ * taps' loops unroll. */
+static inline __attribute__ ((always_inline)) void
+general_pixel (const Vec4 *img, guint mw, guint mh, ThWarpKernel kernel, const float *lanczos,
+               float stretch, float u, float v, const ColorMatrix4 *m4, float *out)
+{
+  float radius = kernel_radius (kernel);
+  guint xo[MAX_TAPS];
+  Vec4 acc = { 0.f, 0.f, 0.f, 0.f };
+  Taps tx, ty;
+
+  taps_at (kernel, lanczos, radius, stretch, u, &tx);
+  taps_at (kernel, lanczos, radius, stretch, v, &ty);
+  for (guint c = 0; c < tx.n; c++)
+    xo[c] = (guint) clampi (tx.first + (gint) c, (gint) mw - 1);
+  for (guint r = 0; r < ty.n; r++) {
+    const Vec4 *row = img + (gsize) clampi (ty.first + (gint) r, (gint) mh - 1) * mw;
+    Vec4 h = { 0.f, 0.f, 0.f, 0.f };
+    for (guint c = 0; c < tx.n; c++)
+      h += tx.w[c] * row[xo[c]];
+    acc += ty.w[r] * h;
+  }
+  {
+    float rgb[4];
+    memcpy (rgb, &acc, sizeof (rgb));
+    color_apply4 (m4, rgb, out);
+  }
+}
+
+typedef gint32 Vec4i __attribute__ ((vector_size (16)));
+
+/* taps_at for bicubic, unstretched (4 taps), the weights in one vector: each
+ * lane computes weight ()'s branch for its distance, the sum is taken in
+ * taps_at's order, the division is the same per lane. */
+static inline __attribute__ ((always_inline)) Vec4
+bicubic_taps4 (float pos, gint *first)
+{
+  gint f = (gint) floorf (pos - 2.f) + 1;
+  Vec4i k = (Vec4i) { f, f + 1, f + 2, f + 3 };
+  Vec4 x = __builtin_convertvector (k, Vec4) - pos, sum4;
+  Vec4 near, far, w;
+  float sum;
+
+  x = (Vec4) ((Vec4i) x & 0x7fffffff); /* fabsf */
+  near = (1.5f * x - 2.5f) * x * x + 1.f;
+  far = ((-0.5f * x + 2.5f) * x - 4.f) * x + 2.f;
+  w = (Vec4) (((Vec4i) near & (x < 1.f)) | ((Vec4i) far & ((x >= 1.f) & (x < 2.f))));
+  sum4 = w;
+  sum = 0.f + sum4[0];
+  sum += sum4[1];
+  sum += sum4[2];
+  sum += sum4[3];
+  if (sum != 0.f && sum != 1.f)
+    w = w / sum;
+  *first = f;
+  return w;
+}
+
+/* general_pixel for bicubic, unstretched: the same sums. */
+static inline __attribute__ ((always_inline)) void
+bicubic_pixel (const Vec4 *img, guint mw, guint mh, float u, float v, const ColorMatrix4 *m4,
+               float *out)
+{
+  gint fx, fy;
+  Vec4 wx = bicubic_taps4 (u, &fx), wy = bicubic_taps4 (v, &fy), acc = { 0.f, 0.f, 0.f, 0.f };
+  guint xo[4];
+  float rgb[4];
+
+  for (guint c = 0; c < 4; c++)
+    xo[c] = (guint) clampi (fx + (gint) c, (gint) mw - 1);
+  for (guint r = 0; r < 4; r++) {
+    const Vec4 *row = img + (gsize) clampi (fy + (gint) r, (gint) mh - 1) * mw;
+    Vec4 h = { 0.f, 0.f, 0.f, 0.f };
+    h += wx[0] * row[xo[0]];
+    h += wx[1] * row[xo[1]];
+    h += wx[2] * row[xo[2]];
+    h += wx[3] * row[xo[3]];
+    acc += wy[r] * h;
+  }
+  memcpy (rgb, &acc, sizeof (rgb));
+  color_apply4 (m4, rgb, out);
+}
+
+static inline __attribute__ ((always_inline)) void
+general_rows (ThPatch *p, const Vec4 *img, guint mw, guint mh, const float affine[6],
+              const double inv[4], ThWarpKernel kernel, const float *lanczos, float stretch,
+              const ColorMatrix4 *m4)
+{
+  for (gint j = 0; j < p->h; j++) {
+    double Y = p->y0 + j + 0.5 - affine[5];
+    gint lo, hi;
+    th_patch_row_span (p, j, &lo, &hi);
+    for (gint i = lo; i < hi; i++) {
+      gsize k = (gsize) j * p->w + i;
+      double X = p->x0 + i + 0.5 - affine[2];
+      float u, v;
+
+      if (p->alpha[k] <= 0.f)
+        continue;
+      /* pixel centres of the image at integer + 0.5 */
+      u = (float) (inv[0] * X + inv[1] * Y) - 0.5f;
+      v = (float) (inv[2] * X + inv[3] * Y) - 0.5f;
+      if (kernel == TH_WARP_BICUBIC && stretch == 1.f)
+        bicubic_pixel (img, mw, mh, u, v, m4, p->val + k * 3);
+      else
+        general_pixel (img, mw, mh, kernel, lanczos, stretch, u, v, m4, p->val + k * 3);
+    }
+  }
+}
+
+/* Each pixel on its own: any affine placement. The image is read as floats,
+ * a vector per pixel (each is read by up to taps^2 patch pixels). */
 static void
 warp_general (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
               const double inv[4], ThWarpKernel kernel, const ThColorTransform *ct)
 {
   const float *lanczos = kernel == TH_WARP_LANCZOS3 ? lanczos_table () : NULL;
-  float radius = kernel_radius (kernel);
   float stretch = stretch_of (sqrt (fabs ((double) affine[0] * affine[4]
                                           - (double) affine[1] * affine[3])));
-  Taps tx, ty;
+  gsize n_px = (gsize) mw * mh;
+  Vec4 *img = g_new (Vec4, n_px);
+  ColorMatrix4 m4;
 
-  for (gint j = 0; j < p->h; j++) {
-    double Y = p->y0 + j + 0.5 - affine[5];
-    for (gint i = 0; i < p->w; i++) {
-      gsize k = (gsize) j * p->w + i;
-      double X = p->x0 + i + 0.5 - affine[2];
-      float acc[3] = { 0.f, 0.f, 0.f };
-
-      if (p->alpha[k] <= 0.f)
-        continue;
-      /* pixel centres of the image at integer + 0.5 */
-      taps_at (kernel, lanczos, radius, stretch, (float) (inv[0] * X + inv[1] * Y) - 0.5f, &tx);
-      taps_at (kernel, lanczos, radius, stretch, (float) (inv[2] * X + inv[3] * Y) - 0.5f, &ty);
-      for (guint r = 0; r < ty.n; r++) {
-        const guint8 *row;
-        float h[3] = { 0.f, 0.f, 0.f };
-        if (ty.w[r] == 0.f)
-          continue;
-        row = rgb + (gsize) clampi (ty.first + (gint) r, (gint) mh - 1) * mw * 3;
-        for (guint c = 0; c < tx.n; c++) {
-          const guint8 *s;
-          if (tx.w[c] == 0.f)
-            continue;
-          s = row + (gsize) clampi (tx.first + (gint) c, (gint) mw - 1) * 3;
-          h[0] += tx.w[c] * s[0];
-          h[1] += tx.w[c] * s[1];
-          h[2] += tx.w[c] * s[2];
-        }
-        acc[0] += ty.w[r] * h[0];
-        acc[1] += ty.w[r] * h[1];
-        acc[2] += ty.w[r] * h[2];
-      }
-      th_color_transform_apply (ct, acc, p->val + k * 3);
-    }
-  }
+  for (gsize q = 0; q < n_px; q++)
+    img[q] = (Vec4) { rgb[q * 3], rgb[q * 3 + 1], rgb[q * 3 + 2], 0.f };
+  color_matrix4 (ct, &m4);
+  /* the common cases with the kernel (and an unstretched one) as constants */
+  if (kernel == TH_WARP_BICUBIC && stretch == 1.f)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, 1.f, &m4);
+  else if (kernel == TH_WARP_BICUBIC)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, &m4);
+  else if (kernel == TH_WARP_BILINEAR && stretch == 1.f)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BILINEAR, NULL, 1.f, &m4);
+  else if (kernel == TH_WARP_LANCZOS3 && stretch == 1.f)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_LANCZOS3, lanczos, 1.f, &m4);
+  else
+    general_rows (p, img, mw, mh, affine, inv, kernel, lanczos, stretch, &m4);
+  g_free (img);
 }
 
 /* No rotation: the same kernel applied to rows, then columns. */

@@ -279,6 +279,115 @@ START_TEST (test_singular)
 }
 END_TEST
 
+/* The general warp as straightforward loops (the code it was before it was
+ * made fast): the fast one must give the same floats, bit for bit. */
+static void
+reference_taps (ThWarpKernel kernel, float radius, float stretch, float pos, gint *first,
+                guint *n, float w[48])
+{
+  float reach = radius * stretch, sum = 0.f;
+
+  *first = (gint) floorf (pos - reach) + 1;
+  *n = MIN ((guint) (2.f * ceilf (reach)), 48u);
+  for (guint k = 0; k < *n; k++) {
+    w[k] = th_warp_kernel_weight (kernel, (*first + (gint) k - pos) / stretch);
+    sum += w[k];
+  }
+  if (sum != 0.f && sum != 1.f)
+    for (guint k = 0; k < *n; k++)
+      w[k] /= sum;
+}
+
+static void
+reference_general (ThPatch *p, const guint8 *rgb, const float a[6], ThWarpKernel kernel,
+                   const ThColorTransform *ct)
+{
+  double det = (double) a[0] * a[4] - (double) a[1] * a[3], scale = sqrt (fabs (det));
+  double inv[4] = { a[4] / det, -a[1] / det, -a[3] / det, a[0] / det };
+  float radius = kernel == TH_WARP_BILINEAR ? 1.f : kernel == TH_WARP_BICUBIC ? 2.f : 3.f;
+  float stretch = (float) MIN (scale > 0 && scale < 1.0 ? 1.0 / scale : 1.0, 8.0);
+
+  for (gint j = 0; j < p->h; j++)
+    for (gint i = 0; i < p->w; i++) {
+      gsize k = (gsize) j * p->w + i;
+      double X = p->x0 + i + 0.5 - a[2], Y = p->y0 + j + 0.5 - a[5];
+      float acc[3] = { 0.f, 0.f, 0.f }, wx[48], wy[48];
+      gint fx, fy;
+      guint nx, ny;
+      if (p->alpha[k] <= 0.f)
+        continue;
+      reference_taps (kernel, radius, stretch, (float) (inv[0] * X + inv[1] * Y) - 0.5f, &fx,
+                      &nx, wx);
+      reference_taps (kernel, radius, stretch, (float) (inv[2] * X + inv[3] * Y) - 0.5f, &fy,
+                      &ny, wy);
+      for (guint r = 0; r < ny; r++) {
+        const guint8 *row = rgb + (gsize) CLAMP (fy + (gint) r, 0, MH - 1) * MW * 3;
+        float h[3] = { 0.f, 0.f, 0.f };
+        if (wy[r] == 0.f)
+          continue;
+        for (guint c = 0; c < nx; c++) {
+          const guint8 *s = row + (gsize) CLAMP (fx + (gint) c, 0, MW - 1) * 3;
+          if (wx[c] == 0.f)
+            continue;
+          h[0] += wx[c] * s[0];
+          h[1] += wx[c] * s[1];
+          h[2] += wx[c] * s[2];
+        }
+        acc[0] += wy[r] * h[0];
+        acc[1] += wy[r] * h[1];
+        acc[2] += wy[r] * h[2];
+      }
+      th_color_transform_apply (ct, acc, p->val + k * 3);
+    }
+}
+
+START_TEST (test_general_matches_reference)
+{
+  static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
+  /* turned placements (the general path) shrinking, near 1:1 and enlarging, some
+   * partly out of the frame (the image's edge pixels repeated) */
+  static const double turns[][4] = {
+    { 0.4, 10, 60.3, 50.7 }, { 0.93, -3, 41.1, 30.2 }, { 1.0, 2.5, 20.5, 10.5 },
+    { 1.37, 7, 50.25, 40.75 }, { 2.2, -25, 30.6, 20.4 }, { 1.6, 40, -30.3, -12.8 },
+  };
+  g_autofree guint8 *img = image_new (noise);
+  guint compared = 0;
+
+  for (guint t = 0; t < G_N_ELEMENTS (turns); t++)
+    for (guint k = 0; k < G_N_ELEMENTS (kernels); k++)
+      for (guint y = 0; y < 2; y++) {
+        double c = cos (turns[t][1] * G_PI / 180) * turns[t][0];
+        double s = sin (turns[t][1] * G_PI / 180) * turns[t][0];
+        const float a[6] = { (float) c, (float) -s, (float) turns[t][2],
+                             (float) s, (float) c, (float) turns[t][3] };
+        ThColorTransform ct;
+        ThPatch p, q;
+        if (y)
+          th_color_transform_ycbcr (&ct, 0.299, 0.114, offset, scale);
+        else
+          th_color_transform_identity (&ct);
+        th_patch_init (&p);
+        th_patch_init (&q);
+        ck_assert (th_patch_place (&p, a, MW, MH, 160, 120, 2.f, 2));
+        ck_assert (th_patch_place (&q, a, MW, MH, 160, 120, 2.f, 2));
+        ck_assert (th_warp_patch (&p, img, MW, MH, a, kernels[k], &ct));
+        reference_general (&q, img, a, kernels[k], &ct);
+        for (gsize i = 0; i < (gsize) p.w * p.h; i++)
+          if (p.alpha[i] > 0.f) {
+            ck_assert_msg (memcmp (p.val + i * 3, q.val + i * 3, 3 * sizeof (float)) == 0,
+                           "%s, placement %u, pixel %" G_GSIZE_FORMAT ": %.9g %.9g %.9g "
+                           "against %.9g %.9g %.9g", th_warp_kernel_name (kernels[k]), t, i,
+                           p.val[i * 3], p.val[i * 3 + 1], p.val[i * 3 + 2], q.val[i * 3],
+                           q.val[i * 3 + 1], q.val[i * 3 + 2]);
+            compared++;
+          }
+        th_patch_clear (&p);
+        th_patch_clear (&q);
+      }
+  ck_assert_uint_gt (compared, 20000);
+}
+END_TEST
+
 static Suite *
 warp_suite (void)
 {
@@ -292,6 +401,7 @@ warp_suite (void)
   tcase_add_test (tc, test_shrink_no_alias);
   tcase_add_test (tc, test_ycbcr);
   tcase_add_test (tc, test_singular);
+  tcase_add_test (tc, test_general_matches_reference);
   suite_add_tcase (s, tc);
   return s;
 }
