@@ -58,6 +58,14 @@ lib_sources += files('th-atomic-file.c')
 # mp4mux 1.22's Opus header (dOps) rewritten as the spec has it, in a file or a moov box
 lib_sources += files('th-mp4-opus.c')
 lib_deps += zlib_dep
+# the images' inflate through libdeflate where it is found (twice zlib's speed)
+libdeflate_dep = dependency('libdeflate', required : false)
+if libdeflate_dep.found()
+  lib_deps += libdeflate_dep
+  lib_c_args = ['-DTH_HAVE_LIBDEFLATE=1']
+else
+  lib_c_args = []
+endif
 
 # mouth features of the analysis: PCA texture parameters, measured geometry
 lib_sources += files('th-mouth-features.c')
@@ -75,6 +83,7 @@ lib_sources += files('th-realism.c', 'th-classifier.c')
 
 th_lib = static_library('talkinghead', lib_sources,
   dependencies : lib_deps,
+  c_args : lib_c_args,
   include_directories : config_inc,
   # the search's inner loops gain 10-15% from -O3 (th-bench)
   override_options : ['optimization=3'],

@@ -3,7 +3,11 @@
 #include "th-db-image.h"
 
 #include <stdlib.h>
+#include <string.h>
 #include <zlib.h>
+#ifdef TH_HAVE_LIBDEFLATE
+#include <libdeflate.h>
+#endif
 
 #include "th-db.h"
 #include "th-db-format.h"
@@ -96,6 +100,82 @@ th_db_image_compress (const guint8 *rgb, guint width, guint height, int level)
   return g_bytes_new_take (g_realloc (out, out_len), out_len);
 }
 
+/* Paeth's predictor without branches (the bytes of a natural image take its
+ * three outcomes unpredictably): p = a + b - c, so |p - a| = |b - c|,
+ * |p - b| = |a - c|, |p - c| = |a + b - 2c|; ties to a, then b, as paeth (). */
+static inline guint
+paeth_select (guint a, guint b, guint c)
+{
+  int pa = abs ((int) b - (int) c), pb = abs ((int) a - (int) c);
+  int pc = abs ((int) a + (int) b - 2 * (int) c);
+  guint bc = pb <= pc ? b : c;
+  return pa <= pb && pa <= pc ? a : bc;
+}
+
+/* PNG's reconstruction of one row of STRIDE bytes: SRC filtered with TYPE
+ * (0-4), PREV the row above (NULL for the first: zeros). The first pixel (no
+ * left neighbour) apart, so that the loops test nothing per byte. */
+static void
+unfilter_row (int type, const guint8 *src, guint8 *row, const guint8 *prev, gsize stride)
+{
+  gsize first = MIN (stride, (gsize) BPP);
+
+  switch (type) {
+    case 0:
+      memcpy (row, src, stride);
+      return;
+    case 1:
+      memcpy (row, src, first);
+      for (gsize i = BPP; i < stride; i++)
+        row[i] = (guint8) (src[i] + row[i - BPP]);
+      return;
+    case 2:
+      if (!prev) {
+        memcpy (row, src, stride);
+        return;
+      }
+      for (gsize i = 0; i < stride; i++)
+        row[i] = (guint8) (src[i] + prev[i]);
+      return;
+    case 3:
+      if (!prev) {
+        memcpy (row, src, first);
+        for (gsize i = BPP; i < stride; i++)
+          row[i] = (guint8) (src[i] + row[i - BPP] / 2);
+        return;
+      }
+      for (gsize i = 0; i < first; i++)
+        row[i] = (guint8) (src[i] + prev[i] / 2);
+      for (gsize i = BPP; i < stride; i++)
+        row[i] = (guint8) (src[i] + ((guint) row[i - BPP] + prev[i]) / 2);
+      return;
+    case 4:
+      if (!prev) {
+        /* b = c = 0: the predictor is a (Sub) */
+        memcpy (row, src, first);
+        for (gsize i = BPP; i < stride; i++)
+          row[i] = (guint8) (src[i] + row[i - BPP]);
+        return;
+      }
+      /* a = c = 0 for the first pixel: the predictor is b (Up) */
+      for (gsize i = 0; i < first; i++)
+        row[i] = (guint8) (src[i] + prev[i]);
+      /* a pixel's three bytes at a time: three independent chains */
+      {
+        gsize i = BPP;
+        for (; i + BPP <= stride; i += BPP)
+          for (guint k = 0; k < BPP; k++)
+            row[i + k] = (guint8) (src[i + k] + paeth_select (row[i + k - BPP], prev[i + k],
+                                                              prev[i + k - BPP]));
+        for (; i < stride; i++)
+          row[i] = (guint8) (src[i] + paeth_select (row[i - BPP], prev[i], prev[i - BPP]));
+      }
+      return;
+    default:
+      g_assert_not_reached ();
+  }
+}
+
 gboolean
 th_db_image_decode (const guint8 *data, gsize size, guint width, guint height,
                     guint8 *rgb_out, GError **error)
@@ -114,6 +194,32 @@ th_db_image_decode (const guint8 *data, gsize size, guint width, guint height,
     return FALSE;
   }
   filtered = g_malloc (filtered_len);
+#ifdef TH_HAVE_LIBDEFLATE
+  {
+    /* libdeflate inflates a whole buffer about twice as fast as zlib (the
+     * background frames of a speaker are decoded on every run of th-say) */
+    struct libdeflate_decompressor *d = libdeflate_alloc_decompressor ();
+    size_t in_done = 0, out_done = 0;
+    enum libdeflate_result r = d ? libdeflate_zlib_decompress_ex (d, data, size, filtered,
+                                                                filtered_len, &in_done,
+                                                                &out_done)
+                                 : LIBDEFLATE_INSUFFICIENT_SPACE;
+    libdeflate_free_decompressor (d);
+    if (!d || r != LIBDEFLATE_SUCCESS || out_done != filtered_len || in_done != size) {
+      g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_CORRUPT,
+                   "compressed image does not decode to %ux%u pixels (%s)", width, height,
+                   !d ? "out of memory"
+                   : r == LIBDEFLATE_BAD_DATA ? "invalid or truncated deflate data"
+                   : r == LIBDEFLATE_SHORT_OUTPUT ? "too few rows"
+                   : r == LIBDEFLATE_INSUFFICIENT_SPACE ? "too much data"
+                   : r != LIBDEFLATE_SUCCESS ? "libdeflate error" : "bytes after the stream");
+      return FALSE;
+    }
+  }
+  (void) ret;
+  (void) in_len;
+  (void) out_len;
+#else
   ret = uncompress2 (filtered, &out_len, data, &in_len);
   if (ret != Z_OK || out_len != filtered_len || in_len != size) {
     g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_CORRUPT,
@@ -124,42 +230,17 @@ th_db_image_decode (const guint8 *data, gsize size, guint width, guint height,
                  : out_len != filtered_len ? "too few rows" : "bytes after the stream");
     return FALSE;
   }
+#endif
   for (guint y = 0; y < height; y++) {
     const guint8 *src = filtered + y * (stride + 1);
     guint8 *row = rgb_out + y * stride;
-    const guint8 *prev = y > 0 ? row - stride : NULL;
     int type = src[0];
-    src++;
-    switch (type) {
-      case 0:
-        memcpy (row, src, stride);
-        break;
-      case 1:
-        for (gsize i = 0; i < stride; i++)
-          row[i] = (guint8) (src[i] + (i >= BPP ? row[i - BPP] : 0));
-        break;
-      case 2:
-        for (gsize i = 0; i < stride; i++)
-          row[i] = (guint8) (src[i] + (prev ? prev[i] : 0));
-        break;
-      case 3:
-        for (gsize i = 0; i < stride; i++) {
-          guint a = i >= BPP ? row[i - BPP] : 0, b = prev ? prev[i] : 0;
-          row[i] = (guint8) (src[i] + (a + b) / 2);
-        }
-        break;
-      case 4:
-        for (gsize i = 0; i < stride; i++) {
-          guint8 a = i >= BPP ? row[i - BPP] : 0, b = prev ? prev[i] : 0;
-          guint8 c = prev && i >= BPP ? prev[i - BPP] : 0;
-          row[i] = (guint8) (src[i] + paeth (a, b, c));
-        }
-        break;
-      default:
-        g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_CORRUPT,
-                     "compressed image row %u has filter type %d (0-4 allowed)", y, type);
-        return FALSE;
+    if (type > 4) {
+      g_set_error (error, TH_DB_ERROR, TH_DB_ERROR_CORRUPT,
+                   "compressed image row %u has filter type %d (0-4 allowed)", y, type);
+      return FALSE;
     }
+    unfilter_row (type, src + 1, row, y > 0 ? row - stride : NULL, stride);
   }
   return TRUE;
 }

@@ -4,7 +4,9 @@
  * forged counts and offsets) that must give errors, never crashes. */
 #include <glib/gstdio.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+#include <zlib.h>
 
 #include "th-check.h"
 #include "th-db.h"
@@ -815,6 +817,63 @@ START_TEST (test_image_codec)
 }
 END_TEST
 
+/* PNG's filter of one row (type 0-4) as the PNG specification defines it,
+ * the bytes of the pixel to the left and of the row above 0 where there are none. */
+static void
+png_filter_row (int type, const guint8 *row, const guint8 *prev, gsize n, guint8 *out)
+{
+  for (gsize i = 0; i < n; i++) {
+    int a = i >= 3 ? row[i - 3] : 0, b = prev ? prev[i] : 0;
+    int c = prev && i >= 3 ? prev[i - 3] : 0, p = a + b - c, pred = 0;
+    int pa = abs (p - a), pb = abs (p - b), pc = abs (p - c);
+    switch (type) {
+      case 1: pred = a; break;
+      case 2: pred = b; break;
+      case 3: pred = (a + b) / 2; break;
+      case 4: pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c; break;
+      default: break;
+    }
+    out[i] = (guint8) (row[i] - pred);
+  }
+}
+
+/* Rows filtered with every type by the definition (the first row too, where
+ * the row above is all zeros), deflated: the decoder gives the image back. */
+START_TEST (test_image_filters)
+{
+  static const guint sizes[][2] = { { 1, 6 }, { 2, 7 }, { 33, 11 }, { 640, 10 } };
+  GRand *rand = g_rand_new_with_seed (5);
+
+  for (guint s = 0; s < G_N_ELEMENTS (sizes); s++)
+    for (int first = 0; first <= 4; first++) {
+      guint w = sizes[s][0], h = sizes[s][1];
+      gsize stride = (gsize) w * 3, flen = (gsize) h * (stride + 1);
+      g_autofree guint8 *rgb = g_malloc (stride * h), *out = g_malloc (stride * h);
+      g_autofree guint8 *filtered = g_malloc (flen), *z = NULL;
+      uLongf zlen = compressBound (flen);
+      for (gsize j = 0; j < stride * h; j++)
+        /* smooth with noise: the predictors' three outcomes all occur */
+        rgb[j] = (guint8) (j % stride / 3 * 2 + j / stride * 5 + g_rand_int_range (rand, 0, 24));
+      for (guint y = 0; y < h; y++) {
+        int type = (int) ((first + y) % 5);
+        filtered[y * (stride + 1)] = (guint8) type;
+        png_filter_row (type, rgb + y * stride, y ? rgb + (y - 1) * stride : NULL, stride,
+                        filtered + y * (stride + 1) + 1);
+      }
+      z = g_malloc (zlen);
+      ck_assert_int_eq (compress2 (z, &zlen, filtered, flen, 6), Z_OK);
+      ck_assert (th_db_image_decode (z, zlen, w, h, out, NULL));
+      ck_assert_msg (memcmp (rgb, out, stride * h) == 0, "%ux%u, first row type %d", w, h, first);
+      /* a type beyond 4 is an error, not a guess */
+      filtered[(h - 1) * (stride + 1)] = 5;
+      zlen = compressBound (flen);
+      ck_assert_int_eq (compress2 (z, &zlen, filtered, flen, 6), Z_OK);
+      ck_assert (!th_db_image_decode (z, zlen, w, h, out, NULL));
+    }
+  g_rand_free (rand);
+}
+END_TEST
+
 START_TEST (test_random_and_open)
 {
   g_autofree char *path = tmp_path ("random.thdb");
@@ -914,6 +973,7 @@ db_suite (void)
   tcase_add_test (tc, test_truncation);
   tcase_add_test (tc, test_forged);
   tcase_add_test (tc, test_image_codec);
+  tcase_add_test (tc, test_image_filters);
   tcase_add_test (tc, test_random_and_open);
   tcase_add_test (tc, test_db_names);
   suite_add_tcase (s, tc);
