@@ -356,9 +356,9 @@ add_continuations_indexed (ThCandidateSelector *s, const guint8 *targets, ThVise
   return n;
 }
 
-guint
-th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
-                              const float *predicted, const ThColumn *prev, ThCandidate *out)
+static guint
+select_viseme (ThCandidateSelector *s, const guint8 *targets, const float *predicted,
+               const ThColumn *prev, ThCandidate *out)
 {
   ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
   const guint32 *units;
@@ -411,6 +411,62 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
                                          s->k, s->marked, s->continuations, out, n);
   for (guint i = 0; i < n; i++)
     s->marked[out[i].unit] = 0;
+  return n;
+}
+
+/* Is the frame's whole target window silence? */
+static gboolean
+deep_silence (const ThCandidateSelector *s, const guint8 *targets)
+{
+  for (guint t = 0; t < 2 * s->params->n + 1; t++)
+    if (targets[t] != TH_PH_SIL)
+      return FALSE;
+  return TRUE;
+}
+
+/* Keeps the candidates of OUT (N) whose mouth flags have FLAG. Where none has
+ * and FILL: every unit with it (by index; a rest unit's context is silence, so
+ * their target costs are alike) up to the column's room; else all N stay. */
+static guint
+keep_flagged (ThCandidateSelector *s, const guint8 *targets, const float *predicted,
+              const guint8 *flags, guint8 flag, gboolean fill, ThCandidate *out, guint n)
+{
+  guint m = 0, n_units = th_unit_table_size (s->table);
+
+  for (guint i = 0; i < n; i++)
+    if (flags[out[i].unit] & flag)
+      out[m++] = out[i];
+  if (m > 0)
+    return m;
+  if (!fill)
+    return n;
+  for (guint u = 0; u < n_units && m < s->capacity; u++)
+    if (flags[u] & flag)
+      out[m++] = s->traj ? score (s, targets, predicted, u)
+                         : (ThCandidate) { u, th_target_cost_weighted (s->params, s->v, targets,
+                                                                       th_unit_table_unit (s->table, u)),
+                                           0.f };
+  return m;
+}
+
+guint
+th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
+                              const float *predicted, const ThColumn *prev, ThCandidate *out)
+{
+  const guint8 *flags = th_unit_table_mouth_flags (s->table);
+  ThPhoneme target = targets[s->params->n];
+  guint n;
+
+  g_return_val_if_fail (predicted != NULL || s->traj == NULL, 0);
+  n = select_viseme (s, targets, predicted, prev, out);
+  if (!flags || n == 0)
+    return n;
+  /* a silence away from speech shows a mouth at rest, never a breath or the
+   * last word's lips recorded in some silence; a /p b m/ closes the lips */
+  if (deep_silence (s, targets))
+    n = keep_flagged (s, targets, predicted, flags, TH_UNIT_AT_REST, TRUE, out, n);
+  else if (target == TH_PH_P || target == TH_PH_B || target == TH_PH_M)
+    n = keep_flagged (s, targets, predicted, flags, TH_UNIT_CLOSED, FALSE, out, n);
   return n;
 }
 

@@ -8,6 +8,7 @@
 
 #include "th-db-image.h"
 #include "th-db-private.h"
+#include "th-rest-unit.h"
 #include "th-trajectory.h"
 
 const guint8 *
@@ -164,6 +165,11 @@ build_table (ThDb *db)
   if (error != NULL)
     g_error ("th_db_unit_table: %s", error->message);
   attach_trajectory (db, table);
+  {
+    g_autofree guint8 *flags = g_new0 (guint8, MAX (db->n_selectable, 1));
+    if (th_db_mouth_flags (db, flags) > 0)
+      th_unit_table_set_mouth_flags (table, flags);
+  }
   return table;
 }
 

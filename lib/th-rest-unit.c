@@ -5,6 +5,8 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "th-units.h"
+
 /* frames of silence wanted on either side of a rest candidate */
 #define QUIET_SIDE 2
 
@@ -157,6 +159,76 @@ th_db_rest_unit (const ThDb *db)
   g_free (f_med);
   g_free (f_spread);
   return best;
+}
+
+guint
+th_db_mouth_flags (const ThDb *db, guint8 *flags)
+{
+  guint n = th_db_n_selectable_units (db), n_quiet = 0, n_flagged = 0;
+  ThDbUnit *units;
+  float *geometry, *scratch, open_limit, w_med = NAN, w_spread = NAN;
+  guint *quiet_idx;
+
+  g_return_val_if_fail (db != NULL && (flags != NULL || n == 0), 0);
+  units = g_new (ThDbUnit, MAX (n, 1));
+  geometry = g_new (float, (gsize) MAX (n, 1) * TH_DB_N_GEOMETRY);
+  scratch = g_new (float, MAX (n, 1));
+  quiet_idx = g_new (guint, MAX (n, 1));
+  for (guint u = 0; u < n; u++) {
+    th_db_get_unit (db, u, &units[u]);
+    th_db_unit_geometry (db, u, geometry + (gsize) u * TH_DB_N_GEOMETRY);
+    flags[u] = 0;
+  }
+  for (guint u = 0; u < n; u++)
+    if (quiet (db, units, n, u))
+      quiet_idx[n_quiet++] = u;
+  for (guint i = 0; i < n_quiet; i++)
+    scratch[i] = geometry[(gsize) quiet_idx[i] * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
+  open_limit = median_finite (scratch, n_quiet);
+  if (n_quiet > 0)
+    robust_stats (geometry + TH_DB_GEOMETRY_WIDTH, TH_DB_N_GEOMETRY, quiet_idx, n_quiet, scratch,
+                  &w_med, &w_spread);
+  /* at least 5% of the width: most quiet frames of a still speaker share one width */
+  if (isfinite (w_med))
+    w_spread = MAX (w_spread, 0.05f * fabsf (w_med));
+  /* closed: the opening range's lower fifth */
+  {
+    guint m = 0;
+    for (guint u = 0; u < n; u++)
+      if (isfinite (geometry[(gsize) u * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING]))
+        scratch[m++] = geometry[(gsize) u * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
+    if (m > 0) {
+      float lo, hi, limit;
+      qsort (scratch, m, sizeof (float), cmp_float);
+      lo = scratch[(gsize) (0.05 * (m - 1))];
+      hi = scratch[(gsize) (0.95 * (m - 1))];
+      limit = lo + TH_CLOSED_FRACTION * (hi - lo);
+      for (guint u = 0; u < n; u++) {
+        float o = geometry[(gsize) u * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
+        if (isfinite (o) && o <= limit) {
+          flags[u] |= TH_UNIT_CLOSED;
+          n_flagged += flags[u] == TH_UNIT_CLOSED;
+        }
+      }
+    }
+  }
+  for (guint i = 0; i < n_quiet; i++) {
+    const float *g = geometry + (gsize) quiet_idx[i] * TH_DB_N_GEOMETRY;
+    float o = g[TH_DB_GEOMETRY_OPENING], w = g[TH_DB_GEOMETRY_WIDTH];
+    /* a track the file lacks (NaN) does not rule a unit out */
+    gboolean closed = !isfinite (open_limit) || !isfinite (o) || o <= open_limit;
+    gboolean typical = !isfinite (w_med) || !isfinite (w) || !isfinite (w_spread)
+                       || fabsf (w - w_med) <= TH_REST_WIDTH_SPREAD * w_spread;
+    if (closed && typical) {
+      n_flagged += flags[quiet_idx[i]] == 0;
+      flags[quiet_idx[i]] |= TH_UNIT_AT_REST;
+    }
+  }
+  g_free (units);
+  g_free (geometry);
+  g_free (scratch);
+  g_free (quiet_idx);
+  return n_flagged;
 }
 
 guint

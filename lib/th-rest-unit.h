@@ -31,6 +31,22 @@ guint th_db_rest_unit (const ThDb *db);
 #define TH_REST_RUN_MAX 50
 guint th_db_rest_run (const ThDb *db, guint *first);
 
+/* The mouth flags of the selectable units (th_unit_table_set_mouth_flags), one byte
+ * per unit into FLAGS (th_db_n_selectable_units values):
+ *  - TH_UNIT_AT_REST, what a silence away from speech may show: recorded in a quiet
+ *    silence (th_db_rest_unit's rule), lips closed (opening at most the median of
+ *    the quiet frames') and of a typical width (within TH_REST_WIDTH_SPREAD robust
+ *    deviations, at least 5% of it, of the quiet frames' median). Without them a
+ *    silence shows whatever silence the search finds cheapest: on GRID s1 now and
+ *    then a breath, a lip smack or the narrow mouth that ends "now".
+ *  - TH_UNIT_CLOSED, what a /p b m/ shows: an opening at most TH_CLOSED_FRACTION of
+ *    the way from the 5th to the 95th percentile of the selectable units' (the
+ *    rule th-eval's parameter-level closure uses).
+ * Returns how many units have a flag. Deterministic. */
+#define TH_REST_WIDTH_SPREAD 2.f
+#define TH_CLOSED_FRACTION 0.2f
+guint th_db_mouth_flags (const ThDb *db, guint8 *flags);
+
 /* The unit of rest frame K of a run of N from FIRST: forth and back through it
  * (0 1 .. N-1 N-2 .. 1 0 1 ..), so it never jumps from the end to the start. */
 guint th_rest_run_unit (guint first, guint n, guint64 k);

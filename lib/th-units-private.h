@@ -15,6 +15,7 @@ struct _ThUnitTable {
   gboolean finished;
   GArray *by_viseme[TH_N_VISEMES]; /* guint32 unit indices */
   ThTrajectory *trajectory;  /* the visual-parameter predictor, or NULL */
+  guint8 *mouth_flags;       /* per unit: TH_UNIT_AT_REST | TH_UNIT_CLOSED, or NULL */
 };
 
 /* Unchecked accessors: U must be a valid index. */

@@ -50,6 +50,7 @@ th_unit_table_unref (ThUnitTable *table)
     g_array_unref (table->by_viseme[v]);
   if (table->trajectory)
     th_trajectory_unref (table->trajectory);
+  g_free (table->mouth_flags);
   g_free (table);
 }
 
@@ -259,4 +260,22 @@ const ThTrajectory *
 th_unit_table_trajectory (const ThUnitTable *table)
 {
   return table->trajectory;
+}
+
+void
+th_unit_table_set_mouth_flags (ThUnitTable *table, const guint8 *flags)
+{
+  gboolean any = FALSE;
+
+  g_return_if_fail (table != NULL && table->finished && table->mouth_flags == NULL);
+  for (guint u = 0; flags && u < table->units->len && !any; u++)
+    any = flags[u] != 0;
+  if (any)
+    table->mouth_flags = g_memdup2 (flags, table->units->len);
+}
+
+const guint8 *
+th_unit_table_mouth_flags (const ThUnitTable *table)
+{
+  return table->mouth_flags;
 }

@@ -86,4 +86,16 @@ typedef struct _ThTrajectory ThTrajectory;
 void th_unit_table_set_trajectory (ThUnitTable *table, ThTrajectory *trajectory);
 const ThTrajectory *th_unit_table_trajectory (const ThUnitTable *table);
 
+/* What a unit's mouth shows, for the frames that must show it (th-candidates.h):
+ * where a frame's whole target window (frames i-n .. i+n) is silence, the search's
+ * candidates are the units AT_REST only; where its target is /p b m/, the CLOSED
+ * ones among its candidates (all of them if none is). */
+#define TH_UNIT_AT_REST 1u
+#define TH_UNIT_CLOSED 2u
+/* FLAGS: a byte per unit (copied); set once after finish. A table without them
+ * (NULL, the default, or no flag set) selects every phoneme alike. */
+void th_unit_table_set_mouth_flags (ThUnitTable *table, const guint8 *flags);
+/* The flags, or NULL. */
+const guint8 *th_unit_table_mouth_flags (const ThUnitTable *table);
+
 G_END_DECLS

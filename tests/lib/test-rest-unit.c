@@ -7,6 +7,8 @@
 
 #include "th-check.h"
 #include "th-rest-unit.h"
+#include "th-units.h"
+#include "th-viterbi.h"
 
 #define MW 8
 #define MH 6
@@ -124,6 +126,99 @@ START_TEST (test_rest_run)
 }
 END_TEST
 
+/* The mouths at rest (th_db_mouth_flags) of test_choice's speaker: quiet frames
+ * 2 .. 9 closed at most their median opening 0.65 (3, 4, 5, 7) and of a typical
+ * width (30, within 2 x max (MAD 0, 5% of 30) = 3: not 5's 22). A long silence
+ * searched on the database's table shows only those, although the recorded run
+ * 2 .. 9 (open frames 2, 6, 8 among them) would cost no skip at all. */
+START_TEST (test_rest_units)
+{
+  static const Frame seq0[20] = {
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    S (4.0f, 30, 2, 2), S (0.5f, 30, 1.0f, 1.0f), S (0.6f, 30, 2, 2), S (0.4f, 22, 5.f, 5.f),
+    S (3.0f, 30, 2, 2), S (0.5f, 29, 1.2f, 1.1f), S (5.0f, 30, 2, 2), S (0.7f, 30, 2, 2),
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    A (8, 35), A (9, 36), A (8, 35), A (7, 34),
+    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+    S (0.1f, 29, 1.2f, 1.1f),
+  };
+  static const guint8 want[20] = { [3] = 1, [4] = 1, [7] = 1 };
+  const Frame *seqs[1] = { seq0 };
+  const guint n[1] = { 20 };
+  guint8 rest[20], targets[30];
+  ThCostParams params;
+  ThDb *db = db_of (seqs, n, 1, FALSE);
+  ThUnitTable *table;
+  g_autoptr (ThPath) path = NULL;
+  GError *error = NULL;
+
+  th_db_mouth_flags (db, rest);
+  for (guint u = 0; u < 20; u++)
+    ck_assert_msg ((rest[u] & TH_UNIT_AT_REST) == want[u], "unit %u: flags %u", u, rest[u]);
+  table = th_db_unit_table (db);
+  ck_assert_ptr_nonnull (th_unit_table_mouth_flags (table));
+  memset (targets, TH_PH_SIL, sizeof targets);
+  th_cost_params_init (&params);
+  th_cost_params_resolve (&params, table);
+  for (guint r = 0; r < 2; r++) {
+    guint k = r == 0 ? 0 : 2; /* unpruned; pruned to 2 (non-rest continuations dropped) */
+    g_clear_pointer (&path, th_path_free);
+    path = th_viterbi_search (table, &params, targets, 30, k, &error);
+    ck_assert_msg (path != NULL, "%s", error ? error->message : "");
+    for (guint i = 0; i < 30; i++)
+      ck_assert_msg (want[path->units[i]], "K %u frame %u: unit %u is not at rest", k, i,
+                     path->units[i]);
+  }
+  th_db_unref (db);
+}
+END_TEST
+
+/* A /b/ shows closed lips: of the recorded /b/ frames (openings 6, 0.2, 5, 0.3)
+ * the closed ones (at most the 5th percentile plus a fifth of the range to the
+ * 95th: 0.1 + 0.2 x (9 - 0.1) = 1.88 here) are what the search takes, although the
+ * open ones continue the recorded run before them. */
+START_TEST (test_closed_bilabials)
+{
+  static Frame seq0[24];
+  static const guint8 want_closed[24] = { [13] = 1, [15] = 1 };
+  const Frame *seqs[1] = { seq0 };
+  const guint n[1] = { 24 };
+  guint8 flags[24], targets[8];
+  ThCostParams params;
+  ThDb *db;
+  ThUnitTable *table;
+  g_autoptr (ThPath) path = NULL;
+  GError *error = NULL;
+
+  for (guint f = 0; f < 24; f++)
+    seq0[f] = (Frame) S (0.1f, 30, 1, 1);
+  for (guint f = 6; f < 12; f++)
+    seq0[f] = (Frame) A (9, 36);
+  {
+    static const float open[4] = { 6.f, 0.2f, 5.f, 0.3f };
+    for (guint f = 12; f < 16; f++)
+      seq0[f] = (Frame) { TH_PH_B, open[f - 12], 30, 2.f, 2.f };
+  }
+  db = db_of (seqs, n, 1, FALSE);
+  th_db_mouth_flags (db, flags);
+  for (guint u = 6; u < 16; u++)
+    ck_assert_msg (!!(flags[u] & TH_UNIT_CLOSED) == want_closed[u], "unit %u: flags %u", u,
+                   flags[u]);
+  table = th_db_unit_table (db);
+  th_cost_params_init (&params);
+  th_cost_params_resolve (&params, table);
+  /* AA AA AA B B B AA AA */
+  memset (targets, TH_PH_AA, sizeof targets);
+  memset (targets + 3, TH_PH_B, 3);
+  path = th_viterbi_search (table, &params, targets, 8, 0, &error);
+  ck_assert_msg (path != NULL, "%s", error ? error->message : "");
+  for (guint i = 3; i < 6; i++)
+    ck_assert_msg (want_closed[path->units[i]], "frame %u: unit %u is not closed", i,
+                   path->units[i]);
+  th_db_unref (db);
+}
+END_TEST
+
 /* No frame has silence on both sides: all silence frames compete. */
 START_TEST (test_no_quiet_silence)
 {
@@ -212,6 +307,8 @@ rest_unit_suite (void)
 
   tcase_add_test (tc, test_choice);
   tcase_add_test (tc, test_rest_run);
+  tcase_add_test (tc, test_rest_units);
+  tcase_add_test (tc, test_closed_bilabials);
   tcase_add_test (tc, test_no_quiet_silence);
   tcase_add_test (tc, test_no_silence);
   tcase_add_test (tc, test_random);
