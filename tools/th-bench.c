@@ -85,12 +85,15 @@ bench_size (guint n_units, guint n_frames, guint n_utterances, guint32 seed)
           th_unit_table_unit (t, n_units - 1)->sequence + 1, n_frames);
   for (guint i = 0; i < n_ks; i++) {
     guint n = ks[i] ? n_frames : frames_all;
+    char name[16] = "all";
     fprintf (stderr, "  batch K=%u ...\r", ks[i]);
     runs[i] = time_batch (t, &p, targets, n, ks[i]);
     if (ks[i] == 0 && n != n_frames)
       runs[i].pc = -1;  /* not comparable: computed on fewer frames */
-    printf ("  batch   K=%-4s %10.0f frames/s  %8.0fx real time at 25 fps\n",
-            ks[i] ? g_strdup_printf ("%u", ks[i]) : "all", runs[i].fps, runs[i].fps / 25.0);
+    if (ks[i])
+      g_snprintf (name, sizeof name, "%u", ks[i]);
+    printf ("  batch   K=%-4s %10.0f frames/s  %8.0fx real time at 25 fps\n", name, runs[i].fps,
+            runs[i].fps / 25.0);
   }
   /* pruning gap on the frames that the unpruned search covered */
   if (ks[0] == 0) {
@@ -183,6 +186,10 @@ main (int argc, char **argv)
       return 2;
     }
     ks[n_ks++] = (guint) k;
+  }
+  if (n_ks == 0) {
+    fprintf (stderr, "th-bench: --candidates needs at least one K\n");
+    return 2;
   }
   th_cost_params_init (&bench_params);
   bench_params.wtc = wtc;
