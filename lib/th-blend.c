@@ -199,7 +199,7 @@ blend_subsampled_row (const ThPatch *p, const ThPlane *plane, guint c, gint cy)
 
 /* The components a band of rows at a time (the rows of one subsampled sample
  * high), so that each row of val is read from the cache by all three. */
-void
+TH_PIXEL_STEP void
 th_blend_patch (const ThPatch *p, const ThPlane planes[3])
 {
   guint hs = MAX (planes[0].hs, MAX (planes[1].hs, planes[2].hs));

@@ -319,7 +319,7 @@ th_color_gain_row (float *v, const float *add, gint lo, gint hi, const float gai
     }
 }
 
-void
+TH_PIXEL_STEP void
 th_color_match (ThPatch *p, const ThPlane planes[3], float feather)
 {
   float ring = th_patch_ring_width (feather), gain[3], mean_v[3];

@@ -25,6 +25,17 @@
 
 G_BEGIN_DECLS
 
+/* On the steps' entry points: on x86-64 each is compiled twice, for AVX2 and
+ * for the baseline, with everything it calls in this file inlined, and the
+ * loader picks the one for the CPU (an ifunc). Twice as wide vectors in the
+ * loops the compiler vectorizes, the same arithmetic (AVX2 without FMA: the
+ * results stay bit for bit the same). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__ELF__)
+#define TH_PIXEL_STEP __attribute__ ((target_clones ("avx2", "default"), flatten))
+#else
+#define TH_PIXEL_STEP
+#endif
+
 /* One 8-bit component of a frame (a plane, or one byte of packed pixels). */
 typedef struct {
   guint8 *data;        /* sample (0, 0) */

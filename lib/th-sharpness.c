@@ -203,7 +203,7 @@ ring_pixels (const ThPatch *p, const ThPlane planes[3], float feather, float rin
   return list;
 }
 
-float
+TH_PIXEL_STEP float
 th_sharpness_match (ThPatch *p, const ThPlane planes[3], float feather, const float luma[3],
                     float max_amount)
 {

@@ -420,7 +420,7 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
   g_free (rows);
 }
 
-gboolean
+TH_PIXEL_STEP gboolean
 th_warp_patch (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float affine[6],
                ThWarpKernel kernel, const ThColorTransform *ct)
 {
