@@ -5,6 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #ifdef TH_HAVE_LIBDEFLATE
 #include <libdeflate.h>
 #endif
@@ -112,6 +115,50 @@ paeth_select (guint a, guint b, guint c)
   return pa <= pb && pa <= pc ? a : bc;
 }
 
+#ifdef __SSE2__
+static inline __m128i
+load_pixel (const guint8 *p)
+{
+  /* (in registers: bytes stored to memory and read back as one word stall) */
+  guint32 v = p[0] | (guint32) p[1] << 8 | (guint32) p[2] << 16;
+  return _mm_unpacklo_epi8 (_mm_cvtsi32_si128 ((int) v), _mm_setzero_si128 ());
+}
+
+static inline __m128i
+abs_i16 (__m128i x)
+{
+  return _mm_max_epi16 (x, _mm_sub_epi16 (_mm_setzero_si128 (), x));
+}
+
+/* Paeth's reconstruction of a whole row of 3-byte pixels (the row above
+ * given), a pixel's three bytes in the 16-bit lanes of one vector (as libpng
+ * does): the smallest of the three distances picks a, then b, then c, which
+ * is paeth_select's order of ties. The first pixel has a = c = 0. */
+static void
+paeth_row_sse2 (const guint8 *src, guint8 *row, const guint8 *prev, gsize stride)
+{
+  __m128i a = _mm_setzero_si128 (), c = a;
+
+  for (gsize i = 0; i < stride; i += BPP) {
+    __m128i b = load_pixel (prev + i), x = load_pixel (src + i);
+    __m128i pa = abs_i16 (_mm_sub_epi16 (b, c)), pb = abs_i16 (_mm_sub_epi16 (a, c));
+    __m128i pc = abs_i16 (_mm_add_epi16 (_mm_sub_epi16 (a, c), _mm_sub_epi16 (b, c)));
+    __m128i smallest = _mm_min_epi16 (pc, _mm_min_epi16 (pa, pb));
+    __m128i is_a = _mm_cmpeq_epi16 (smallest, pa), is_b = _mm_cmpeq_epi16 (smallest, pb);
+    __m128i bc = _mm_or_si128 (_mm_and_si128 (is_b, b), _mm_andnot_si128 (is_b, c));
+    __m128i pred = _mm_or_si128 (_mm_and_si128 (is_a, a), _mm_andnot_si128 (is_a, bc));
+    /* the sum modulo 256 */
+    __m128i d = _mm_and_si128 (_mm_add_epi16 (x, pred), _mm_set1_epi16 (0xff));
+    guint32 v = (guint32) _mm_cvtsi128_si32 (_mm_packus_epi16 (d, d));
+    row[i] = (guint8) v;
+    row[i + 1] = (guint8) (v >> 8);
+    row[i + 2] = (guint8) (v >> 16);
+    a = d;
+    c = b;
+  }
+}
+#endif
+
 /* PNG's reconstruction of one row of STRIDE bytes: SRC filtered with TYPE
  * (0-4), PREV the row above (NULL for the first: zeros). The first pixel (no
  * left neighbour) apart, so that the loops test nothing per byte. */
@@ -157,6 +204,12 @@ unfilter_row (int type, const guint8 *src, guint8 *row, const guint8 *prev, gsiz
           row[i] = (guint8) (src[i] + row[i - BPP]);
         return;
       }
+#ifdef __SSE2__
+      if (stride % BPP == 0) {
+        paeth_row_sse2 (src, row, prev, stride);
+        return;
+      }
+#endif
       /* a = c = 0 for the first pixel: the predictor is b (Up) */
       for (gsize i = 0; i < first; i++)
         row[i] = (guint8) (src[i] + prev[i]);
