@@ -189,64 +189,66 @@ general_pixel (const Vec4 *img, guint mw, guint mh, ThWarpKernel kernel, const f
   }
 }
 
-typedef gint32 Vec4i __attribute__ ((vector_size (16)));
+typedef float Vec8 __attribute__ ((vector_size (32)));
+typedef gint32 Vec8i __attribute__ ((vector_size (32)));
 
-/* taps_at for bicubic, unstretched (4 taps), the weights in one vector: each
- * lane computes weight ()'s branch for its distance, the sum is taken in
- * taps_at's order, the division is the same per lane. */
-static inline __attribute__ ((always_inline)) Vec4
-bicubic_taps4 (float pos, gint *first)
+/* taps_at for bicubic with N taps (4, 6 or 8: a stretch up to 2), the
+ * weights in the lanes of one vector: the same distances and divisions per
+ * lane, each lane weight ()'s branch for its distance, the sum taken in
+ * taps_at's order. */
+static inline __attribute__ ((always_inline)) void
+bicubic_taps (float pos, float stretch, guint n, gint *first, Vec8 *out)
 {
-  gint f = (gint) floorf (pos - 2.f) + 1;
-  Vec4i k = (Vec4i) { f, f + 1, f + 2, f + 3 };
-  Vec4 x = __builtin_convertvector (k, Vec4) - pos, sum4;
-  Vec4 near, far, w;
-  float sum;
+  gint f = (gint) floorf (pos - 2.f * stretch) + 1;
+  Vec8i k = (Vec8i) { f, f + 1, f + 2, f + 3, f + 4, f + 5, f + 6, f + 7 };
+  Vec8i used = (Vec8i) { 0, 1, 2, 3, 4, 5, 6, 7 } < (gint) n;
+  Vec8 x = (__builtin_convertvector (k, Vec8) - pos) / stretch, near, far, w;
+  float sum = 0.f;
 
-  x = (Vec4) ((Vec4i) x & 0x7fffffff); /* fabsf */
+  x = (Vec8) ((Vec8i) x & 0x7fffffff); /* fabsf */
   near = (1.5f * x - 2.5f) * x * x + 1.f;
   far = ((-0.5f * x + 2.5f) * x - 4.f) * x + 2.f;
-  w = (Vec4) (((Vec4i) near & (x < 1.f)) | ((Vec4i) far & ((x >= 1.f) & (x < 2.f))));
-  sum4 = w;
-  sum = 0.f + sum4[0];
-  sum += sum4[1];
-  sum += sum4[2];
-  sum += sum4[3];
+  w = (Vec8) ((((Vec8i) near & (x < 1.f)) | ((Vec8i) far & ((x >= 1.f) & (x < 2.f)))) & used);
+  for (guint l = 0; l < n; l++)
+    sum += w[l];
   if (sum != 0.f && sum != 1.f)
     w = w / sum;
   *first = f;
-  return w;
+  *out = w;
 }
 
-/* general_pixel for bicubic, unstretched: the same sums. */
+/* general_pixel for bicubic with N taps per axis: the same sums. */
 static inline __attribute__ ((always_inline)) void
-bicubic_pixel (const Vec4 *img, guint mw, guint mh, float u, float v, const ColorMatrix4 *m4,
-               float *out)
+bicubic_pixel (const Vec4 *img, guint mw, guint mh, float stretch, guint n, float u, float v,
+               const ColorMatrix4 *m4, float *out)
 {
   gint fx, fy;
-  Vec4 wx = bicubic_taps4 (u, &fx), wy = bicubic_taps4 (v, &fy), acc = { 0.f, 0.f, 0.f, 0.f };
-  guint xo[4];
+  Vec8 wx, wy;
+  Vec4 acc = { 0.f, 0.f, 0.f, 0.f };
+  guint xo[8];
   float rgb[4];
 
-  for (guint c = 0; c < 4; c++)
+  bicubic_taps (u, stretch, n, &fx, &wx);
+  bicubic_taps (v, stretch, n, &fy, &wy);
+  for (guint c = 0; c < n; c++)
     xo[c] = (guint) clampi (fx + (gint) c, (gint) mw - 1);
-  for (guint r = 0; r < 4; r++) {
+  for (guint r = 0; r < n; r++) {
     const Vec4 *row = img + (gsize) clampi (fy + (gint) r, (gint) mh - 1) * mw;
     Vec4 h = { 0.f, 0.f, 0.f, 0.f };
-    h += wx[0] * row[xo[0]];
-    h += wx[1] * row[xo[1]];
-    h += wx[2] * row[xo[2]];
-    h += wx[3] * row[xo[3]];
+    for (guint c = 0; c < n; c++)
+      h += wx[c] * row[xo[c]];
     acc += wy[r] * h;
   }
   memcpy (rgb, &acc, sizeof (rgb));
   color_apply4 (m4, rgb, out);
 }
 
+/* The pixels of the mask; N: bicubic's taps per axis when 4, 6 or 8 (else
+ * the general loops). */
 static inline __attribute__ ((always_inline)) void
 general_rows (ThPatch *p, const Vec4 *img, guint mw, guint mh, const float affine[6],
               const double inv[4], ThWarpKernel kernel, const float *lanczos, float stretch,
-              const ColorMatrix4 *m4)
+              guint n, const ColorMatrix4 *m4)
 {
   for (gint j = 0; j < p->h; j++) {
     double Y = p->y0 + j + 0.5 - affine[5];
@@ -262,8 +264,8 @@ general_rows (ThPatch *p, const Vec4 *img, guint mw, guint mh, const float affin
       /* pixel centres of the image at integer + 0.5 */
       u = (float) (inv[0] * X + inv[1] * Y) - 0.5f;
       v = (float) (inv[2] * X + inv[3] * Y) - 0.5f;
-      if (kernel == TH_WARP_BICUBIC && stretch == 1.f)
-        bicubic_pixel (img, mw, mh, u, v, m4, p->val + k * 3);
+      if (kernel == TH_WARP_BICUBIC && (n == 4 || n == 6 || n == 8))
+        bicubic_pixel (img, mw, mh, stretch, n, u, v, m4, p->val + k * 3);
       else
         general_pixel (img, mw, mh, kernel, lanczos, stretch, u, v, m4, p->val + k * 3);
     }
@@ -282,21 +284,25 @@ warp_general (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float aff
   gsize n_px = (gsize) mw * mh;
   Vec4 *img = g_new (Vec4, n_px);
   ColorMatrix4 m4;
+  guint n;
 
   for (gsize q = 0; q < n_px; q++)
     img[q] = (Vec4) { rgb[q * 3], rgb[q * 3 + 1], rgb[q * 3 + 2], 0.f };
   color_matrix4 (ct, &m4);
-  /* the common cases with the kernel (and an unstretched one) as constants */
-  if (kernel == TH_WARP_BICUBIC && stretch == 1.f)
-    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, 1.f, &m4);
-  else if (kernel == TH_WARP_BICUBIC)
-    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, &m4);
+  /* the common cases with the kernel and the number of taps as constants */
+  n = MIN ((guint) (2.f * ceilf (kernel_radius (kernel) * stretch)), MAX_TAPS);
+  if (kernel == TH_WARP_BICUBIC && n == 4)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, 1.f, 4, &m4);
+  else if (kernel == TH_WARP_BICUBIC && n == 6)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, 6, &m4);
+  else if (kernel == TH_WARP_BICUBIC && n == 8)
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, 8, &m4);
   else if (kernel == TH_WARP_BILINEAR && stretch == 1.f)
-    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BILINEAR, NULL, 1.f, &m4);
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BILINEAR, NULL, 1.f, 0, &m4);
   else if (kernel == TH_WARP_LANCZOS3 && stretch == 1.f)
-    general_rows (p, img, mw, mh, affine, inv, TH_WARP_LANCZOS3, lanczos, 1.f, &m4);
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_LANCZOS3, lanczos, 1.f, 0, &m4);
   else
-    general_rows (p, img, mw, mh, affine, inv, kernel, lanczos, stretch, &m4);
+    general_rows (p, img, mw, mh, affine, inv, kernel, lanczos, stretch, 0, &m4);
   g_free (img);
 }
 

@@ -344,11 +344,13 @@ reference_general (ThPatch *p, const guint8 *rgb, const float a[6], ThWarpKernel
 START_TEST (test_general_matches_reference)
 {
   static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
-  /* turned placements (the general path) shrinking, near 1:1 and enlarging, some
-   * partly out of the frame (the image's edge pixels repeated) */
+  /* turned placements (the general path) shrinking (bicubic's 4, 6, 8 and 10
+   * taps), near 1:1 and enlarging, some partly out of the frame (the image's
+   * edge pixels repeated) */
   static const double turns[][4] = {
     { 0.4, 10, 60.3, 50.7 }, { 0.93, -3, 41.1, 30.2 }, { 1.0, 2.5, 20.5, 10.5 },
     { 1.37, 7, 50.25, 40.75 }, { 2.2, -25, 30.6, 20.4 }, { 1.6, 40, -30.3, -12.8 },
+    { 0.6, 15, 45.5, 35.2 }, { 0.974, 0.4, 25.1, 18.3 },
   };
   g_autofree guint8 *img = image_new (noise);
   guint compared = 0;
