@@ -34,6 +34,7 @@ struct _ThCandidateSelector {
   /* the frame's v_t * M[target_t][q], rows of TH_N_PHONEMES (th_target_cost_weighted's
    * products, so the sums are the same to the bit) */
   float *weighted;    /* [width * TH_N_PHONEMES] */
+  gboolean no_mouth_rule; /* th_candidate_selector_set_mouth_rule (FALSE) */
 };
 
 ThViseme
@@ -416,9 +417,9 @@ select_viseme (ThCandidateSelector *s, const guint8 *targets, const float *predi
 
 /* Is the frame's whole target window silence? */
 static gboolean
-deep_silence (const ThCandidateSelector *s, const guint8 *targets)
+deep_silence (const ThCostParams *params, const guint8 *targets)
 {
-  for (guint t = 0; t < 2 * s->params->n + 1; t++)
+  for (guint t = 0; t < 2 * params->n + 1; t++)
     if (targets[t] != TH_PH_SIL)
       return FALSE;
   return TRUE;
@@ -426,12 +427,14 @@ deep_silence (const ThCandidateSelector *s, const guint8 *targets)
 
 /* Keeps the candidates of OUT (N) whose mouth flags have FLAG. Where none has
  * and FILL: every unit with it (by index; a rest unit's context is silence, so
- * their target costs are alike) up to the column's room; else all N stay. */
+ * their target costs are alike) up to ROOM; else all N stay. */
 static guint
-keep_flagged (ThCandidateSelector *s, const guint8 *targets, const float *predicted,
-              const guint8 *flags, guint8 flag, gboolean fill, ThCandidate *out, guint n)
+keep_flagged (const ThUnitTable *table, const ThCostParams *params, const float *v,
+              const guint8 *targets, const float *predicted, const guint8 *flags, guint8 flag,
+              gboolean fill, guint room, ThCandidate *out, guint n)
 {
-  guint m = 0, n_units = th_unit_table_size (s->table);
+  const ThTrajectory *traj = predicted ? th_unit_table_trajectory (table) : NULL;
+  guint m = 0, n_units = th_unit_table_size (table);
 
   for (guint i = 0; i < n; i++)
     if (flags[out[i].unit] & flag)
@@ -440,34 +443,56 @@ keep_flagged (ThCandidateSelector *s, const guint8 *targets, const float *predic
     return m;
   if (!fill)
     return n;
-  for (guint u = 0; u < n_units && m < s->capacity; u++)
+  for (guint u = 0; u < n_units && m < room; u++)
     if (flags[u] & flag)
-      out[m++] = s->traj ? score (s, targets, predicted, u)
-                         : (ThCandidate) { u, th_target_cost_weighted (s->params, s->v, targets,
-                                                                       th_unit_table_unit (s->table, u)),
-                                           0.f };
+      out[m++] = (ThCandidate) {
+        u, th_target_cost_weighted (params, v, targets, th_unit_table_unit (table, u)),
+        traj ? th_trajectory_distance_to (th_trajectory_unit (traj, u), predicted,
+                                          th_trajectory_n_params (traj))
+             : 0.f };
   return m;
+}
+
+guint
+th_candidates_keep_mouth (const ThUnitTable *table, const ThCostParams *params, const float *v,
+                          const guint8 *targets, const float *predicted, guint room,
+                          ThCandidate *out, guint n)
+{
+  const guint8 *flags = th_unit_table_mouth_flags (table);
+  ThPhoneme target = targets[params->n];
+
+  if (!flags || n == 0)
+    return n;
+  /* a silence away from speech shows a mouth at rest, never a breath or the
+   * last word's lips recorded in some silence; a /p b m/ closes the lips */
+  if (deep_silence (params, targets))
+    return keep_flagged (table, params, v, targets, predicted, flags, TH_UNIT_AT_REST, TRUE, room,
+                         out, n);
+  if (target == TH_PH_P || target == TH_PH_B || target == TH_PH_M)
+    return keep_flagged (table, params, v, targets, predicted, flags, TH_UNIT_CLOSED, FALSE, room,
+                         out, n);
+  return n;
+}
+
+void
+th_candidate_selector_set_mouth_rule (ThCandidateSelector *s, gboolean apply)
+{
+  g_return_if_fail (s != NULL);
+  s->no_mouth_rule = !apply;
 }
 
 guint
 th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
                               const float *predicted, const ThColumn *prev, ThCandidate *out)
 {
-  const guint8 *flags = th_unit_table_mouth_flags (s->table);
-  ThPhoneme target = targets[s->params->n];
   guint n;
 
   g_return_val_if_fail (predicted != NULL || s->traj == NULL, 0);
   n = select_viseme (s, targets, predicted, prev, out);
-  if (!flags || n == 0)
+  if (s->no_mouth_rule)
     return n;
-  /* a silence away from speech shows a mouth at rest, never a breath or the
-   * last word's lips recorded in some silence; a /p b m/ closes the lips */
-  if (deep_silence (s, targets))
-    n = keep_flagged (s, targets, predicted, flags, TH_UNIT_AT_REST, TRUE, out, n);
-  else if (target == TH_PH_P || target == TH_PH_B || target == TH_PH_M)
-    n = keep_flagged (s, targets, predicted, flags, TH_UNIT_CLOSED, FALSE, out, n);
-  return n;
+  return th_candidates_keep_mouth (s->table, s->params, s->v, targets, s->traj ? predicted : NULL,
+                                   s->capacity, out, n);
 }
 
 /* ---- continuations and ranking ------------------------------------------- */

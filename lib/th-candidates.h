@@ -94,6 +94,20 @@ guint th_candidate_selector_capacity (const ThCandidateSelector *selector);
 guint th_candidate_selector_select (ThCandidateSelector *selector, const guint8 *targets,
                                     const float *predicted, const ThColumn *prev,
                                     ThCandidate *out);
+/* The mouth flags' rule (th_unit_table_set_mouth_flags) on the N candidates OUT of a
+ * frame whose target window is TARGETS: where the window is all silence only the
+ * units at rest stay (and if none of them is among OUT, every rest unit up to ROOM,
+ * their target costs with the weights V, trajectory distances to PREDICTED or 0);
+ * where the target is /p b m/ only the closed ones (all of them if none is closed).
+ * Returns the new count; a table without flags keeps all. th_candidate_selector_select
+ * applies it last, after the continuations. */
+guint th_candidates_keep_mouth (const ThUnitTable *table, const ThCostParams *params,
+                                const float *v, const guint8 *targets, const float *predicted,
+                                guint room, ThCandidate *out, guint n);
+/* Whether th_candidate_selector_select applies the mouth rule (the default TRUE);
+ * a caller that adds candidates of its own applies th_candidates_keep_mouth itself. */
+void th_candidate_selector_set_mouth_rule (ThCandidateSelector *selector, gboolean apply);
+
 /* The predictor the selector scores with, NULL when the trajectory term is off. */
 const ThTrajectory *th_candidate_selector_trajectory (const ThCandidateSelector *selector);
 

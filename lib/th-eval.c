@@ -287,6 +287,8 @@ th_evaluator_new (ThDb *db, const ThEvalOptions *options, GError **error)
   ev->closed_threshold = ev->closed_lo + TH_EVAL_CLOSED_FRACTION * (ev->closed_hi - ev->closed_lo);
 
   selector = th_candidate_selector_new (ev->table, &ev->base, ev->k);
+  /* fast_search applies it after its continuations, as the selector does */
+  th_candidate_selector_set_mouth_rule (selector, FALSE);
   ev->capacity = th_candidate_selector_capacity (selector);
   ev->stride = MAX (ev->capacity, 1);
   ev->sentences = g_ptr_array_new_with_free_func (sentence_free);
@@ -524,6 +526,8 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 0;
     }
+    th_target_window (sen->targets, n_frames, i, ev->base.n, window);
+    n = th_candidates_keep_mouth (ev->table, &ev->base, ev->v, window, NULL, max, col->cand, n);
     col->n = n;
     th_viterbi_step (ev->table, params, prev, col, scratch);
   }
