@@ -283,6 +283,24 @@ gst_th_talking_head_finalize (GObject *object)
   G_OBJECT_CLASS (parent_class)->finalize (object);
 }
 
+/* decodebin streams as soon as it is PAUSED, and the bin may set it PAUSED before
+ * the elements after it: unlinked until its pad comes, it counts as a sink in the
+ * bin's order. Its first buffer then met an audioconvert, audioresample, queue or
+ * avsync still in READY, the push was FLUSHING, wavparse stopped without an error
+ * and the pipeline never prerolled (th-say --audio hung now and then under load).
+ * So the file's audio path goes to the bin's state here, before any data (decodebin
+ * holds its pads until they are exposed). */
+static void
+sync_file_audio_path (GstThTalkingHead *self)
+{
+  /* downstream first, as the bin does it */
+  GstElement *path[] = { self->audio_out_queue, self->sync, self->audio_queue,
+                         self->file_resample, self->file_convert };
+
+  for (guint i = 0; i < G_N_ELEMENTS (path); i++)
+    gst_element_sync_state_with_parent (path[i]);
+}
+
 static void
 on_decoded_pad (GstElement *decodebin, GstPad *pad, gpointer data)
 {
@@ -293,8 +311,10 @@ on_decoded_pad (GstElement *decodebin, GstPad *pad, gpointer data)
   if (!caps)
     caps = gst_pad_query_caps (pad, NULL);
   if (g_str_has_prefix (gst_structure_get_name (gst_caps_get_structure (caps, 0)), "audio/")
-      && !gst_pad_is_linked (sink))
+      && !gst_pad_is_linked (sink)) {
+    sync_file_audio_path (self);
     gst_pad_link (pad, sink);
+  }
   gst_caps_unref (caps);
   gst_object_unref (sink);
 }

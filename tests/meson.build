@@ -192,6 +192,8 @@ if have_gst and gstcheck_dep.found()
     'mp4opusfix' : ['elements/mp4opusfix.c'],
     # to NULL right after an error and at any moment while streaming, under a watchdog
     'shutdown' : ['elements/shutdown.c'],
+    # the bin with audio-location while its state change goes slowly
+    'talkinghead' : ['elements/talkinghead.c'],
   }
   foreach name, srcs : element_tests
     exe = executable('test-element-' + name, srcs,
