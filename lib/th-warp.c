@@ -157,6 +157,52 @@ color_apply4 (const ColorMatrix4 *m4, const float rgb[3], float out[3])
   memcpy (out, &v, 3 * sizeof (float));
 }
 
+/* color_apply4 of four pixels (12 floats, RGB RGB ..) at once: the three
+ * output vectors hold the components of pixels 0 0 0 1, 1 1 2 2, 2 3 3 3,
+ * their lanes the products and sums of color_apply4 in its order. */
+typedef gint32 Vec4m __attribute__ ((vector_size (16)));
+
+typedef struct {
+  Vec4 m[3][3], off[3]; /* output vector v: column k's coefficients, the offsets */
+} ColorMatrix4x4;
+
+static void
+color_matrix4x4 (const ThColorTransform *ct, ColorMatrix4x4 *m)
+{
+  for (guint v = 0; v < 3; v++)
+    for (guint l = 0; l < 4; l++) {
+      guint c = (v * 4 + l) % 3; /* the output component of lane l */
+      for (guint k = 0; k < 3; k++)
+        m->m[v][k][l] = ct->m[c][k];
+      m->off[v][l] = ct->off[c];
+    }
+}
+
+static inline void
+color_apply_4px (const ColorMatrix4x4 *m, const float *rgb, float *out)
+{
+  Vec4 a0, a1, a2, o[3];
+  /* the pixels' R, G, B per lane of each output vector */
+  memcpy (&a0, rgb, sizeof (a0));
+  memcpy (&a1, rgb + 4, sizeof (a1));
+  memcpy (&a2, rgb + 8, sizeof (a2));
+  {
+    Vec4 r0 = __builtin_shuffle (a0, (Vec4m) { 0, 0, 0, 3 });
+    Vec4 g0 = __builtin_shuffle (a0, a1, (Vec4m) { 1, 1, 1, 4 });
+    Vec4 b0 = __builtin_shuffle (a0, a1, (Vec4m) { 2, 2, 2, 5 });
+    Vec4 r1 = __builtin_shuffle (a0, a1, (Vec4m) { 3, 3, 6, 6 });
+    Vec4 g1 = __builtin_shuffle (a1, (Vec4m) { 0, 0, 3, 3 });
+    Vec4 b1 = __builtin_shuffle (a1, a2, (Vec4m) { 1, 1, 4, 4 });
+    Vec4 r2 = __builtin_shuffle (a1, a2, (Vec4m) { 2, 5, 5, 5 });
+    Vec4 g2 = __builtin_shuffle (a1, a2, (Vec4m) { 3, 6, 6, 6 });
+    Vec4 b2 = __builtin_shuffle (a2, (Vec4m) { 0, 3, 3, 3 });
+    o[0] = m->m[0][0] * r0 + m->m[0][1] * g0 + m->m[0][2] * b0 + m->off[0];
+    o[1] = m->m[1][0] * r1 + m->m[1][1] * g1 + m->m[1][2] * b1 + m->off[1];
+    o[2] = m->m[2][0] * r2 + m->m[2][1] * g2 + m->m[2][2] * b2 + m->off[2];
+  }
+  memcpy (out, o, sizeof (o));
+}
+
 /* One pixel of the general warp: the image sampled at (U, V) (sample indices)
  * with the taps of taps_at and the sums of the straightforward loops (a tap of
  * weight 0 adds an exact 0, so none is skipped), the three components in the
@@ -318,6 +364,8 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
   float *hor, *acc, *tap_w;
   guint *tap_start, *tap_off;
   ColorMatrix4 m4;
+  ColorMatrix4x4 m44;
+  Vec4 *rowv;
 
   for (gint i = 0; i < p->w; i++)
     taps_at (kernel, lanczos, radius, stretch_of (fabs (affine[0])),
@@ -347,8 +395,8 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
 
   /* the rows of the image the columns need, filtered horizontally */
   n_rows = r_max - r_min + 1;
-  hor = g_new (float, (gsize) n_rows * p->w * 3);
-  /* the columns' taps with a weight, their byte offsets in a row, packed */
+  hor = g_new (float, (gsize) n_rows * p->w * 3 + 1);
+  /* the columns' taps with a weight, their pixels in a row, packed */
   tap_start = g_new (guint, p->w + 1);
   tap_off = g_new (guint, (gsize) p->w * MAX_TAPS);
   tap_w = g_new (float, (gsize) p->w * MAX_TAPS);
@@ -358,27 +406,29 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
     guint n = tap_start[i];
     for (guint c = 0; c < t->n; c++)
       if (t->w[c] != 0.f) {
-        tap_off[n] = (guint) clampi (t->first + (gint) c, (gint) mw - 1) * 3;
+        tap_off[n] = (guint) clampi (t->first + (gint) c, (gint) mw - 1);
         tap_w[n++] = t->w[c];
       }
     tap_start[i + 1] = n;
   }
+  /* each image row as a float vector per pixel (the same products as from
+   * the bytes), filtered into hor a pixel's three components at a time */
+  rowv = g_new (Vec4, mw);
   for (gint y = r_min; y <= r_max; y++) {
     const guint8 *row = rgb + (gsize) y * mw * 3;
     float *out = hor + (gsize) (y - r_min) * p->w * 3;
+    for (guint q = 0; q < mw; q++)
+      rowv[q] = (Vec4) { row[q * 3], row[q * 3 + 1], row[q * 3 + 2], 0.f };
     for (gint i = 0; i < p->w; i++, out += 3) {
-      float h[3] = { 0.f, 0.f, 0.f };
-      for (guint c = tap_start[i]; c < tap_start[i + 1]; c++) {
-        const guint8 *s = row + tap_off[c];
-        h[0] += tap_w[c] * s[0];
-        h[1] += tap_w[c] * s[1];
-        h[2] += tap_w[c] * s[2];
-      }
-      out[0] = h[0];
-      out[1] = h[1];
-      out[2] = h[2];
+      Vec4 h = { 0.f, 0.f, 0.f, 0.f };
+      for (guint c = tap_start[i]; c < tap_start[i + 1]; c++)
+        h += tap_w[c] * rowv[tap_off[c]];
+      /* (16 bytes: the fourth lands on the next pixel, written next, or on
+       * hor's padding) */
+      memcpy (out, &h, sizeof (h));
     }
   }
+  g_free (rowv);
   g_free (tap_start);
   g_free (tap_off);
   g_free (tap_w);
@@ -387,6 +437,7 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
    * transform of the row's pixels in the mask */
   acc = g_new (float, (gsize) p->w * 3);
   color_matrix4 (ct, &m4);
+  color_matrix4x4 (ct, &m44);
   for (gint j = 0; j < p->h; j++) {
     const Taps *t = &rows[j];
     gint lo, hi;
@@ -416,6 +467,12 @@ warp_separable (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float a
     }
     for (gint i = lo; i < hi; i++) {
       gsize k = (gsize) j * p->w + i;
+      if (i + 4 <= hi && p->alpha[k] > 0.f && p->alpha[k + 1] > 0.f && p->alpha[k + 2] > 0.f
+          && p->alpha[k + 3] > 0.f) {
+        color_apply_4px (&m44, acc + (gsize) i * 3, p->val + k * 3);
+        i += 3;
+        continue;
+      }
       if (p->alpha[k] > 0.f)
         color_apply4 (&m4, acc + (gsize) i * 3, p->val + k * 3);
     }

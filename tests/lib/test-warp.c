@@ -341,6 +341,102 @@ reference_general (ThPatch *p, const guint8 *rgb, const float a[6], ThWarpKernel
     }
 }
 
+/* The separable warp (no rotation) as straightforward loops: each image row
+ * filtered along x (taps of weight 0 skipped), then the columns along y, then
+ * the colour transform. */
+static void
+reference_separable (ThPatch *p, const guint8 *rgb, const float a[6], ThWarpKernel kernel,
+                     const ThColorTransform *ct)
+{
+  float radius = kernel == TH_WARP_BILINEAR ? 1.f : kernel == TH_WARP_BICUBIC ? 2.f : 3.f;
+  float sx = (float) MIN (fabs (a[0]) < 1.0 ? 1.0 / fabs (a[0]) : 1.0, 8.0);
+  float sy = (float) MIN (fabs (a[4]) < 1.0 ? 1.0 / fabs (a[4]) : 1.0, 8.0);
+  g_autofree float *hor = g_new (float, (gsize) MH * p->w * 3);
+
+  for (gint i = 0; i < p->w; i++) {
+    float w[48];
+    gint first;
+    guint n;
+    reference_taps (kernel, radius, sx, (float) ((p->x0 + i + 0.5 - a[2]) / a[0]) - 0.5f,
+                    &first, &n, w);
+    for (gint y = 0; y < MH; y++) {
+      float h[3] = { 0.f, 0.f, 0.f };
+      for (guint c = 0; c < n; c++) {
+        const guint8 *s = rgb + ((gsize) y * MW + CLAMP (first + (gint) c, 0, MW - 1)) * 3;
+        if (w[c] == 0.f)
+          continue;
+        h[0] += w[c] * s[0];
+        h[1] += w[c] * s[1];
+        h[2] += w[c] * s[2];
+      }
+      memcpy (hor + ((gsize) y * p->w + i) * 3, h, sizeof (h));
+    }
+  }
+  for (gint j = 0; j < p->h; j++) {
+    float w[48];
+    gint first;
+    guint n;
+    reference_taps (kernel, radius, sy, (float) ((p->y0 + j + 0.5 - a[5]) / a[4]) - 0.5f,
+                    &first, &n, w);
+    for (gint i = 0; i < p->w; i++) {
+      gsize k = (gsize) j * p->w + i;
+      float acc[3] = { 0.f, 0.f, 0.f };
+      if (p->alpha[k] <= 0.f)
+        continue;
+      for (guint r = 0; r < n; r++) {
+        const float *h = hor + ((gsize) CLAMP (first + (gint) r, 0, MH - 1) * p->w + i) * 3;
+        if (w[r] == 0.f)
+          continue;
+        acc[0] += w[r] * h[0];
+        acc[1] += w[r] * h[1];
+        acc[2] += w[r] * h[2];
+      }
+      th_color_transform_apply (ct, acc, p->val + k * 3);
+    }
+  }
+}
+
+START_TEST (test_separable_matches_reference)
+{
+  static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
+  /* scale x, scale y, offsets: enlarging (the compositor benchmark's 5x),
+   * near 1:1, shrinking, partly out of the frame */
+  static const float placements[][4] = {
+    { 2.5f, 2.5f, 0.3f, -10.2f }, { 1.0f, 1.0f, 20.5f, 10.25f }, { 1.37f, 1.2f, 30.7f, 20.1f },
+    { 0.6f, 0.75f, 40.2f, 30.9f }, { 1.6f, 1.6f, -25.3f, 70.8f },
+  };
+  g_autofree guint8 *img = image_new (noise);
+  guint compared = 0;
+
+  for (guint t = 0; t < G_N_ELEMENTS (placements); t++)
+    for (guint k = 0; k < G_N_ELEMENTS (kernels); k++) {
+      const float a[6] = { placements[t][0], 0, placements[t][2], 0, placements[t][1],
+                           placements[t][3] };
+      ThColorTransform ct;
+      ThPatch p, q;
+      th_color_transform_ycbcr (&ct, 0.299, 0.114, offset, scale);
+      th_patch_init (&p);
+      th_patch_init (&q);
+      ck_assert (th_patch_place (&p, a, MW, MH, 160, 120, 4.f, 2));
+      ck_assert (th_patch_place (&q, a, MW, MH, 160, 120, 4.f, 2));
+      ck_assert (th_warp_patch (&p, img, MW, MH, a, kernels[k], &ct));
+      reference_separable (&q, img, a, kernels[k], &ct);
+      for (gsize i = 0; i < (gsize) p.w * p.h; i++)
+        if (p.alpha[i] > 0.f) {
+          ck_assert_msg (memcmp (p.val + i * 3, q.val + i * 3, 3 * sizeof (float)) == 0,
+                         "%s, placement %u, pixel %" G_GSIZE_FORMAT ": %.9g %.9g %.9g "
+                         "against %.9g %.9g %.9g", th_warp_kernel_name (kernels[k]), t, i,
+                         p.val[i * 3], p.val[i * 3 + 1], p.val[i * 3 + 2], q.val[i * 3],
+                         q.val[i * 3 + 1], q.val[i * 3 + 2]);
+          compared++;
+        }
+      th_patch_clear (&p);
+      th_patch_clear (&q);
+    }
+  ck_assert_uint_gt (compared, 20000);
+}
+END_TEST
+
 START_TEST (test_general_matches_reference)
 {
   static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
@@ -404,6 +500,7 @@ warp_suite (void)
   tcase_add_test (tc, test_ycbcr);
   tcase_add_test (tc, test_singular);
   tcase_add_test (tc, test_general_matches_reference);
+  tcase_add_test (tc, test_separable_matches_reference);
   suite_add_tcase (s, tc);
   return s;
 }
