@@ -160,8 +160,6 @@ color_apply4 (const ColorMatrix4 *m4, const float rgb[3], float out[3])
 /* color_apply4 of four pixels (12 floats, RGB RGB ..) at once: the three
  * output vectors hold the components of pixels 0 0 0 1, 1 1 2 2, 2 3 3 3,
  * their lanes the products and sums of color_apply4 in its order. */
-typedef gint32 Vec4m __attribute__ ((vector_size (16)));
-
 typedef struct {
   Vec4 m[3][3], off[3]; /* output vector v: column k's coefficients, the offsets */
 } ColorMatrix4x4;
@@ -187,15 +185,15 @@ color_apply_4px (const ColorMatrix4x4 *m, const float *rgb, float *out)
   memcpy (&a1, rgb + 4, sizeof (a1));
   memcpy (&a2, rgb + 8, sizeof (a2));
   {
-    Vec4 r0 = __builtin_shuffle (a0, (Vec4m) { 0, 0, 0, 3 });
-    Vec4 g0 = __builtin_shuffle (a0, a1, (Vec4m) { 1, 1, 1, 4 });
-    Vec4 b0 = __builtin_shuffle (a0, a1, (Vec4m) { 2, 2, 2, 5 });
-    Vec4 r1 = __builtin_shuffle (a0, a1, (Vec4m) { 3, 3, 6, 6 });
-    Vec4 g1 = __builtin_shuffle (a1, (Vec4m) { 0, 0, 3, 3 });
-    Vec4 b1 = __builtin_shuffle (a1, a2, (Vec4m) { 1, 1, 4, 4 });
-    Vec4 r2 = __builtin_shuffle (a1, a2, (Vec4m) { 2, 5, 5, 5 });
-    Vec4 g2 = __builtin_shuffle (a1, a2, (Vec4m) { 3, 6, 6, 6 });
-    Vec4 b2 = __builtin_shuffle (a2, (Vec4m) { 0, 3, 3, 3 });
+    Vec4 r0 = __builtin_shufflevector (a0, a0, 0, 0, 0, 3);
+    Vec4 g0 = __builtin_shufflevector (a0, a1, 1, 1, 1, 4);
+    Vec4 b0 = __builtin_shufflevector (a0, a1, 2, 2, 2, 5);
+    Vec4 r1 = __builtin_shufflevector (a0, a1, 3, 3, 6, 6);
+    Vec4 g1 = __builtin_shufflevector (a1, a1, 0, 0, 3, 3);
+    Vec4 b1 = __builtin_shufflevector (a1, a2, 1, 1, 4, 4);
+    Vec4 r2 = __builtin_shufflevector (a1, a2, 2, 5, 5, 5);
+    Vec4 g2 = __builtin_shufflevector (a1, a2, 3, 6, 6, 6);
+    Vec4 b2 = __builtin_shufflevector (a2, a2, 0, 3, 3, 3);
     o[0] = m->m[0][0] * r0 + m->m[0][1] * g0 + m->m[0][2] * b0 + m->off[0];
     o[1] = m->m[1][0] * r1 + m->m[1][1] * g1 + m->m[1][2] * b1 + m->off[1];
     o[2] = m->m[2][0] * r2 + m->m[2][1] * g2 + m->m[2][2] * b2 + m->off[2];
@@ -238,7 +236,7 @@ general_pixel (const Vec4 *img, guint mw, guint mh, ThWarpKernel kernel, const f
 typedef float Vec8 __attribute__ ((vector_size (32)));
 typedef gint32 Vec8i __attribute__ ((vector_size (32)));
 
-/* taps_at for bicubic with N taps (4, 6 or 8: a stretch up to 2), the
+/* taps_at for bicubic with N taps (4 to 8: a stretch up to 2), the
  * weights in the lanes of one vector: the same distances and divisions per
  * lane, each lane weight ()'s branch for its distance, the sum taken in
  * taps_at's order. */
@@ -289,8 +287,8 @@ bicubic_pixel (const Vec4 *img, guint mw, guint mh, float stretch, guint n, floa
   color_apply4 (m4, rgb, out);
 }
 
-/* The pixels of the mask; N: bicubic's taps per axis when 4, 6 or 8 (else
- * the general loops). */
+/* The pixels of the mask; N: bicubic's taps per axis when 4 to 8 (else the
+ * general loops). */
 static inline __attribute__ ((always_inline)) void
 general_rows (ThPatch *p, const Vec4 *img, guint mw, guint mh, const float affine[6],
               const double inv[4], ThWarpKernel kernel, const float *lanczos, float stretch,
@@ -310,7 +308,7 @@ general_rows (ThPatch *p, const Vec4 *img, guint mw, guint mh, const float affin
       /* pixel centres of the image at integer + 0.5 */
       u = (float) (inv[0] * X + inv[1] * Y) - 0.5f;
       v = (float) (inv[2] * X + inv[3] * Y) - 0.5f;
-      if (kernel == TH_WARP_BICUBIC && (n == 4 || n == 6 || n == 8))
+      if (kernel == TH_WARP_BICUBIC && n >= 4 && n <= 8)
         bicubic_pixel (img, mw, mh, stretch, n, u, v, m4, p->val + k * 3);
       else
         general_pixel (img, mw, mh, kernel, lanczos, stretch, u, v, m4, p->val + k * 3);
@@ -339,6 +337,10 @@ warp_general (ThPatch *p, const guint8 *rgb, guint mw, guint mh, const float aff
   n = MIN ((guint) (2.f * ceilf (kernel_radius (kernel) * stretch)), MAX_TAPS);
   if (kernel == TH_WARP_BICUBIC && n == 4)
     general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, 1.f, 4, &m4);
+  else if (kernel == TH_WARP_BICUBIC && n == 6 && stretch <= 1.2f)
+    /* the sixth tap is at least (5 - 2 stretch) / stretch > 2 away: its
+     * weight is 0 (adds nothing, to the sum neither) */
+    general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, 5, &m4);
   else if (kernel == TH_WARP_BICUBIC && n == 6)
     general_rows (p, img, mw, mh, affine, inv, TH_WARP_BICUBIC, NULL, stretch, 6, &m4);
   else if (kernel == TH_WARP_BICUBIC && n == 8)

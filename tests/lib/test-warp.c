@@ -440,13 +440,14 @@ END_TEST
 START_TEST (test_general_matches_reference)
 {
   static const int offset[3] = { 16, 128, 128 }, scale[3] = { 219, 224, 224 };
-  /* turned placements (the general path) shrinking (bicubic's 4, 6, 8 and 10
-   * taps), near 1:1 and enlarging, some partly out of the frame (the image's
-   * edge pixels repeated) */
+  /* turned placements (the general path) shrinking (bicubic's 4, 5 of 6, 6, 8
+   * and 10 taps), near 1:1 and enlarging, some partly out of the frame (the
+   * image's edge pixels repeated) */
   static const double turns[][4] = {
     { 0.4, 10, 60.3, 50.7 }, { 0.93, -3, 41.1, 30.2 }, { 1.0, 2.5, 20.5, 10.5 },
     { 1.37, 7, 50.25, 40.75 }, { 2.2, -25, 30.6, 20.4 }, { 1.6, 40, -30.3, -12.8 },
-    { 0.6, 15, 45.5, 35.2 }, { 0.974, 0.4, 25.1, 18.3 },
+    { 0.6, 15, 45.5, 35.2 }, { 0.974, 0.4, 25.1, 18.3 }, { 0.8, -8, 33.3, 27.9 },
+    { 0.84, 5, 28.6, 22.2 },
   };
   g_autofree guint8 *img = image_new (noise);
   guint compared = 0;
