@@ -20,7 +20,8 @@
  *     bounding box) -> compositor (the patch at the mouth's place, alpha 1: a
  *     copy; and alpha 0.5: a blend) -> fakesink
  *
- * Each pipeline runs --repeat times (default 3); the fastest run counts. Besides
+ * The pipelines run in turn, --repeat rounds (default 3), so that a change of
+ * the machine's load hits each alike; each one's fastest run counts. Besides
  * the wall clock, the process's CPU time (all its threads) is measured per run
  * and its least is reported the same way: on a shared machine wall time swings
  * with the other processes' load, CPU time much less.
@@ -119,21 +120,18 @@ run (const char *description, guint n_units, double *cpu_s)
   return seconds;
 }
 
-static double
-best (const char *description, guint n_units, double *cpu_s)
+/* Keeps the least of T (wall) and C (CPU) in *BEST_T and *BEST_C (negative:
+ * none yet); FALSE when the run failed. */
+static gboolean
+keep_best (double t, double c, double *best_t, double *best_c)
 {
-  double min = -1;
-  *cpu_s = -1;
-  for (int r = 0; r < repeat; r++) {
-    double c, t = run (description, n_units, &c);
-    if (t < 0)
-      return -1;
-    if (min < 0 || t < min)
-      min = t;
-    if (*cpu_s < 0 || c < *cpu_s)
-      *cpu_s = c;
-  }
-  return min;
+  if (t < 0)
+    return FALSE;
+  if (*best_t < 0 || t < *best_t)
+    *best_t = t;
+  if (*best_c < 0 || c < *best_c)
+    *best_c = c;
+  return TRUE;
 }
 
 int
@@ -147,6 +145,7 @@ main (int argc, char **argv)
   double c_bg, c_patch, c_ours, c_copy, c_blend, ec_ours, ec_copy, ec_blend;
   int patch_w, patch_h, mouth_height, x, y;
   char *tmp_database = NULL;
+  gboolean ok = TRUE;
 
   g_option_context_add_main_entries (context, entries, NULL);
   g_option_context_add_group (context, gst_init_get_option_group ());
@@ -155,6 +154,10 @@ main (int argc, char **argv)
     return 2;
   }
   g_option_context_free (context);
+  if (repeat < 1 || frames < 1) {
+    g_printerr ("th-bench-compositor: --repeat and --frames want a positive number\n");
+    return 2;
+  }
   if (!database) {
     /* written before any timing, so that no run pays for making it */
     ThDbRandomOptions options;
@@ -226,17 +229,30 @@ main (int argc, char **argv)
     }
     n_units = th_db_n_selectable_units (db);
     th_db_unref (db);
-    t_bg = best (bg_only, 0, &c_bg);
-    t_patch = best (patch_only, 0, &c_patch);
-    t_ours = best (ours, MAX (n_units, 1), &c_ours);
-    t_copy = best (copy, 0, &c_copy);
-    t_blend = best (blend, 0, &c_blend);
+    /* the pipelines in turn, --repeat rounds: a change of the machine's load
+     * hits each of them alike (run one after the other, the first would be
+     * measured at another load than the last) */
+    t_bg = t_patch = t_ours = t_copy = t_blend = -1;
+    c_bg = c_patch = c_ours = c_copy = c_blend = -1;
+    for (int r = 0; r < repeat && ok; r++) {
+      double t, c;
+      t = run (bg_only, 0, &c);
+      ok = keep_best (t, c, &t_bg, &c_bg);
+      t = ok ? run (patch_only, 0, &c) : -1;
+      ok = ok && keep_best (t, c, &t_patch, &c_patch);
+      t = ok ? run (ours, MAX (n_units, 1), &c) : -1;
+      ok = ok && keep_best (t, c, &t_ours, &c_ours);
+      t = ok ? run (copy, 0, &c) : -1;
+      ok = ok && keep_best (t, c, &t_copy, &c_copy);
+      t = ok ? run (blend, 0, &c) : -1;
+      ok = ok && keep_best (t, c, &t_blend, &c_blend);
+    }
   }
   if (tmp_database) {
     g_unlink (tmp_database);
     g_free (tmp_database);
   }
-  if (t_bg < 0 || t_patch < 0 || t_ours < 0 || t_copy < 0 || t_blend < 0)
+  if (!ok)
     return 1;
   e_ours = MAX (t_ours - t_bg, 1e-9);
   e_copy = MAX (t_copy - t_bg - t_patch, 1e-9);
