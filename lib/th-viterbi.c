@@ -91,6 +91,8 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
 /* ranks of the previous column whose features the step packs (th_viterbi_step
  * rarely tries more far predecessors than these: about three on average) */
 #define TH_STEP_PACKED 16
+/* candidates ahead whose data the step asks the cache for */
+#define TH_STEP_PREFETCH 4
 
 struct _ThStepScratch {
   gint32 *position;   /* [units] index of a unit in the previous column, or -1 */
@@ -294,6 +296,19 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     const ThUnit *unit = th_unit_table_unit_fast (table, u);
     double best = INFINITY;
     gint32 best_i = -1;
+
+    /* a few candidates ahead: their features (with those of the unit recorded
+     * before, the usual near predecessor) and records lie scattered over the
+     * table, and at 100k units the table is far larger than the caches */
+    if (j + TH_STEP_PREFETCH < cur->n) {
+      guint32 a = cur->cand[j + TH_STEP_PREFETCH].unit;
+      const float *fa = th_unit_table_features_fast (table, a);
+      __builtin_prefetch (th_unit_table_unit_fast (table, a));
+      __builtin_prefetch (fa);
+      __builtin_prefetch (fa + s->dim - 1);
+      if (a > 0)
+        __builtin_prefetch (fa - s->dim);
+    }
 
     /* Near predecessors (same sentence, fewer than p frames apart) exactly: units
      * are stored in recording order, so they are u-near .. u+near. The recorded
