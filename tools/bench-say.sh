@@ -136,7 +136,7 @@ awk -v z="${width}x$height" -v n="$frames" -v d="$duration" -v runs="$runs" -v c
     -v c5="${cpu[5]}" -v c6="${cpu[6]}" 'BEGIN {
   printf "th-say %s, %d frames, %.2f s of speech, medians of %d runs on CPUs %s\n", z, n, d, runs, cpus
   printf "  th-say:               %6.2f s wall, %6.2f s CPU: %5.1fx real time\n", w6, c6, d / w6
-  printf "  x264 alone, its frames: %4.2f s wall, %6.2f s CPU\n", w0, c0
+  printf "  x264 alone, its frames: %4.2f s wall, %6.2f s CPU: %5.1fx real time (the bound)\n", w0, c0, d / w0
   printf "  th-say / x264 alone:  %6.2fx the wall time, %.2fx the CPU time (goal: <= 1.2x)\n",
     w6 / w0, c6 / c0
   printf "  where th-say'\''s CPU goes (each stage minus the one before):\n"
