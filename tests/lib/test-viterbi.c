@@ -578,6 +578,30 @@ START_TEST (test_forced_decisions_quality)
 }
 END_TEST
 
+/* Pruning quality on a fixed random table (20 000 units, 300 frames): K = 200
+ * stays within 0.12% of the unpruned optimum and K = 50 within 2.9%. A
+ * selection that kept worse units (a cap of 10 per context gave 1.3% at 10k
+ * units instead of 0.11%) fails here. */
+START_TEST (test_pruning_quality)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (20000, 3);
+  g_autofree guint8 *targets = th_random_targets (300, 4);
+  ThCostParams p;
+
+  th_cost_params_init (&p);
+  th_cost_params_resolve (&p, t);
+  {
+    g_autoptr (ThPath) all = th_viterbi_search (t, &p, targets, 300, 0, NULL);
+    g_autoptr (ThPath) k200 = th_viterbi_search (t, &p, targets, 300, 200, NULL);
+    g_autoptr (ThPath) k50 = th_viterbi_search (t, &p, targets, 300, 50, NULL);
+    double gap200 = (k200->pc - all->pc) / all->pc, gap50 = (k50->pc - all->pc) / all->pc;
+    ck_assert (gap200 >= -1e-9 && gap50 >= -1e-9);
+    ck_assert_msg (gap200 < 0.0025, "K = 200: gap %.4f%%", 100 * gap200);
+    ck_assert_msg (gap50 < 0.04, "K = 50: gap %.4f%%", 100 * gap50);
+  }
+}
+END_TEST
+
 static Suite *
 viterbi_suite (void)
 {
@@ -596,6 +620,7 @@ viterbi_suite (void)
   tcase_add_test (tc, test_selector_contexts_match_reference);
   tcase_add_test (tc, test_step_matches_reference);
   tcase_add_test (tc, test_forced_decisions_quality);
+  tcase_add_test (tc, test_pruning_quality);
   suite_add_tcase (s, tc);
   return s;
 }
