@@ -24,8 +24,9 @@ struct _ThCandidateSelector {
   ThContinuation *continuations; /* [capacity] */
   guint8 *marked;     /* [units] already a candidate of the frame being built */
   float v[TH_CONTEXT_LEN]; /* normalised context weights of eq. (1) */
-  /* Without the trajectory term a unit's target cost is that of its context:
-   * the frame scores each context of the viseme once (th-candidates-index.h). */
+  /* A unit's target cost is that of its context: the frame scores each context
+   * of the viseme once (th-candidates-index.h). Without the trajectory term the
+   * K best are found among contexts too. */
   guint width;
   ThContextIndex *index;
   float *context_tc;  /* [contexts of the largest viseme] the frame's eq. (1) per context */
@@ -85,7 +86,7 @@ th_candidate_selector_new (const ThUnitTable *table, const ThCostParams *params,
   th_target_weights (params, s->v);
   s->width = 2 * params->n + 1;
   s->weighted = g_new (float, s->width * TH_N_PHONEMES);
-  if (!s->traj) {
+  {
     guint most_contexts = 0;
     s->index = th_context_index_new (table, params->n);
     for (int v = 0; v < TH_N_VISEMES; v++)
@@ -162,11 +163,12 @@ select_smallest (Scored *c, guint n, guint k)
   }
 }
 
+/* Unit U with target cost TC and, with the trajectory term on, its distance to
+ * PREDICTED. */
 static inline ThCandidate
-score (ThCandidateSelector *s, const guint8 *targets, const float *predicted, guint32 unit)
+score (ThCandidateSelector *s, float tc, const float *predicted, guint32 unit)
 {
-  ThCandidate c = { unit, th_target_cost_weighted (s->params, s->v, targets,
-                                                   th_unit_table_unit (s->table, unit)), 0.f };
+  ThCandidate c = { unit, tc, 0.f };
   if (s->traj)
     c.tj = th_trajectory_distance_to (th_trajectory_unit (s->traj, unit), predicted,
                                       th_trajectory_n_params (s->traj));
@@ -327,8 +329,8 @@ select_by_context (ThCandidateSelector *s, const ThContextGroups *g, guint k, Th
 /* Continuations (th_candidates_add_continuations) with their target costs read
  * from the frame's per-context costs. */
 static guint
-add_continuations_indexed (ThCandidateSelector *s, const guint8 *targets, ThViseme vis,
-                           const ThColumn *prev, ThCandidate *out, guint n)
+add_continuations_indexed (ThCandidateSelector *s, const guint8 *targets, const float *predicted,
+                           ThViseme vis, const ThColumn *prev, ThCandidate *out, guint n)
 {
   ThContinuation *work = s->continuations;
   guint m = 0;
@@ -347,11 +349,11 @@ add_continuations_indexed (ThCandidateSelector *s, const guint8 *targets, ThVise
   for (guint c = 0; c < m; c++) {
     guint32 u = work[c].next, ctx = th_context_index_unit_context (s->index, u);
     s->marked[u] = 1;
-    out[n++] = (ThCandidate) {
-      u, ctx != G_MAXUINT32 ? s->context_tc[ctx]
-                            : th_target_cost_weighted (s->params, s->v, targets,
-                                                       th_unit_table_unit (s->table, u)),
-      0.f };
+    out[n++] = score (s,
+                      ctx != G_MAXUINT32 ? s->context_tc[ctx]
+                                         : th_target_cost_weighted (s->params, s->v, targets,
+                                                                    th_unit_table_unit (s->table, u)),
+                      predicted, u);
   }
   return n;
 }
@@ -361,6 +363,8 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
                               const float *predicted, const ThColumn *prev, ThCandidate *out)
 {
   ThViseme vis = th_candidates_viseme (s->table, th_phoneme_viseme (targets[s->params->n]));
+  const float *m = th_phoneme_distance_matrix ();
+  const ThContextGroups *g;
   const guint32 *units;
   guint n;
 
@@ -368,47 +372,36 @@ th_candidate_selector_select (ThCandidateSelector *s, const guint8 *targets,
   if (vis == TH_N_VISEMES)
     return 0;
   units = th_unit_table_viseme_units (s->table, vis, &n);
-  if (!s->traj) {
-    const float *m = th_phoneme_distance_matrix ();
-    const ThContextGroups *g = th_context_index_viseme (s->index, vis);
-    for (guint t = 0; t < s->width; t++)
-      for (guint q = 0; q < TH_N_PHONEMES; q++)
-        s->weighted[t * TH_N_PHONEMES + q] = s->v[t] * m[targets[t] * TH_N_PHONEMES + q];
-    for (guint c = 0; c < g->n_contexts; c++)
-      s->context_tc[c] = context_cost (s, g, c);
-    if (s->k == 0 || n <= s->k) {
-      /* every unit of the viseme: continuations are among them */
-      for (guint i = 0; i < n; i++)
-        out[i] = (ThCandidate) { units[i], s->context_tc[g->context_of[i]], 0.f };
-      return n;
-    }
-    n = select_by_context (s, g, s->k, out);
-    if (prev)
-      n = add_continuations_indexed (s, targets, vis, prev, out, n);
-    for (guint i = 0; i < n; i++)
-      s->marked[out[i].unit] = 0;
-    return n;
-  }
-
+  g = th_context_index_viseme (s->index, vis);
+  for (guint t = 0; t < s->width; t++)
+    for (guint q = 0; q < TH_N_PHONEMES; q++)
+      s->weighted[t * TH_N_PHONEMES + q] = s->v[t] * m[targets[t] * TH_N_PHONEMES + q];
+  for (guint c = 0; c < g->n_contexts; c++)
+    s->context_tc[c] = context_cost (s, g, c);
   if (s->k == 0 || n <= s->k) {
+    /* every unit of the viseme: continuations are among them */
     for (guint i = 0; i < n; i++)
-      out[i] = score (s, targets, predicted, units[i]);
+      out[i] = score (s, s->context_tc[g->context_of[i]], predicted, units[i]);
     return n;
   }
-  for (guint i = 0; i < n; i++) {
-    Scored *w = &s->work[i];
-    w->c = score (s, targets, predicted, units[i]);
-    w->key = s->key_tc * w->c.tc + s->key_tj * w->c.tj;
-  }
-  select_smallest (s->work, n, s->k);
-  n = s->k;
-  for (guint i = 0; i < n; i++) {
-    out[i] = s->work[i].c;
-    s->marked[out[i].unit] = 1;
+  if (!s->traj) {
+    n = select_by_context (s, g, s->k, out);
+  } else {
+    /* the ranking cost wtc TC + wtraj TJ differs unit by unit */
+    for (guint i = 0; i < n; i++) {
+      Scored *w = &s->work[i];
+      w->c = score (s, s->context_tc[g->context_of[i]], predicted, units[i]);
+      w->key = s->key_tc * w->c.tc + s->key_tj * w->c.tj;
+    }
+    select_smallest (s->work, n, s->k);
+    n = s->k;
+    for (guint i = 0; i < n; i++) {
+      out[i] = s->work[i].c;
+      s->marked[out[i].unit] = 1;
+    }
   }
   if (prev)
-    n = th_candidates_add_continuations (s->table, s->params, s->v, targets, predicted, vis, prev,
-                                         s->k, s->marked, s->continuations, out, n);
+    n = add_continuations_indexed (s, targets, s->traj ? predicted : NULL, vis, prev, out, n);
   for (guint i = 0; i < n; i++)
     s->marked[out[i].unit] = 0;
   return n;

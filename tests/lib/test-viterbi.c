@@ -6,6 +6,7 @@
 
 #include "th-check.h"
 #include "th-search.h"
+#include "th-trajectory.h"
 #include "th-units-random.h"
 
 /* A random table of a few short sequences over a few phonemes, so that the
@@ -474,6 +475,78 @@ START_TEST (test_selector_contexts_match_reference)
 }
 END_TEST
 
+typedef struct {
+  float key;
+  ThCandidate c;
+} KeyedCandidate;
+
+static int
+keyed_cmp (gconstpointer a, gconstpointer b)
+{
+  const KeyedCandidate *x = a, *y = b;
+  if (x->key != y->key)
+    return x->key < y->key ? -1 : 1;
+  return (x->c.unit > y->c.unit) - (x->c.unit < y->c.unit);
+}
+
+/* With the trajectory term on, the K best by wtc TC + wtraj TJ over the viseme
+ * (target costs through the context index, distances per unit), the same units
+ * and costs as scoring every unit with th_target_cost and th_trajectory_distance_to. */
+START_TEST (test_selector_trajectory_matches_reference)
+{
+  g_autoptr (ThUnitTable) t = th_unit_table_new_random (8000, 7);
+  g_autofree guint8 *targets = th_random_targets (60, 8);
+  const ThTrajectory *traj = th_unit_table_trajectory (t);
+  g_autofree KeyedCandidate *ref = NULL;
+  g_autofree ThCandidate *out = NULL;
+  ThCandidateSelector *sel;
+  ThCostParams p;
+  const guint k = 40;
+
+  ck_assert (traj != NULL);
+  th_cost_params_init (&p);
+  p.wtraj = 5.f;
+  th_cost_params_resolve (&p, t);
+  sel = th_candidate_selector_new (t, &p, k);
+  ck_assert (th_candidate_selector_trajectory (sel) == traj);
+  out = g_new (ThCandidate, th_candidate_selector_capacity (sel));
+  ref = g_new (KeyedCandidate, th_unit_table_size (t));
+  for (guint i = 0; i < 60; i++) {
+    guint8 window[TH_CONTEXT_LEN], tw[TH_TRAJECTORY_WINDOW];
+    float predicted[TH_TRAJECTORY_MAX_PARAMS];
+    const guint32 *units;
+    guint n, m;
+
+    th_target_window (targets, 60, i, p.n, window);
+    th_target_window (targets, 60, i, TH_TRAJECTORY_REACH, tw);
+    th_trajectory_predict_window (traj, tw, predicted);
+    units = th_unit_table_viseme_units (t, th_candidates_viseme (t, th_phoneme_viseme (window[p.n])), &n);
+    for (guint j = 0; j < n; j++) {
+      ThCandidate c = { units[j], th_target_cost (&p, window, th_unit_table_unit (t, units[j])),
+                        th_trajectory_distance_to (th_trajectory_unit (traj, units[j]), predicted,
+                                                   th_trajectory_n_params (traj)) };
+      ref[j] = (KeyedCandidate) { p.wtc * c.tc + p.wtraj * c.tj, c };
+    }
+    qsort (ref, n, sizeof *ref, keyed_cmp);
+    m = th_candidate_selector_select (sel, window, predicted, NULL, out);
+    ck_assert_uint_eq (m, MIN (n, k));
+    qsort (out, m, sizeof *out, unit_order_cmp);
+    {
+      g_autofree ThCandidate *want = g_new (ThCandidate, m);
+      for (guint j = 0; j < m; j++)
+        want[j] = ref[j].c;
+      qsort (want, m, sizeof *want, unit_order_cmp);
+      for (guint j = 0; j < m; j++) {
+        ck_assert_uint_eq (out[j].unit, want[j].unit);
+        ck_assert (out[j].tc == want[j].tc);
+        ck_assert (out[j].tj == want[j].tj);
+      }
+    }
+  }
+  th_candidate_selector_free (sel);
+}
+END_TEST
+
 /* th_viterbi_step against every transition scored with th_visual_cost and
  * th_skip_cost, for group layouts of whole vectors, with remainders (GRID's
  * 20, 3, 1) and of more than four groups. */
@@ -618,6 +691,7 @@ viterbi_suite (void)
   tcase_add_test (tc, test_errors);
   tcase_add_test (tc, test_selector_matches_reference);
   tcase_add_test (tc, test_selector_contexts_match_reference);
+  tcase_add_test (tc, test_selector_trajectory_matches_reference);
   tcase_add_test (tc, test_step_matches_reference);
   tcase_add_test (tc, test_forced_decisions_quality);
   tcase_add_test (tc, test_pruning_quality);
