@@ -12,6 +12,7 @@ G_DEFINE_QUARK (th-media-audio-error-quark, th_media_audio_error)
 typedef struct {
   GstElement *pipeline;
   GstElement *convert;     /* the head of our audio branch */
+  GstElement *path[4];     /* the branch, downstream first: appsink .. audioconvert */
   GByteArray *data;
   gboolean linked;
   gint64 first_time;       /* stream time of the first sample, ns; -1 until known */
@@ -41,6 +42,12 @@ pad_added (GstElement *src, GstPad *pad, gpointer user_data)
     gst_pad_link (pad, sink);
     return;
   }
+  /* uridecodebin, unlinked until now, counts as a sink in the pipeline's order and
+   * may be PAUSED before the branch: its first push would meet a READY element,
+   * return FLUSHING and stop the stream without an error (a hang). So the branch
+   * goes to the pipeline's state first (as plugins/gsttalkinghead.c does). */
+  for (guint i = 0; i < G_N_ELEMENTS (d->path); i++)
+    gst_element_sync_state_with_parent (d->path[i]);
   sink = gst_element_get_static_pad (d->convert, "sink");
   if (gst_pad_link (pad, sink) == GST_PAD_LINK_OK)
     d->linked = TRUE;
@@ -196,6 +203,10 @@ th_media_audio_decode_timed (const char *location, guint rate, ThMediaAudioForma
     cb.new_sample = new_sample;
     gst_app_sink_set_callbacks (GST_APP_SINK (sink), &cb, &d, NULL);
   }
+  d.path[0] = sink;
+  d.path[1] = filter;
+  d.path[2] = resample;
+  d.path[3] = d.convert;
   d.data = g_byte_array_new ();
   g_signal_connect (src, "pad-added", G_CALLBACK (pad_added), &d);
   g_signal_connect (src, "no-more-pads", G_CALLBACK (no_more_pads), &d);

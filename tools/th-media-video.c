@@ -18,6 +18,7 @@ typedef struct {
   GstElement *convert;     /* videoconvert, linked to decodebin's first video pad */
   gint video_linked;       /* atomic: a video pad was linked */
   gint no_more_pads;       /* atomic: decodebin exposed all its pads */
+  GstElement *path[3];     /* the video branch, downstream first: appsink .. videoconvert */
 } Decoder;
 
 static void
@@ -35,7 +36,14 @@ on_pad_added (GstElement *decodebin, GstPad *pad, gpointer user_data)
   is_video = g_str_has_prefix (name, "video/");
 
   if (is_video && g_atomic_int_compare_and_exchange (&d->video_linked, 0, 1)) {
-    GstPad *sinkpad = gst_element_get_static_pad (d->convert, "sink");
+    GstPad *sinkpad;
+    /* decodebin, its source pads unlinked until now, counts as a sink in the
+     * pipeline's order and may be PAUSED before the branch: its first push would
+     * meet a READY element and stop the stream without an error. The branch goes
+     * to the pipeline's state first (as plugins/gsttalkinghead.c does). */
+    for (guint i = 0; i < G_N_ELEMENTS (d->path); i++)
+      gst_element_sync_state_with_parent (d->path[i]);
+    sinkpad = gst_element_get_static_pad (d->convert, "sink");
     if (gst_pad_link (pad, sinkpad) != GST_PAD_LINK_OK)
       g_atomic_int_set (&d->video_linked, 0);
     gst_object_unref (sinkpad);
@@ -151,6 +159,9 @@ th_media_video_foreach (const char *path, ThMediaVideoFrameFunc func, gpointer u
     gst_object_unref (d.pipeline);
     return FALSE;
   }
+  d.path[0] = sink;
+  d.path[1] = capsfilter;
+  d.path[2] = d.convert;
   g_signal_connect (decodebin, "pad-added", G_CALLBACK (on_pad_added), &d);
   g_signal_connect (decodebin, "no-more-pads", G_CALLBACK (on_no_more_pads), &d);
 
