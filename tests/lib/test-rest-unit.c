@@ -148,7 +148,7 @@ START_TEST (test_rest_units)
   guint8 rest[20], targets[30];
   ThCostParams params;
   ThDb *db = db_of (seqs, n, 1, FALSE);
-  ThUnitTable *table;
+  g_autoptr (ThUnitTable) table = NULL;
   g_autoptr (ThPath) path = NULL;
   GError *error = NULL;
 
@@ -186,7 +186,7 @@ START_TEST (test_closed_bilabials)
   guint8 flags[24], targets[8];
   ThCostParams params;
   ThDb *db;
-  ThUnitTable *table;
+  g_autoptr (ThUnitTable) table = NULL;
   g_autoptr (ThPath) path = NULL;
   GError *error = NULL;
 
