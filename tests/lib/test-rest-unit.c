@@ -56,23 +56,25 @@ db_of (const Frame *const *seqs, const guint *n, guint n_seq, gboolean held_last
 #define S(o, w, a, b) { TH_PH_SIL, o, w, a, b }
 #define A(o, w) { TH_PH_AA, o, w, 3.f, 3.f }
 
-/* Silence runs at both ends: only frames 2 .. 9 have two silence frames either
+/* A speaker of 20 frames: silence runs at both ends of a short word. */
+static const Frame quiet_speaker[20] = {
+  S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+  S (4.0f, 30, 2, 2), S (0.5f, 30, 1.0f, 1.0f), S (0.6f, 30, 2, 2), S (0.4f, 22, 5.f, 5.f),
+  S (3.0f, 30, 2, 2), S (0.5f, 29, 1.2f, 1.1f), S (5.0f, 30, 2, 2), S (0.7f, 30, 2, 2),
+  S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+  A (8, 35), A (9, 36), A (8, 35), A (7, 34),
+  S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
+  S (0.1f, 29, 1.2f, 1.1f),
+};
+
+/* quiet_speaker: only frames 2 .. 9 have two silence frames either
  * side. Of those the closed ones (opening <= lower quartile 0.5) are 3, 5, 7,
  * and 7 has the median width and features. The very closed silence frames next
  * to speech (0, 1, 10, 11, 16 .. 19) and the held-out sequence are never taken. */
 START_TEST (test_choice)
 {
-  static const Frame seq0[20] = {
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    S (4.0f, 30, 2, 2), S (0.5f, 30, 1.0f, 1.0f), S (0.6f, 30, 2, 2), S (0.4f, 22, 5.f, 5.f),
-    S (3.0f, 30, 2, 2), S (0.5f, 29, 1.2f, 1.1f), S (5.0f, 30, 2, 2), S (0.7f, 30, 2, 2),
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    A (8, 35), A (9, 36), A (8, 35), A (7, 34),
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    S (0.1f, 29, 1.2f, 1.1f),
-  };
   static Frame held[10];
-  const Frame *seqs[2] = { seq0, held };
+  const Frame *seqs[2] = { quiet_speaker, held };
   const guint n[2] = { 20, 10 };
   ThDb *db;
 
@@ -126,24 +128,15 @@ START_TEST (test_rest_run)
 }
 END_TEST
 
-/* The mouths at rest (th_db_mouth_flags) of test_choice's speaker: quiet frames
+/* The mouths at rest (th_db_mouth_flags) of quiet_speaker: quiet frames
  * 2 .. 9 closed at most their median opening 0.65 (3, 4, 5, 7) and of a typical
  * width (30, within 2 x max (MAD 0, 5% of 30) = 3: not 5's 22). A long silence
  * searched on the database's table shows only those, although the recorded run
  * 2 .. 9 (open frames 2, 6, 8 among them) would cost no skip at all. */
 START_TEST (test_rest_units)
 {
-  static const Frame seq0[20] = {
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    S (4.0f, 30, 2, 2), S (0.5f, 30, 1.0f, 1.0f), S (0.6f, 30, 2, 2), S (0.4f, 22, 5.f, 5.f),
-    S (3.0f, 30, 2, 2), S (0.5f, 29, 1.2f, 1.1f), S (5.0f, 30, 2, 2), S (0.7f, 30, 2, 2),
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    A (8, 35), A (9, 36), A (8, 35), A (7, 34),
-    S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f), S (0.1f, 29, 1.2f, 1.1f),
-    S (0.1f, 29, 1.2f, 1.1f),
-  };
   static const guint8 want[20] = { [3] = 1, [4] = 1, [7] = 1 };
-  const Frame *seqs[1] = { seq0 };
+  const Frame *seqs[1] = { quiet_speaker };
   const guint n[1] = { 20 };
   guint8 rest[20], targets[30];
   ThCostParams params;
