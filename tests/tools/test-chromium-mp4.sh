@@ -35,7 +35,7 @@ EOF
 
 rc=0
 # (not with a sanitizer build's runtime preloaded: chromedriver aborts)
-played=$(env -u LD_PRELOAD -u ASAN_OPTIONS -u UBSAN_OPTIONS timeout 170 /usr/bin/python3 \
+played=$(env -u LD_PRELOAD -u ASAN_OPTIONS -u UBSAN_OPTIONS timeout -k 10 170 /usr/bin/python3 \
   "$here/chromium-play.py" "$dir/say.mp4" "$dir/swapped.mp4") || rc=$?
 [[ $rc == 77 ]] && exit 77
 [[ $rc == 0 ]] || fail "chromium did not play the files to their end (exit $rc): $played"

@@ -42,7 +42,7 @@ check_av "$dir/file.mp4" 25
 # file.sh and in the talkinghead example, so the audio ffmpeg decodes lasts the
 # video within a frame
 within_frame "$dir/file.mp4"
-timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" text="$text" \
+timeout -k 10 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" text="$text" \
   th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! mp4opusfix ! filesink location="$dir/bin.mp4" \
   th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. || fail "the talkinghead MP4 example: exit $?"
 within_frame "$dir/bin.mp4"
@@ -50,17 +50,17 @@ within_frame "$dir/bin.mp4"
 # the talkinghead bin on speech of another TTS 10 s longer than its timing, with
 # x264enc's lookahead (1.6 s: more than the queue before the muxer holds of the
 # audio), and on a timing file without audio: both end, the streams together
-timeout 60 gst-launch-1.0 -q audiotestsrc wave=sine volume=0.3 samplesperbuffer=2205 num-buffers=130 ! \
+timeout -k 10 60 gst-launch-1.0 -q audiotestsrc wave=sine volume=0.3 samplesperbuffer=2205 num-buffers=130 ! \
   audio/x-raw,rate=22050,channels=1 ! wavenc ! filesink location="$dir/13s.wav"
 grid=$2/tests/fixtures/grid/bbaf2n.align   # 2.98 s
-timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
+timeout -k 10 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
   audio-location="$dir/13s.wav" th.video ! queue ! videoconvert ! x264enc ! mp4mux name=mux ! mp4opusfix ! \
   filesink location="$dir/longer.mp4" th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. ||
   fail "talkinghead, audio 10 s longer than its timing, to MP4: exit $? (hung?)"
 within_frame "$dir/longer.mp4"
 v=$(video_seconds "$dir/longer.mp4")
 awk -v v="$v" 'BEGIN { exit !(v > 12.9) }' || fail "audio 10 s longer: the video lasts only $v s"
-timeout 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
+timeout -k 10 60 gst-launch-1.0 -q -e talkinghead name=th database="$TH_DATABASE" location="$grid" \
   th.video ! queue ! videoconvert ! x264enc ! matroskamux name=mux ! filesink location="$dir/no-audio.mkv" \
   th.audio ! queue ! audioconvert ! audioresample ! opusenc ! mux. ||
   fail "talkinghead, a timing file without audio: exit $? (hung in PAUSED?)"
@@ -79,7 +79,7 @@ n=$(count_buffers "$dir/fake.mkv" video/x-raw)
 echo "fake-source.sh: $n frames"
 # the audiotestsrc beep its header promises (1 s), padded with silence to the video's
 # end: 1.36 s of 44.1 kHz mono S16 (th-avcheck needs the database's background size)
-timeout 60 gst-launch-1.0 -q filesrc location="$dir/fake.mkv" ! decodebin ! audioconvert ! \
+timeout -k 10 60 gst-launch-1.0 -q filesrc location="$dir/fake.mkv" ! decodebin ! audioconvert ! \
   audio/x-raw,format=S16LE,rate=44100,channels=1 ! wavenc ! filesink location="$dir/fake.wav"
 bytes=$(stat -c %s "$dir/fake.wav")
 awk -v b="$bytes" 'BEGIN { s = (b - 44) / 88200; exit !(s > 1.34 && s < 1.40) }' ||
@@ -110,7 +110,7 @@ check_av "$dir/fifo.mkv" 75   # both lines: more than the 3 s between them
 # The pipeline of the element docs as written: two branches, no queues, sinks that
 # sync; phonemesrc's pads each have a thread, so both sinks preroll and it ends
 for sync in false true; do
-  timeout 60 gst-launch-1.0 -q phonemesrc text="$text" name=p \
+  timeout -k 10 60 gst-launch-1.0 -q phonemesrc text="$text" name=p \
     p.phonemes ! unitselect database="$TH_DATABASE" ! fakesink sync=$sync \
     p.audio ! fakesink sync=$sync || fail "phonemesrc ! unitselect without queues (sync=$sync): exit $?"
 done

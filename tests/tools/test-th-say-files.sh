@@ -98,7 +98,7 @@ echo "ok: SIGUSR1 interrupts: $a s"
 # (qtmux hung with the longer: avsync held the ended video back while the audio's
 # thread waited in the full queue before the muxer, which waited for video)
 said="Hello there, my name is Bob. I live in a small house near the bus stop."
-timeout 60 gst-launch-1.0 -q phonemesrc text="$said" name=p p.audio ! \
+timeout -k 10 60 gst-launch-1.0 -q phonemesrc text="$said" name=p p.audio ! \
   audioconvert ! wavenc ! filesink location="$dir/speech.wav" p.phonemes ! fakesink
 "$build/tools/th-align" "$dir/speech.wav" -t "$said" -o "$dir/speech.TextGrid" >/dev/null
 python3 - "$dir" <<'EOF'
@@ -113,13 +113,13 @@ EOF
 "$say" --audio "$dir/speech.wav" --transcript "$said" --database "$db" -o "$dir/tr.mp4" >/dev/null
 within_frame "$dir/tr.mp4"
 for ext in mp4 mkv mov webm; do
-  timeout 60 "$say" --audio "$dir/speech-longer.wav" --timing "$dir/speech.TextGrid" --database "$db" \
+  timeout -k 10 60 "$say" --audio "$dir/speech-longer.wav" --timing "$dir/speech.TextGrid" --database "$db" \
     -o "$dir/longer.$ext" >/dev/null || fail "audio 10 s longer than its timing ($ext) did not end"
   within_frame "$dir/longer.$ext"
   v=$(video_seconds "$dir/longer.$ext")
   awk -v v="$v" 'BEGIN { exit !(v > 13.8) }' || fail "audio 10 s longer ($ext): the video lasts only $v s"
   # the timing goes on past the audio's end: silence under the rest of it
-  timeout 60 "$say" --audio "$dir/speech-shorter.wav" --timing "$dir/speech.TextGrid" --database "$db" \
+  timeout -k 10 60 "$say" --audio "$dir/speech-shorter.wav" --timing "$dir/speech.TextGrid" --database "$db" \
     -o "$dir/shorter.$ext" >/dev/null || fail "audio 2 s shorter than its timing ($ext) did not end"
   within_frame "$dir/shorter.$ext"
   v=$(video_seconds "$dir/shorter.$ext")

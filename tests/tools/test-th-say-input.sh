@@ -14,7 +14,7 @@ command -v ffprobe >/dev/null || fail "ffprobe missing (Debian package ffmpeg, s
 expect () { # STATUS PATTERN COMMAND...: exit status STATUS, message matching PATTERN
   local want=$1 pattern=$2 rc=0 err
   shift 2
-  err=$(timeout 60 "$@" 2>&1) || rc=$?
+  err=$(timeout -k 10 60 "$@" 2>&1) || rc=$?
   [[ $rc == "$want" ]] || fail "$* exited $rc, expected $want ($err)"
   grep -q -- "$pattern" <<<"$err" || fail "$*: message “$err” lacks “$pattern”"
   echo "ok: $* -> $rc: $(grep -m1 -- "$pattern" <<<"$err")"
@@ -76,7 +76,7 @@ expect 1 "no display.*use -o FILE" env -u DISPLAY -u WAYLAND_DISPLAY TH_DATABASE
 
 # live: a line that is not UTF-8 is reported and skipped, the next one spoken
 printf 'Hello there.\n\xff\xfe broken\nGood bye.\n' |
-  timeout 60 "$say" --live --database "$db" -o "$dir/live.webm" 2>"$dir/live.err" >/dev/null ||
+  timeout -k 10 60 "$say" --live --database "$db" -o "$dir/live.webm" 2>"$dir/live.err" >/dev/null ||
   fail "live with a bad line failed: $(cat "$dir/live.err")"
 grep -q "line 2 of the input is not UTF-8: skipped" "$dir/live.err" || fail "no report of the bad line: $(cat "$dir/live.err")"
 d=$(seconds "$dir/live.webm")

@@ -28,9 +28,9 @@ expect_error () { # STATUS PATTERN DESCRIPTION...: expect with th-test-launch, m
 expect () { # STATUS PATTERN COMMAND...: exit status STATUS ('nonzero': any but 0), message
   local want=$1 pattern=$2 rc=0 err
   shift 2
-  err=$(timeout 60 "$@" 2>&1) || rc=$?
+  err=$(timeout -k 10 60 "$@" 2>&1) || rc=$?
   if [[ $want == nonzero ]]; then
-    [[ $rc != 0 && $rc != 124 ]] || fail "$* exited $rc, expected an error ($err)"
+    [[ $rc != 0 && $rc != 124 && $rc != 137 ]] || fail "$* exited $rc, expected an error ($err)"
   else
     [[ $rc == "$want" ]] || fail "$* exited $rc, expected $want ($err)"
   fi
