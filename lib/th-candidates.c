@@ -408,6 +408,19 @@ select_viseme (ThCandidateSelector *s, const guint8 *targets, const float *predi
   return n;
 }
 
+/* Unit U as a candidate of a frame: eq. (1) against TARGETS with the weights V and,
+ * with TRAJ, its distance to PREDICTED. */
+static ThCandidate
+scored_unit (const ThUnitTable *table, const ThCostParams *params, const float *v,
+             const guint8 *targets, const ThTrajectory *traj, const float *predicted, guint32 u)
+{
+  return (ThCandidate) {
+    u, th_target_cost_weighted (params, v, targets, th_unit_table_unit (table, u)),
+    traj ? th_trajectory_distance_to (th_trajectory_unit (traj, u), predicted,
+                                      th_trajectory_n_params (traj))
+         : 0.f };
+}
+
 /* Is the frame's whole target window silence? */
 static gboolean
 deep_silence (const ThCostParams *params, const guint8 *targets)
@@ -438,11 +451,7 @@ keep_flagged (const ThUnitTable *table, const ThCostParams *params, const float 
     return n;
   for (guint u = 0; u < n_units && m < room; u++)
     if (flags[u] & flag)
-      out[m++] = (ThCandidate) {
-        u, th_target_cost_weighted (params, v, targets, th_unit_table_unit (table, u)),
-        traj ? th_trajectory_distance_to (th_trajectory_unit (traj, u), predicted,
-                                          th_trajectory_n_params (traj))
-             : 0.f };
+      out[m++] = scored_unit (table, params, v, targets, traj, predicted, u);
   return m;
 }
 
@@ -515,11 +524,7 @@ th_candidates_add_continuations (const ThUnitTable *table, const ThCostParams *p
   for (guint c = 0; c < m; c++) {
     guint32 u = work[c].next;
     marked[u] = 1;
-    out[n++] = (ThCandidate) {
-      u, th_target_cost_weighted (params, v, targets, th_unit_table_unit (table, u)),
-      traj ? th_trajectory_distance_to (th_trajectory_unit (traj, u), predicted,
-                                        th_trajectory_n_params (traj))
-           : 0.f };
+    out[n++] = scored_unit (table, params, v, targets, traj, predicted, u);
   }
   return n;
 }

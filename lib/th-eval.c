@@ -516,9 +516,9 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
     col->heap = heap + (gsize) i * max;
     n = sen->n_top[i];
     memcpy (col->cand, sen->top + (gsize) i * ev->stride, n * sizeof (ThCandidate));
+    th_target_window (sen->targets, n_frames, i, ev->base.n, window);
     if (sen->pruned[i] && prev) {
       /* th_candidate_selector_select's continuations */
-      th_target_window (sen->targets, n_frames, i, ev->base.n, window);
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 1;
       n = th_candidates_add_continuations (ev->table, &ev->base, ev->v, window, NULL, sen->vis[i],
@@ -526,7 +526,6 @@ fast_search (const ThEvaluator *ev, const Sentence *sen, const ThCostParams *par
       for (guint c = 0; c < n; c++)
         marked[col->cand[c].unit] = 0;
     }
-    th_target_window (sen->targets, n_frames, i, ev->base.n, window);
     n = th_candidates_keep_mouth (ev->table, &ev->base, ev->v, window, NULL, max, col->cand, n);
     col->n = n;
     th_viterbi_step (ev->table, params, prev, col, scratch);

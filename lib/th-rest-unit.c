@@ -62,6 +62,20 @@ quiet (const ThDb *db, const ThDbUnit *units, guint n, guint u)
   return TRUE;
 }
 
+/* The median opening of the quiet frames (what th_db_rest_run and the rest flags
+ * call closed), NaN when there is none: OPENING (stride STRIDE) per unit of UNITS
+ * (N), SCRATCH room for N. */
+static float
+quiet_open_limit (const ThDb *db, const ThDbUnit *units, const float *opening, gsize stride,
+                  guint n, float *scratch)
+{
+  guint n_quiet = 0;
+  for (guint u = 0; u < n; u++)
+    if (quiet (db, units, n, u))
+      scratch[n_quiet++] = opening[(gsize) u * stride];
+  return median_finite (scratch, n_quiet);
+}
+
 guint
 th_db_rest_unit (const ThDb *db)
 {
@@ -182,9 +196,8 @@ th_db_mouth_flags (const ThDb *db, guint8 *flags)
   for (guint u = 0; u < n; u++)
     if (quiet (db, units, n, u))
       quiet_idx[n_quiet++] = u;
-  for (guint i = 0; i < n_quiet; i++)
-    scratch[i] = geometry[(gsize) quiet_idx[i] * TH_DB_N_GEOMETRY + TH_DB_GEOMETRY_OPENING];
-  open_limit = median_finite (scratch, n_quiet);
+  open_limit = quiet_open_limit (db, units, geometry + TH_DB_GEOMETRY_OPENING, TH_DB_N_GEOMETRY, n,
+                                scratch);
   if (n_quiet > 0)
     robust_stats (geometry + TH_DB_GEOMETRY_WIDTH, TH_DB_N_GEOMETRY, quiet_idx, n_quiet, scratch,
                   &w_med, &w_spread);
@@ -234,7 +247,7 @@ th_db_mouth_flags (const ThDb *db, guint8 *flags)
 guint
 th_db_rest_run (const ThDb *db, guint *first)
 {
-  guint n = th_db_n_selectable_units (db), n_quiet = 0, best_first = 0, best_n = 0;
+  guint n = th_db_n_selectable_units (db), best_first = 0, best_n = 0;
   ThDbUnit *units;
   float *opening, *scratch, limit;
   gboolean *ok;
@@ -250,10 +263,7 @@ th_db_rest_run (const ThDb *db, guint *first)
     th_db_unit_geometry (db, u, g);
     opening[u] = g[TH_DB_GEOMETRY_OPENING];
   }
-  for (guint u = 0; u < n; u++)
-    if (quiet (db, units, n, u))
-      scratch[n_quiet++] = opening[u];
-  limit = median_finite (scratch, n_quiet);
+  limit = quiet_open_limit (db, units, opening, 1, n, scratch);
   for (guint u = 0; u < n; u++)
     ok[u] = quiet (db, units, n, u) && (!isfinite (limit) || (isfinite (opening[u]) && opening[u] <= limit));
 
