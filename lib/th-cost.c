@@ -136,7 +136,7 @@ float
 th_concat_cost (const ThCostParams *params, const ThUnitTable *table, guint u1, guint u2)
 {
   return params->wccf * th_visual_cost (params, table, th_unit_table_features (table, u1),
-                                        th_unit_table_features (table, u2))
+                                        th_unit_table_join_features (table, u2))
          + params->wccg * th_skip_cost (params, th_unit_table_unit (table, u1),
                                         th_unit_table_unit (table, u2));
 }

@@ -2,7 +2,8 @@
 /* th-cost.h: the cost functions of unit selection, paper section 2.2.1.
  *
  *   TC(i,u)   eq. (1)  target cost: context-weighted phoneme distance
- *   f(U1,U2)  eq. (3)  visual cost: sum over feature groups of k_d * ||U1^d - U2^d||
+ *   f(U1,U2)  eq. (3)  visual cost: sum over feature groups of k_d * ||U1^d - U2^d||,
+ *                      in CC against the frame recorded after U2 (th_concat_cost)
  *   g(u1,u2)  eq. (4)  skip cost: 0 for the next recorded frame, w_i otherwise
  *   CC        eq. (2)  wccf * f + wccg * g
  *   PC        eq. (5)/(6) = wtc * C1 + wtraj * C4 + wcc * wccf * C2 + wcc * wccg * C3
@@ -99,7 +100,14 @@ float th_visual_cost (const ThCostParams *params, const ThUnitTable *table,
  * counts segments of forward runs). */
 float th_skip_cost (const ThCostParams *params, const ThUnit *u1, const ThUnit *u2);
 
-/* Eq. (2). */
+/* Eq. (2), U1 after U2. Deviation from the letter of eq. (2): the visual cost
+ * compares U1 with what U2's recording shows next (th_unit_table_join_features),
+ * not with U2 itself. The paper's f (U1, U2) charges every change of the mouth,
+ * the recorded motion too, so that a path prefers joins that hold the mouth
+ * still and then jump; measured against the recorded continuation, a join is
+ * charged for how far it leaves the recorded motion (on GRID s1 the output's
+ * lip-opening jerk fell from +2.4 to +2.0 SD off the real recordings' and the
+ * opening correlation rose from 0.61 to 0.66). Consecutive frames cost 0. */
 float th_concat_cost (const ThCostParams *params, const ThUnitTable *table,
                       guint u1, guint u2);
 

@@ -192,7 +192,7 @@ decide (ThSearch *s, guint64 f, gint32 j)
 
   if (s->last_unit >= 0) {
     d.vc = th_visual_cost (&s->params, s->table, th_unit_table_features (s->table, d.unit),
-                           th_unit_table_features (s->table, s->last_unit));
+                           th_unit_table_join_features (s->table, s->last_unit));
     d.sc = th_skip_cost (&s->params, th_unit_table_unit (s->table, d.unit),
                          th_unit_table_unit (s->table, s->last_unit));
   }

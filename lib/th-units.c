@@ -187,6 +187,13 @@ th_unit_table_successor (const ThUnitTable *table, guint u)
   return -1;
 }
 
+const float *
+th_unit_table_join_features (const ThUnitTable *table, guint u)
+{
+  g_return_val_if_fail (table && u < table->units->len, NULL);
+  return th_unit_table_join_features_fast (table, u);
+}
+
 void
 th_unit_table_discrimination_weights (const ThUnitTable *table, float *k)
 {

@@ -71,6 +71,11 @@ const guint32 *th_unit_table_viseme_units (const ThUnitTable *table, ThViseme vi
                                            guint *n_units);
 /* The unit recorded right after U in the same sequence, or -1. */
 gint64 th_unit_table_successor (const ThUnitTable *table, guint u);
+/* What the visual cost of a join from U to another unit compares that unit with:
+ * the features of U's successor, where the recording goes on, else U's own. A
+ * join that goes on as the recorded mouth moved costs nothing; one that stops
+ * or reverses the motion costs what it leaves out. */
+const float *th_unit_table_join_features (const ThUnitTable *table, guint u);
 
 /* Per-group feature weights k_d, derived from the table when not given:
  * k_g = B_g / W_g / sqrt(dim_g) normalised to sum 1, where B_g is the variance of

@@ -66,7 +66,7 @@ th_path_score (ThPath *path, const ThUnitTable *table, const ThCostParams *param
     path->tc[i] = th_target_cost (params, window, th_unit_table_unit (table, path->units[i]));
     if (i > 0) {
       path->vc[i] = th_visual_cost (params, table, th_unit_table_features (table, path->units[i]),
-                                    th_unit_table_features (table, path->units[i - 1]));
+                                    th_unit_table_join_features (table, path->units[i - 1]));
       path->sc[i] = th_skip_cost (params, th_unit_table_unit (table, path->units[i]),
                                   th_unit_table_unit (table, path->units[i - 1]));
     } else {
@@ -107,6 +107,8 @@ struct _ThStepScratch {
    * skip costs (their ThUnit lie scattered over the table) */
   guint32 *prev_sequence; /* [max] */
   guint32 *prev_frame;    /* [max] */
+  const float **prev_join; /* [max]: what a join from each is measured against
+                            * (th_unit_table_join_features) */
   /* The features of the previous column's TH_STEP_PACKED best, transposed in
    * blocks of four (block b, dimension d: ranks 4b .. 4b+3 side by side): the far
    * predecessors are tried in rank order, and one block gives the visual costs
@@ -135,6 +137,7 @@ th_step_scratch_new (const ThUnitTable *table, guint max_candidates)
   s->packed = g_new0 (float, (gsize) TH_STEP_PACKED * MAX (s->dim, 1));
   s->prev_sequence = g_new (guint32, s->max);
   s->prev_frame = g_new (guint32, s->max);
+  s->prev_join = g_new (const float *, s->max);
   return s;
 }
 
@@ -148,6 +151,7 @@ th_step_scratch_free (ThStepScratch *scratch)
   g_free (scratch->packed);
   g_free (scratch->prev_sequence);
   g_free (scratch->prev_frame);
+  g_free (scratch->prev_join);
   g_free (scratch);
 }
 
@@ -245,7 +249,7 @@ transition (const ThUnitTable *table, const ThCostParams *params, const ThStepSc
   if (c >= best)
     return INFINITY;
   return c + (double) params->wcc * params->wccf
-                 * visual_cost (s, params->k, fu, th_unit_table_features_fast (table, prev->cand[i].unit));
+                 * visual_cost (s, params->k, fu, s->prev_join[i]);
 }
 
 void
@@ -277,13 +281,14 @@ th_viterbi_step (const ThUnitTable *table, const ThCostParams *params,
     s->position[pu] = i;
     s->prev_sequence[i] = pred->sequence;
     s->prev_frame[i] = pred->frame;
+    s->prev_join[i] = th_unit_table_join_features_fast (table, pu);
     if (isfinite (prev->acc[i]))
       s->in_prev[(pu + TH_STEP_PAD) >> 3] |= 1u << ((pu + TH_STEP_PAD) & 7);
   }
   s->n_packed = MIN (prev->n_ranked, TH_STEP_PACKED);
   for (guint r = 0; r < s->n_packed; r++) {
     guint32 i = th_column_ranked (prev, r);
-    const float *pf = th_unit_table_features_fast (table, prev->cand[i].unit);
+    const float *pf = s->prev_join[i];
     float *block = s->packed + (gsize) (r / 4) * s->dim * 4 + r % 4;
     s->packed_index[r] = i;
     for (guint d = 0; d < s->dim; d++)

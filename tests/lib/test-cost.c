@@ -102,11 +102,19 @@ START_TEST (test_concat_and_path_cost)
   p.wccf = 2.f;
   p.wccg = 3.f;
   p.beta2 = 0.3f;
-  /* eq. (2): 2 * 4.5 + 3 * 0 (unit 1 follows unit 0 as recorded) */
-  ck_assert_float_eq_tol (th_concat_cost (&p, t, 1, 0), 9.f, 1e-5f);
-  /* unit 3 after unit 1 is a jump of 2: 2 * 0.5 * sqrt (13) + 3 * exp (2 * 0.3) */
+  /* eq. (2): unit 1 follows unit 0 as recorded: it is unit 0's continuation
+   * itself, so 2 * 0 + 3 * 0 (the paper's f (1, 0) would be 4.5) */
+  ck_assert_float_eq_tol (th_concat_cost (&p, t, 1, 0), 0.f, 1e-6f);
+  /* unit 3 after unit 1 is a jump of 2, measured against unit 1's continuation
+   * unit 2 (0, 0, 0): 2 * (0.5 * ||(1,1)|| + 2 * 1) + 3 * exp (2 * 0.3) */
   ck_assert_float_eq_tol (th_concat_cost (&p, t, 3, 1),
-                          sqrtf (13.f) + 3.f * expf (0.6f), 1e-5f);
+                          2.f * (0.5f * sqrtf (2.f) + 2.f) + 3.f * expf (0.6f), 1e-5f);
+  /* unit 2 after unit 3, the end of its recording: against unit 3 itself,
+   * 2 * (0.5 * ||(1,1)|| + 2 * 1) + 3 * exp (2 * 0.3) (one back: w_2) */
+  ck_assert_float_eq_tol (th_concat_cost (&p, t, 2, 3),
+                          2.f * (0.5f * sqrtf (2.f) + 2.f) + 3.f * expf (0.6f), 1e-5f);
+  ck_assert_ptr_eq (th_unit_table_join_features (t, 1), th_unit_table_features (t, 2));
+  ck_assert_ptr_eq (th_unit_table_join_features (t, 3), th_unit_table_features (t, 3));
 
   /* eq. (5) frame by frame equals eq. (6) from C1, C2, C3 */
   path->units[0] = 1;

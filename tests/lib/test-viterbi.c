@@ -595,7 +595,7 @@ START_TEST (test_step_matches_reference)
             continue;
           c = prev->acc[k]
               + (double) p.wcc * ((double) p.wccf * th_visual_cost (&p, t, th_unit_table_features (t, u),
-                                                                    th_unit_table_features (t, pu))
+                                                                    th_unit_table_join_features (t, pu))
                                   + (double) p.wccg * th_skip_cost (&p, th_unit_table_unit (t, u),
                                                                     th_unit_table_unit (t, pu)));
           if (c < best) {
@@ -629,8 +629,10 @@ START_TEST (test_step_matches_reference)
 END_TEST
 
 /* Forced decisions take the unit the surviving paths favour together: on these
- * 20 utterances the gap to batch at L = 8 is 2.29%; the best path's unit (the
- * rule before) gives 2.71%. */
+ * 20 utterances the gap to batch at L = 8 is 3.67%; the best path's unit (the
+ * rule before) gives 4.16%. (With the paper's visual cost, before joins were
+ * measured against the recorded continuation, 2.29% and 2.71%: consecutive
+ * frames no longer add to the path cost, so the same misses weigh more.) */
 START_TEST (test_forced_decisions_quality)
 {
   g_autoptr (ThUnitTable) t = th_unit_table_new_random (10000, 1);
@@ -647,12 +649,12 @@ START_TEST (test_forced_decisions_quality)
     ck_assert (inc->pc >= batch->pc - 1e-6 * batch->pc);
     gap += (inc->pc - batch->pc) / batch->pc / 20;
   }
-  ck_assert_msg (gap < 0.025, "mean gap %.3f%%", 100 * gap);
+  ck_assert_msg (gap < 0.039, "mean gap %.3f%%", 100 * gap);
 }
 END_TEST
 
 /* Pruning quality on a fixed random table (20 000 units, 300 frames): K = 200
- * stays within 0.12% of the unpruned optimum and K = 50 within 2.9%. A
+ * stays within 0.26% of the unpruned optimum and K = 50 within 5.1%. A
  * selection that kept worse units (a cap of 10 per context gave 1.3% at 10k
  * units instead of 0.11%) fails here. */
 START_TEST (test_pruning_quality)
@@ -669,8 +671,8 @@ START_TEST (test_pruning_quality)
     g_autoptr (ThPath) k50 = th_viterbi_search (t, &p, targets, 300, 50, NULL);
     double gap200 = (k200->pc - all->pc) / all->pc, gap50 = (k50->pc - all->pc) / all->pc;
     ck_assert (gap200 >= -1e-9 && gap50 >= -1e-9);
-    ck_assert_msg (gap200 < 0.0025, "K = 200: gap %.4f%%", 100 * gap200);
-    ck_assert_msg (gap50 < 0.04, "K = 50: gap %.4f%%", 100 * gap50);
+    ck_assert_msg (gap200 < 0.0035, "K = 200: gap %.4f%%", 100 * gap200);
+    ck_assert_msg (gap50 < 0.06, "K = 50: gap %.4f%%", 100 * gap50);
   }
 }
 END_TEST
