@@ -69,7 +69,9 @@ static double
 run (const char *description, guint n_units, double *cpu_s)
 {
   GError *error = NULL;
-  GstElement *pipeline = gst_parse_launch (description, &error);
+  /* fatal errors: a missing element must not leave a pipeline that never ends */
+  GstElement *pipeline = gst_parse_launch_full (description, NULL, GST_PARSE_FLAG_FATAL_ERRORS,
+                                                &error);
   GstBus *bus;
   GstMessage *msg;
   gint64 t0, t1;

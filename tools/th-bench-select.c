@@ -113,7 +113,8 @@ bench_element (const char *db_path, const char *timing_path, guint k, guint lag,
       "phonemesrc location=\"%s\" name=s s.phonemes ! unitselect database=\"%s\" candidates=%u"
       " lookahead=%u ! fakesink sync=false s.audio ! fakesink sync=false",
       timing_path, db_path, k, lag);
-  GstElement *pipeline = gst_parse_launch (desc, &error);
+  /* fatal errors: a missing element must not leave a pipeline that never ends */
+  GstElement *pipeline = gst_parse_launch_full (desc, NULL, GST_PARSE_FLAG_FATAL_ERRORS, &error);
   GstBus *bus;
   GstMessage *msg;
   double wall, cpu, frames = (double) duration * fps_n / fps_d / 1e9;

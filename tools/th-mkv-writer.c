@@ -185,11 +185,12 @@ drain_thread (gpointer data)
 gboolean
 th_mkv_count (const char *path, guint64 *frames, guint64 *samples, GError **error)
 {
-  GstElement *p = gst_parse_launch (
+  /* fatal errors: without a decoder the sinks would wait for ever */
+  GstElement *p = gst_parse_launch_full (
       "filesrc name=src ! matroskademux name=d "
       "d. ! queue ! avdec_ffv1 ! appsink name=v sync=false "
       "d. ! queue ! flacparse ! flacdec ! audioconvert ! audio/x-raw,format=S16LE,channels=1 "
-      "! appsink name=a sync=false", error);
+      "! appsink name=a sync=false", NULL, GST_PARSE_FLAG_FATAL_ERRORS, error);
   GstElement *src;
   Drain v = { 0 }, a = { 0 };
   GThread *tv, *ta;
