@@ -27,6 +27,7 @@
 
 #include "th-cost.h"
 #include "th-phoneme.h"
+#include "th-outline.h"
 #include "th-units.h"
 
 G_BEGIN_DECLS
@@ -136,6 +137,11 @@ gboolean th_db_background_frame (const ThDb *db, guint i, guint8 *rgb_out,
                                  float placement[6], GError **error);
 /* The placement alone, without decoding the frame. */
 void th_db_background_placement (const ThDb *db, guint i, float placement[6]);
+/* The face's outline across frame I's mouth window (th-outline.h), in the mouth
+ * image coordinates of its placement: where a mask must stop so as not to paste
+ * over the jaw line. FALSE, and an unknown outline, when the file has none
+ * (databases written before it) or the landmarks failed on that frame. */
+gboolean th_db_background_outline (const ThDb *db, guint i, ThOutline *outline);
 
 /* The feature-group weights k_d: writes th_db_n_groups() values into K. */
 void th_db_feature_weights (const ThDb *db, float *k);
@@ -198,6 +204,10 @@ gboolean th_db_writer_add_unit (ThDbWriter *writer, guint seq, guint32 frame, Th
 gboolean th_db_writer_add_background_frame (ThDbWriter *writer, guint width, guint height,
                                             const guint8 *rgb, const float placement[6],
                                             GError **error);
+/* The outline of background frame I (added before; see th_db_background_outline).
+ * A file gets the outline section when any frame has one; the others' are
+ * unknown. */
+void th_db_writer_set_background_outline (ThDbWriter *writer, guint i, const ThOutline *outline);
 
 /* k_d, n_groups values (finite, >= 0). Without it th_db_writer_write stores the
  * discrimination weights of the selectable units (th_unit_table_discrimination_weights). */

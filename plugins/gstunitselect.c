@@ -177,6 +177,10 @@ push_record (GstThUnitSelect *self, guint64 frame, const ThMouthUnitRecord *reco
 {
   GstBuffer *buf = gst_buffer_new_memdup (record, sizeof (*record));
 
+  GST_LOG_OBJECT (self, "frame %" G_GUINT64_FORMAT ": unit %u (sequence %u frame %u), %s",
+                  frame, record->unit, record->sequence, record->frame,
+                  th_phoneme_name ((ThPhoneme) record->phoneme));
+
   GST_BUFFER_PTS (buf) = frame_time (self, frame);
   GST_BUFFER_DURATION (buf) = frame_time (self, frame + 1) - GST_BUFFER_PTS (buf);
   GST_BUFFER_OFFSET (buf) = frame;

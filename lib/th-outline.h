@@ -1,0 +1,56 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* th-outline.h: the face's outline across a mouth window.
+ *
+ * A window wide enough to carry the cheeks' motion with the mouth (th-build-db
+ * --window 2.2x1.4) reaches the jaw line on the side the head is turned to. An
+ * elliptical mask alone then pastes the recorded jaw line (or the scene behind
+ * it) over the background's face: a notch in the jaw and colour matching smeared
+ * into the scene. The outline says, row by row of the normalized mouth image,
+ * where the face ends on either side, so that the mask can stay inside it.
+ *
+ * Row k (0 .. TH_OUTLINE_ROWS - 1) lies at v = (k + 0.5) MH / TH_OUTLINE_ROWS of a
+ * mouth image MH pixels high; left[k] and right[k] are the u coordinates (mouth
+ * image pixels, the placement's coordinates) of the face's edge on that row,
+ * left[k] < right[k]. A row below the chin has left[k] >= right[k] (no face).
+ * NaN in a row: not known there (no clipping on that row).
+ */
+#pragma once
+
+#include <glib.h>
+
+G_BEGIN_DECLS
+
+#define TH_OUTLINE_ROWS 8
+#define TH_OUTLINE_N_VALUES (2 * TH_OUTLINE_ROWS)
+
+typedef struct {
+  float left[TH_OUTLINE_ROWS];
+  float right[TH_OUTLINE_ROWS];
+} ThOutline;
+
+/* An outline that clips nothing (every value NaN). */
+void th_outline_unknown (ThOutline *outline);
+
+/* Whether any row is known. */
+gboolean th_outline_known (const ThOutline *outline);
+
+/* The outline from 68-point landmarks X, Y (frame pixels, dlib's order: 0 .. 8
+ * the jaw from the right ear of the speaker, the image's left, down to the chin,
+ * 8 .. 16 up to the other ear) of a frame whose mouth image (MH high) is placed
+ * by PLACEMENT (mouth image -> frame). Rows above the outline's ends take the
+ * end points' u; rows below the chin are empty. A singular placement or
+ * non-finite landmarks give an unknown outline. */
+void th_outline_from_landmarks (const float *x, const float *y, const float placement[6],
+                                guint mh, ThOutline *outline);
+
+/* The face's edges at V (mouth image pixels, 0 .. MH) of a mouth image MH high,
+ * linear between rows (the first and last rows held beyond their centres).
+ * Returns FALSE where the outline is not known there. */
+gboolean th_outline_at (const ThOutline *outline, guint mh, float v, float *left, float *right);
+
+/* The outline as TH_OUTLINE_N_VALUES floats (left rows, then right rows), the
+ * layout of the database's background outline section, and back. */
+void th_outline_to_values (const ThOutline *outline, float values[TH_OUTLINE_N_VALUES]);
+void th_outline_from_values (const float values[TH_OUTLINE_N_VALUES], ThOutline *outline);
+
+G_END_DECLS
