@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
-/* th-patch.c: the patch's box in the frame and its elliptical, feathered mask. */
+/* th-patch.c: the patch's box in the frame and its elliptical, feathered mask
+ * (clipped by the face's outline where one is known). */
 #include "th-patch.h"
 
 #include <math.h>
@@ -94,18 +95,76 @@ lists (ThPatch *p, gint frame_w, gint frame_h)
   }
 }
 
+/* The face's outline as place() reads it: per segment between the outline's
+ * rows (and the flat ends), 1 / |grad| of u - left (v) and right (v) - u, so
+ * that their values are distances across the edge, not along the row. */
+typedef struct {
+  const ThOutline *outline;
+  guint mh;
+  float s, margin;        /* frame pixels per mouth pixel; the inset, frame pixels */
+  float norm_l[TH_OUTLINE_ROWS + 1], norm_r[TH_OUTLINE_ROWS + 1];
+} Clip;
+
+static void
+clip_init (Clip *c, const ThOutline *outline, guint mh, float s, float feather)
+{
+  c->outline = outline;
+  c->mh = mh;
+  c->s = s;
+  c->margin = TH_PATCH_OUTLINE_MARGIN + feather;
+  /* segment 0 above row 0's centre and TH_OUTLINE_ROWS below the last: held flat */
+  c->norm_l[0] = c->norm_r[0] = c->norm_l[TH_OUTLINE_ROWS] = c->norm_r[TH_OUTLINE_ROWS] = 1.f;
+  for (guint k = 0; k + 1 < TH_OUTLINE_ROWS; k++) {
+    float row = (float) mh / TH_OUTLINE_ROWS;
+    float gl = (outline->left[k + 1] - outline->left[k]) / row;
+    float gr = (outline->right[k + 1] - outline->right[k]) / row;
+    /* (NaN where a row is unknown: th_outline_at says so first) */
+    c->norm_l[k + 1] = 1.f / sqrtf (1.f + gl * gl);
+    c->norm_r[k + 1] = 1.f / sqrtf (1.f + gr * gr);
+  }
+}
+
+/* The distance of mouth image point (U, V) to the outline inset by the margin,
+ * frame pixels (first order, as the ellipse's), <= 0 outside; G_MAXFLOAT where
+ * the outline is not known. Exact per pixel (v changes along a rotated row):
+ * one interpolation, only for the pixels inside the ellipse. */
+static inline float
+clip_distance (const Clip *c, float u, float v)
+{
+  float l, r, pos;
+  guint seg;
+
+  if (!th_outline_at (c->outline, c->mh, v, &l, &r))
+    return G_MAXFLOAT;
+  /* the segment th_outline_at interpolated on */
+  pos = v * TH_OUTLINE_ROWS / c->mh - 0.5f;
+  seg = !(pos > 0.f) ? 0 : pos >= TH_OUTLINE_ROWS - 1 ? TH_OUTLINE_ROWS : (guint) pos + 1;
+  return MIN ((u - l) * c->norm_l[seg], (r - u) * c->norm_r[seg]) * c->s - c->margin;
+}
+
 static gboolean place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
-                       gint frame_h, float feather, gint align);
+                       gint frame_h, float feather, gint align, const ThOutline *outline);
 
 gboolean
 th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
                 gint frame_h, float feather, gint align)
 {
+  return th_patch_place_clipped (p, affine, mw, mh, frame_w, frame_h, feather, align, NULL);
+}
+
+gboolean
+th_patch_place_clipped (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
+                        gint frame_h, float feather, gint align, const ThOutline *outline)
+{
+  gboolean clipped;
+
   g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
+  clipped = outline != NULL && th_outline_known (outline);
   if (p->placed.valid && memcmp (p->placed.affine, affine, sizeof (p->placed.affine)) == 0
       && p->placed.feather == feather && p->placed.mw == mw && p->placed.mh == mh
       && p->placed.frame_w == frame_w && p->placed.frame_h == frame_h
-      && p->placed.align == align)
+      && p->placed.align == align && p->placed.clipped == clipped
+      && (!clipped || memcmp (&p->placed.outline, outline, sizeof (*outline)) == 0))
     return p->placed.result;
   p->placed.valid = TRUE;
   memcpy (p->placed.affine, affine, sizeof (p->placed.affine));
@@ -115,14 +174,19 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
   p->placed.frame_w = frame_w;
   p->placed.frame_h = frame_h;
   p->placed.align = align;
-  p->placed.result = place (p, affine, mw, mh, frame_w, frame_h, feather, align);
+  p->placed.clipped = clipped;
+  if (clipped)
+    p->placed.outline = *outline;
+  p->placed.result = place (p, affine, mw, mh, frame_w, frame_h, feather, align,
+                            clipped ? outline : NULL);
   return p->placed.result;
 }
 
 static gboolean
 place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint frame_h,
-       float feather, gint align)
+       float feather, gint align, const ThOutline *outline)
 {
+  Clip clip = { NULL };
   double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
   float i0, i1, i3, i4, s, rx, ry, r2_inner, ring_width = th_patch_ring_width (feather);
   float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
@@ -169,6 +233,8 @@ place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint
     float inner = 1.f - (th_patch_ring_width (feather) + 1.f) / (MIN (rx, ry) * s);
     r2_inner = inner > 0.f ? inner * inner : 0.f;
   }
+  if (outline)
+    clip_init (&clip, outline, mh, s, feather);
 
   p->n_ring = 0;
   for (gint j = 0; j < p->h; j++) {
@@ -191,6 +257,15 @@ place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint
         float r = sqrtf (r2);
         float g = sqrtf ((dx / rx) * (dx / rx) + (dy / ry) * (dy / ry)) / r;
         d = (1.f - r) / g * s;
+      }
+      if (outline) {
+        /* the mask ends inside the face too */
+        d = MIN (d, clip_distance (&clip, u, v));
+        if (!(d > 0.f)) {
+          p->alpha[k] = 0.f;
+          p->dist[k] = -1.f;
+          continue;
+        }
       }
       p->alpha[k] = feather > 0.f ? smoothstep (MIN (d / feather, 1.f)) : MIN (d + 0.5f, 1.f);
       p->dist[k] = d;

@@ -23,6 +23,8 @@
 
 #include <glib.h>
 
+#include "th-outline.h"
+
 G_BEGIN_DECLS
 
 /* On the steps' entry points: on x86-64 each is compiled twice, for AVX2 and
@@ -82,6 +84,8 @@ typedef struct {
     float affine[6], feather;
     guint mw, mh;
     gint frame_w, frame_h, align;
+    gboolean clipped;     /* outline holds the outline it was clipped by */
+    ThOutline outline;
   } placed;
 } ThPatch;
 
@@ -102,8 +106,29 @@ void th_patch_clear (ThPatch *patch);
 gboolean th_patch_place (ThPatch *patch, const float affine[6], guint mw, guint mh,
                          gint frame_w, gint frame_h, float feather, gint align);
 
+/* How far inside the face's outline the mask ends, frame pixels, on top of
+ * the feather: the outline is the jaw's edge (its antialiased pixel, the reach
+ * of the warp's kernel and of the detail fit's Laplacians: about 1.5 pixels),
+ * and the feathered band shows both recordings, so it keeps a feather's width
+ * from the edge too: the pasted recording's own jaw line (its head turned a
+ * little otherwise) may lie that far inside the background's unseen. */
+#define TH_PATCH_OUTLINE_MARGIN 1.5f
+
+/* th_patch_place with the mask also ending inside the background's face
+ * OUTLINE (th-outline.h; rows of the MW x MH mouth image, the placement's
+ * coordinates): the distance to the edge is the lesser of the ellipse's and
+ * the outline's (inset by TH_PATCH_OUTLINE_MARGIN + FEATHER), so alpha, the
+ * ring and the deep runs all end inside the face and a row below the chin
+ * (no face) is all outside. OUTLINE NULL or unknown: exactly th_patch_place;
+ * unknown rows do not clip. The same placement with another outline is
+ * computed again. */
+gboolean th_patch_place_clipped (ThPatch *patch, const float affine[6], guint mw, guint mh,
+                                 gint frame_w, gint frame_h, float feather, gint align,
+                                 const ThOutline *outline);
+
 /* The pixels of row J with alpha > 0 all lie in [*LO, *HI) (LO == HI: none);
- * the mask is an ellipse, so in a row they are one run. */
+ * the mask is an ellipse, so in a row they are one run (clipped by an outline
+ * whose edge is steeper than the row, a few: the span still holds them all). */
 static inline void
 th_patch_row_span (const ThPatch *patch, gint j, gint *lo, gint *hi)
 {

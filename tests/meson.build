@@ -17,6 +17,7 @@ lib_tests = {
   # the compositor's pixel path and its rest mouth
   'warp' : ['lib/test-warp.c'],
   'blend' : ['lib/test-blend.c'],
+  'patch-outline' : ['lib/test-patch-outline.c'],
   'color-match' : ['lib/test-color-match.c'],
   'rest-unit' : ['lib/test-rest-unit.c'],
   'cost' : ['lib/test-cost.c'],
