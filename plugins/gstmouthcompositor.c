@@ -30,7 +30,10 @@
  * the placement in one resampling (#GstThMouthCompositor:kernel, bicubic by
  * default; a 1:1 placement at a whole-pixel offset copies the image exactly) and
  * blends it in under an elliptical mask inscribed in the mouth image, with a soft
- * edge #GstThMouthCompositor:feather pixels wide.
+ * edge #GstThMouthCompositor:feather pixels wide. Where the placement meta also
+ * carries the face's outline, the mask ends inside it
+ * (#GstThMouthCompositor:outline-clip): a wide mouth window never pastes over
+ * the jaw line.
  * With #GstThMouthCompositor:sharpness-match (the default) the patch's fine
  * detail is first matched to the background's over the border ring of the mask
  * (its outer max (feather, 2) + 1 pixels, the skin around the mouth): an unsharp
@@ -152,6 +155,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
 #define DEFAULT_SHARPNESS_MATCH TRUE
 #define DEFAULT_REST_MOUTH TRUE
 #define DEFAULT_JOIN_BLEND 0.5
+#define DEFAULT_OUTLINE_CLIP TRUE
 
 /* frames a unit is held when the next one is late (live) */
 #define MAX_HOLD_FRAMES 2
@@ -175,6 +179,7 @@ enum {
   PROP_SHARPNESS_MATCH,
   PROP_REST_MOUTH,
   PROP_JOIN_BLEND,
+  PROP_OUTLINE_CLIP,
 };
 
 #define VIDEO_FORMATS \
@@ -220,6 +225,7 @@ struct _GstThMouthCompositor {
   GstThMouthCompositorKernel kernel;                  /* of the warp */
   gboolean sharpness_match, rest_mouth;
   double join_blend;                                  /* 0 .. 1 */
+  gboolean outline_clip;                              /* mask inside the meta's outline */
 
   /* from start () to stop (): the database (immutable, any thread) */
   ThDb *db;
@@ -383,9 +389,11 @@ placement_from_properties (GstThMouthCompositor *self, float affine[6])
 }
 
 /* The placement of BUF: its meta (scaled from the meta's mouth image size to
- * the database's), or the properties'. */
-static void
-frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6])
+ * the database's), or the properties'. Returns whether the meta has the face's
+ * outline too: then *OUTLINE is it, in the database's mouth image pixels. */
+static gboolean
+frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6],
+                 ThOutline *outline)
 {
   GstThPlacementMeta *meta = gst_buffer_get_th_placement_meta (buf);
 
@@ -398,9 +406,17 @@ frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6])
     affine[3] = meta->affine[3] * kx;
     affine[4] = meta->affine[4] * ky;
     affine[5] = meta->affine[5];
-    return;
+    if (!meta->has_outline)
+      return FALSE;
+    /* u in the meta's mouth pixels; the rows are fractions of the height */
+    for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
+      outline->left[k] = meta->outline.left[k] / kx;
+      outline->right[k] = meta->outline.right[k] / kx;
+    }
+    return TRUE;
   }
   placement_from_properties (self, affine);
+  return FALSE;
 }
 
 /* ---- colour --------------------------------------------------------------- */
@@ -669,9 +685,10 @@ join_mix (GstThMouthCompositor *self, guint shown, gboolean speaking, float w)
 static GstBuffer *
 composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *r)
 {
-  gboolean overlay, match, sharpen, rest_mouth, have_patch = FALSE;
+  gboolean overlay, match, sharpen, rest_mouth, outline_clip, have_patch = FALSE;
   ThWarpKernel kernel;
   float feather, join_blend, affine[6];
+  ThOutline outline;
   GstVideoFrame frame;
   ThPlane planes[4];
   guint shown;
@@ -684,6 +701,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   feather = (float) self->feather;
   kernel = (ThWarpKernel) self->kernel;
   join_blend = (float) self->join_blend;
+  outline_clip = self->outline_clip;
   GST_OBJECT_UNLOCK (self);
 
   /* the frame number on the units' grid: where a rest frame is in the rest run */
@@ -708,12 +726,14 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   frame_planes (&frame, planes, self->alpha_out ? 4 : 3);
   if (shown != G_MAXUINT) {
     gint align = 1;
+    gboolean clip;
     for (guint c = 0; c < 3; c++)
       align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
-    frame_placement (self, buf, affine);
-    have_patch = th_patch_place (&self->patch, affine, self->mouth_w, self->mouth_h,
-                                 GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame),
-                                 feather, align)
+    clip = frame_placement (self, buf, affine, &outline) && outline_clip;
+    have_patch = th_patch_place_clipped (&self->patch, affine, self->mouth_w, self->mouth_h,
+                                         GST_VIDEO_FRAME_WIDTH (&frame),
+                                         GST_VIDEO_FRAME_HEIGHT (&frame), feather, align,
+                                         clip ? &outline : NULL)
                  && th_warp_patch (&self->patch, self->mouth_rgb, self->mouth_w, self->mouth_h,
                                    affine, kernel, &self->color);
     if (have_patch) {
@@ -1238,6 +1258,7 @@ gst_th_mouth_compositor_set_property (GObject *object, guint prop_id, const GVal
     case PROP_SHARPNESS_MATCH: self->sharpness_match = g_value_get_boolean (value); break;
     case PROP_REST_MOUTH: self->rest_mouth = g_value_get_boolean (value); break;
     case PROP_JOIN_BLEND: self->join_blend = g_value_get_double (value); break;
+    case PROP_OUTLINE_CLIP: self->outline_clip = g_value_get_boolean (value); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1269,6 +1290,7 @@ gst_th_mouth_compositor_get_property (GObject *object, guint prop_id, GValue *va
     case PROP_SHARPNESS_MATCH: g_value_set_boolean (value, self->sharpness_match); break;
     case PROP_REST_MOUTH: g_value_set_boolean (value, self->rest_mouth); break;
     case PROP_JOIN_BLEND: g_value_set_double (value, self->join_blend); break;
+    case PROP_OUTLINE_CLIP: g_value_set_boolean (value, self->outline_clip); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1451,6 +1473,24 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
       "Weight of the last unit's recorded continuation mixed into the mouth where the "
       "units jump (0: off)", 0.0, 1.0, DEFAULT_JOIN_BLEND);
   /**
+   * GstThMouthCompositor:outline-clip:
+   *
+   * End the mask inside the background face's outline where the frame's
+   * #GstThPlacementMeta carries one (speakersrc, from a database with
+   * outlines): a mouth window wide enough to carry the cheeks' motion reaches
+   * the jaw line on the side the head is turned to, and the ellipse alone
+   * would paste the recorded jaw (or the scene behind it) over the
+   * background's, a notch in the jaw, with the colour matching smearing skin
+   * into the scene. The mask then stops TH_PATCH_OUTLINE_MARGIN (1.5) pixels
+   * plus #GstThMouthCompositor:feather inside the outline, and nothing below
+   * the chin. FALSE: the ellipse alone. Frames without an outline are not
+   * clipped.
+   */
+  install_boolean (gobject_class, PROP_OUTLINE_CLIP, "outline-clip", "Outline clip",
+      "End the blend mask inside the face's outline of the placement meta (1.5 pixels plus the "
+      "feather in), so the pasted mouth window never crosses the jaw line; FALSE: the "
+      "ellipse alone", DEFAULT_OUTLINE_CLIP, GST_PARAM_MUTABLE_PLAYING);
+  /**
    * GstThMouthCompositor:kernel:
    *
    * The interpolation kernel of the warp from the mouth image into the frame
@@ -1542,6 +1582,7 @@ gst_th_mouth_compositor_init (GstThMouthCompositor *self)
   self->sharpness_match = DEFAULT_SHARPNESS_MATCH;
   self->rest_mouth = DEFAULT_REST_MOUTH;
   self->join_blend = DEFAULT_JOIN_BLEND;
+  self->outline_clip = DEFAULT_OUTLINE_CLIP;
   th_patch_init (&self->patch);
   g_mutex_init (&self->cache_lock);
   self->cache = g_hash_table_new_full (g_direct_hash, g_direct_equal, NULL, cached_mouth_free);

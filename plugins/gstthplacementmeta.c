@@ -5,7 +5,8 @@
  * (videoconvert, queue, tee, ...) keep the meta, elements that change it in ways
  * the meta does not know drop it. A buffer copy copies it (not a copy of a byte
  * region, which has no geometry); a scale (videoscale, videoconvertscale) scales
- * the map with the frame; every other transform drops it.
+ * the map with the frame (the outline is in mouth image coordinates: it stays);
+ * every other transform drops it.
  */
 #ifdef HAVE_CONFIG_H
 #include "config.h"
@@ -38,6 +39,8 @@ placement_meta_init (GstMeta *meta, gpointer params, GstBuffer *buffer)
 
   memset (pmeta->affine, 0, sizeof (pmeta->affine));
   pmeta->mouth_width = pmeta->mouth_height = 0;
+  pmeta->has_outline = FALSE;
+  th_outline_unknown (&pmeta->outline);
   return TRUE;
 }
 
@@ -45,7 +48,7 @@ static gboolean
 placement_meta_transform (GstBuffer *dest, GstMeta *meta, GstBuffer *buffer, GQuark type,
                           gpointer data)
 {
-  GstThPlacementMeta *smeta = (GstThPlacementMeta *) meta;
+  GstThPlacementMeta *smeta = (GstThPlacementMeta *) meta, *dmeta;
   float affine[6];
 
   memcpy (affine, smeta->affine, sizeof (affine));
@@ -69,15 +72,19 @@ placement_meta_transform (GstBuffer *dest, GstMeta *meta, GstBuffer *buffer, GQu
     return FALSE;
   }
   /* a copy of a buffer that already carries one replaces it */
-  if (gst_buffer_get_th_placement_meta (dest)) {
-    GstThPlacementMeta *dmeta = gst_buffer_get_th_placement_meta (dest);
+  dmeta = gst_buffer_get_th_placement_meta (dest);
+  if (dmeta) {
     memcpy (dmeta->affine, affine, sizeof (affine));
     dmeta->mouth_width = smeta->mouth_width;
     dmeta->mouth_height = smeta->mouth_height;
-    return TRUE;
+  } else {
+    dmeta = gst_buffer_add_th_placement_meta (dest, affine, smeta->mouth_width,
+                                              smeta->mouth_height);
+    if (!dmeta)
+      return FALSE;
   }
-  return gst_buffer_add_th_placement_meta (dest, affine, smeta->mouth_width,
-                                           smeta->mouth_height) != NULL;
+  gst_th_placement_meta_set_outline (dmeta, smeta->has_outline ? &smeta->outline : NULL);
+  return TRUE;
 }
 
 const GstMetaInfo *
@@ -119,4 +126,24 @@ gst_buffer_add_th_placement_meta (GstBuffer *buffer, const float affine[6], guin
   meta->mouth_width = mouth_width;
   meta->mouth_height = mouth_height;
   return meta;
+}
+
+/**
+ * gst_th_placement_meta_set_outline:
+ * @meta: a placement meta
+ * @outline: (nullable): the face's outline across the mouth image of @meta
+ *   (th-outline.h), or %NULL
+ *
+ * Sets the outline; %NULL or one known on no row: none.
+ */
+void
+gst_th_placement_meta_set_outline (GstThPlacementMeta *meta, const ThOutline *outline)
+{
+  g_return_if_fail (meta != NULL);
+
+  meta->has_outline = outline != NULL && th_outline_known (outline);
+  if (meta->has_outline)
+    meta->outline = *outline;
+  else
+    th_outline_unknown (&meta->outline);
 }

@@ -189,6 +189,7 @@ if have_gst and gstcheck_dep.found()
     'avsync' : ['elements/avsync.c'],
     'speakersrc' : ['elements/speakersrc.c'],
     'mouthcompositor' : ['elements/mouthcompositor.c'],
+    'mouthcompositor-outline' : ['elements/mouthcompositor-outline.c'],
     'database-context' : ['elements/database-context.c'],
     'mp4opusfix' : ['elements/mp4opusfix.c'],
     # to NULL right after an error and at any moment while streaming, under a watchdog

@@ -1,0 +1,348 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/* Element tests of mouthcompositor's outline clip: with the face's outline on
+ * the placement meta the mask ends inside it, in every format and in the alpha
+ * output; outline-clip=false and frames without an outline keep the ellipse;
+ * the meta keeps its outline through copies and scales. */
+#include <gst/check/gstcheck.h>
+#include <gst/check/gstharness.h>
+#include <gst/video/video.h>
+#include <glib/gstdio.h>
+#include <string.h>
+
+#include "th-db.h"
+#include "th-patch.h"
+#include "th-stream.h"
+/* the struct only: the API type is registered by the plugin */
+#include "../../plugins/gstthplacementmeta.h"
+
+#define FRAME (40 * GST_MSECOND)
+#define UNITS_CAPS TH_MOUTH_UNITS_CAPS_NAME ", framerate=25/1"
+#define UNIT 9
+
+/* The placement: 2x at (20, 30), mouth u -> frame x = 2 u + 20, v -> 2 v + 30.
+ * The outline: the face's left edge at u = 20 (frame x 60), its right one
+ * beyond the mouth image, rows 6 and 7 below the chin. With the default
+ * feather (4) the mask ends 5.5 pixels inside: frame pixels x <= 65 and (from
+ * row 6's centre, v = 39) y >= 108 keep the background. */
+static const float affine[6] = { 2.f, 0.f, 20.f, 0.f, 2.f, 30.f };
+#define CUT_X 65
+#define CUT_Y 108
+
+static const char *all_formats[] = {
+  "I420", "YV12", "NV12", "NV21", "Y42B", "Y444", "YUY2", "UYVY", "RGBA", "BGRA", "ARGB",
+  "ABGR", "RGBx", "BGRx", "xRGB", "xBGR", "RGB", "BGR",
+};
+
+static char *db_path;
+static guint mw, mh;
+
+static void
+db_setup (void)
+{
+  GError *error = NULL;
+  int fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &db_path, NULL);
+  ThDb *db;
+
+  fail_unless (fd >= 0);
+  g_close (fd, NULL);
+  fail_unless (th_db_write_random (db_path, 300, 3, &error), "%s", error ? error->message : "");
+  db = th_db_open (db_path, &error);
+  fail_unless (db != NULL);
+  th_db_mouth_size (db, &mw, &mh);
+  th_db_unref (db);
+  fail_unless (mw == 64 && mh == 48, "the random database's mouth images are 64 x 48");
+}
+
+static void
+db_teardown (void)
+{
+  g_unlink (db_path);
+  g_free (db_path);
+}
+
+static void
+test_outline (ThOutline *o, float scale)
+{
+  for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
+    o->left[k] = 20.f * scale;
+    o->right[k] = 70.f * scale;
+  }
+  o->left[6] = o->right[6] = o->left[7] = o->right[7] = 32.f * scale;
+}
+
+/* A frame of CAPS_STR, one colour (component values, alpha 255), with the
+ * placement meta (for a mouth image MW_META wide, the map scaled to it) and the
+ * outline when WITH_OUTLINE. */
+static GstBuffer *
+background (const GstVideoInfo *info, guint mw_meta, gboolean with_outline)
+{
+  static const guint8 color[3] = { 40, 90, 200 };
+  GstBuffer *buf = gst_buffer_new_allocate (NULL, GST_VIDEO_INFO_SIZE (info), NULL);
+  float k = (float) mw / mw_meta;
+  GstThPlacementMeta *m;
+  GstVideoFrame vf;
+
+  fail_unless (gst_video_frame_map (&vf, info, buf, GST_MAP_WRITE));
+  for (guint c = 0; c < GST_VIDEO_INFO_N_COMPONENTS (info); c++)
+    for (gint y = 0; y < GST_VIDEO_FRAME_COMP_HEIGHT (&vf, c); y++) {
+      guint8 *row = (guint8 *) GST_VIDEO_FRAME_COMP_DATA (&vf, c)
+                    + (gsize) y * GST_VIDEO_FRAME_COMP_STRIDE (&vf, c);
+      for (gint x = 0; x < GST_VIDEO_FRAME_COMP_WIDTH (&vf, c); x++)
+        row[x * GST_VIDEO_FRAME_COMP_PSTRIDE (&vf, c)] = c < 3 ? color[c] : 255;
+    }
+  gst_video_frame_unmap (&vf);
+  GST_BUFFER_PTS (buf) = 0;
+  GST_BUFFER_DURATION (buf) = FRAME;
+  m = (GstThPlacementMeta *) gst_buffer_add_meta (buf, gst_meta_get_info ("GstThPlacementMeta"),
+                                                 NULL);
+  fail_unless (m != NULL);
+  fail_if (m->has_outline, "a new meta has no outline");
+  m->affine[0] = affine[0] * k;
+  m->affine[1] = affine[1] * k;
+  m->affine[2] = affine[2];
+  m->affine[3] = affine[3] * k;
+  m->affine[4] = affine[4] * k;
+  m->affine[5] = affine[5];
+  m->mouth_width = mw_meta;
+  m->mouth_height = mh * mw_meta / mw;
+  if (with_outline) {
+    test_outline (&m->outline, 1.f / k);
+    m->has_outline = TRUE;
+  }
+  return buf;
+}
+
+static GstBuffer *
+unit_buffer (guint unit)
+{
+  ThMouthUnitRecord r = { .unit = unit, .phoneme = TH_PH_AA };
+  GstBuffer *buf = gst_buffer_new_memdup (&r, sizeof (r));
+
+  GST_BUFFER_PTS (buf) = 0;
+  GST_BUFFER_DURATION (buf) = FRAME;
+  return buf;
+}
+
+/* IN through a mouthcompositor with PROPS, showing UNIT. */
+static GstBuffer *
+composite (const char *props, const char *caps_str, GstBuffer *in)
+{
+  g_autofree char *desc = g_strdup_printf ("mouthcompositor database=\"%s\" %s", db_path, props);
+  GError *error = NULL;
+  GstElement *el = gst_parse_launch (desc, &error);
+  GstHarness *v, *u;
+  GstBuffer *out;
+
+  fail_unless (el != NULL, "%s", error ? error->message : "");
+  v = gst_harness_new_with_element (el, "video", "src");
+  u = gst_harness_new_with_element (el, "units", NULL);
+  gst_harness_set_src_caps_str (v, caps_str);
+  gst_harness_set_src_caps_str (u, UNITS_CAPS);
+  gst_harness_push (u, unit_buffer (UNIT));
+  gst_harness_push (v, in);
+  out = gst_harness_pull (v);
+  fail_unless (out != NULL);
+  gst_harness_teardown (u);
+  gst_harness_teardown (v);
+  gst_object_unref (el);
+  return out;
+}
+
+typedef struct {
+  guint changed_beyond;   /* samples beyond the outline that differ from the input */
+  guint checked_beyond;   /* samples wholly beyond it */
+  gboolean mouth_shows;   /* the sample at the mouth's centre differs */
+} Diff;
+
+/* OUT against IN, per component sample: those whose frame pixels all lie
+ * beyond the outline (x <= CUT_X or y >= CUT_Y), and the mouth's centre. */
+static Diff
+compare (const GstVideoInfo *info, GstBuffer *in, GstBuffer *out, guint n_comp)
+{
+  GstVideoFrame a, b;
+  Diff d = { 0, 0, FALSE };
+
+  fail_unless (gst_video_frame_map (&a, info, in, GST_MAP_READ));
+  fail_unless (gst_video_frame_map (&b, info, out, GST_MAP_READ));
+  for (guint c = 0; c < n_comp; c++) {
+    const GstVideoFormatInfo *f = info->finfo;
+    gint ws = GST_VIDEO_FORMAT_INFO_W_SUB (f, c), hs = GST_VIDEO_FORMAT_INFO_H_SUB (f, c);
+    for (gint cy = 0; cy < GST_VIDEO_FRAME_COMP_HEIGHT (&a, c); cy++)
+      for (gint cx = 0; cx < GST_VIDEO_FRAME_COMP_WIDTH (&a, c); cx++) {
+        gsize off = (gsize) cy * GST_VIDEO_FRAME_COMP_STRIDE (&a, c)
+                    + (gsize) cx * GST_VIDEO_FRAME_COMP_PSTRIDE (&a, c);
+        gsize offb = (gsize) cy * GST_VIDEO_FRAME_COMP_STRIDE (&b, c)
+                     + (gsize) cx * GST_VIDEO_FRAME_COMP_PSTRIDE (&b, c);
+        guint8 va = ((guint8 *) GST_VIDEO_FRAME_COMP_DATA (&a, c))[off];
+        guint8 vb = ((guint8 *) GST_VIDEO_FRAME_COMP_DATA (&b, c))[offb];
+        gint x_last = ((cx + 1) << ws) - 1, y_first = cy << hs;
+        if (x_last <= CUT_X || y_first >= CUT_Y) {
+          d.checked_beyond++;
+          d.changed_beyond += va != vb;
+        }
+        if (cx == (84 >> ws) && cy == (78 >> hs) && va != vb)
+          d.mouth_shows = TRUE;
+      }
+  }
+  gst_video_frame_unmap (&a);
+  gst_video_frame_unmap (&b);
+  return d;
+}
+
+/* Every format: beyond the outline the background is unchanged, the mouth
+ * shows inside; outline-clip=false pastes beyond it (the outline cuts the
+ * ellipse), and so does a frame without an outline. */
+GST_START_TEST (test_clip_all_formats)
+{
+  for (guint f = 0; f < G_N_ELEMENTS (all_formats); f++) {
+    g_autofree char *caps_str = g_strdup_printf (
+        "video/x-raw, format=%s, width=320, height=240, framerate=25/1", all_formats[f]);
+    GstVideoInfo info;
+    GstCaps *caps = gst_caps_from_string (caps_str);
+    GstBuffer *in, *ref, *out;
+    Diff d;
+
+    fail_unless (gst_video_info_from_caps (&info, caps));
+    gst_caps_unref (caps);
+
+    in = background (&info, mw, TRUE);
+    ref = gst_buffer_copy_deep (in);
+    out = composite ("", caps_str, in);
+    d = compare (&info, ref, out, 3);
+    fail_unless (d.checked_beyond > 5000, "%s", all_formats[f]);
+    fail_unless_equals_int (d.changed_beyond, 0);
+    fail_unless (d.mouth_shows, "%s: the mouth shows inside the outline", all_formats[f]);
+    gst_buffer_unref (out);
+
+    out = composite ("outline-clip=false", caps_str, gst_buffer_ref (ref));
+    d = compare (&info, ref, out, 3);
+    fail_unless (d.changed_beyond > 100, "%s: outline-clip=false changed only %u samples",
+                 all_formats[f], d.changed_beyond);
+    gst_buffer_unref (out);
+
+    in = background (&info, mw, FALSE);
+    out = composite ("", caps_str, in);
+    d = compare (&info, ref, out, 3);
+    fail_unless (d.changed_beyond > 100, "%s: no outline, no clip", all_formats[f]);
+    gst_buffer_unref (out);
+    gst_buffer_unref (ref);
+  }
+}
+GST_END_TEST;
+
+/* The alpha output is the clipped mask: transparent beyond the outline. */
+GST_START_TEST (test_clip_alpha)
+{
+  const char *caps_str = "video/x-raw, format=RGBA, width=320, height=240, framerate=25/1";
+  GstVideoInfo info;
+  GstCaps *caps = gst_caps_from_string (caps_str);
+  GstBuffer *out;
+  GstMapInfo map;
+  guint opaque_beyond[2] = { 0, 0 };
+
+  fail_unless (gst_video_info_from_caps (&info, caps));
+  gst_caps_unref (caps);
+  for (guint pass = 0; pass < 2; pass++) {
+    out = composite (pass ? "alpha=true outline-clip=false" : "alpha=true", caps_str,
+                     background (&info, mw, TRUE));
+    gst_buffer_map (out, &map, GST_MAP_READ);
+    for (gint y = 0; y < 240; y++)
+      for (gint x = 0; x < 320; x++)
+        if (x <= CUT_X || y >= CUT_Y)
+          opaque_beyond[pass] += map.data[(gsize) y * GST_VIDEO_INFO_PLANE_STRIDE (&info, 0)
+                                          + x * 4 + 3] != 0;
+    fail_unless_equals_int (map.data[78 * GST_VIDEO_INFO_PLANE_STRIDE (&info, 0) + 84 * 4 + 3],
+                            255);
+    gst_buffer_unmap (out, &map);
+    gst_buffer_unref (out);
+  }
+  fail_unless_equals_int (opaque_beyond[0], 0);
+  fail_unless (opaque_beyond[1] > 100);
+}
+GST_END_TEST;
+
+/* A meta for a mouth image twice the database's (map and outline with it) is
+ * the same clip. */
+GST_START_TEST (test_clip_meta_scale)
+{
+  const char *caps_str = "video/x-raw, format=RGB, width=320, height=240, framerate=25/1";
+  GstVideoInfo info;
+  GstCaps *caps = gst_caps_from_string (caps_str);
+  GstBuffer *a, *b;
+  GstMapInfo ma, mb;
+
+  fail_unless (gst_video_info_from_caps (&info, caps));
+  gst_caps_unref (caps);
+  a = composite ("", caps_str, background (&info, mw, TRUE));
+  b = composite ("", caps_str, background (&info, 2 * mw, TRUE));
+  gst_buffer_map (a, &ma, GST_MAP_READ);
+  gst_buffer_map (b, &mb, GST_MAP_READ);
+  fail_unless (ma.size == mb.size && memcmp (ma.data, mb.data, ma.size) == 0);
+  gst_buffer_unmap (a, &ma);
+  gst_buffer_unmap (b, &mb);
+  gst_buffer_unref (a);
+  gst_buffer_unref (b);
+}
+GST_END_TEST;
+
+/* The meta's outline survives a buffer copy and a scale (it is in mouth image
+ * coordinates: the map scales, the outline stays). */
+GST_START_TEST (test_meta_transforms)
+{
+  GstVideoInfo in_info, out_info;
+  GstBuffer *in, *copy, *scaled;
+  GstThPlacementMeta *m;
+  GstVideoMetaTransform trans = { &in_info, &out_info };
+  ThOutline o;
+
+  gst_video_info_set_format (&in_info, GST_VIDEO_FORMAT_RGB, 320, 240);
+  gst_video_info_set_format (&out_info, GST_VIDEO_FORMAT_RGB, 640, 480);
+  in = background (&in_info, mw, TRUE);
+  test_outline (&o, 1.f);
+
+  copy = gst_buffer_copy (in);
+  m = (GstThPlacementMeta *) gst_buffer_get_meta (copy, g_type_from_name ("GstThPlacementMetaAPI"));
+  fail_unless (m != NULL && m->has_outline);
+  fail_unless (memcmp (&m->outline, &o, sizeof (o)) == 0);
+  gst_buffer_unref (copy);
+
+  scaled = gst_buffer_new ();
+  {
+    GstMeta *src = gst_buffer_get_meta (in, g_type_from_name ("GstThPlacementMetaAPI"));
+    fail_unless (src->info->transform_func (scaled, src, in,
+                                            gst_video_meta_transform_scale_get_quark (), &trans));
+  }
+  m = (GstThPlacementMeta *) gst_buffer_get_meta (scaled,
+                                                  g_type_from_name ("GstThPlacementMetaAPI"));
+  fail_unless (m != NULL && m->has_outline);
+  fail_unless (memcmp (&m->outline, &o, sizeof (o)) == 0);
+  fail_unless (m->affine[0] == 4.f && m->affine[2] == 40.f);
+  gst_buffer_unref (scaled);
+
+  /* without an outline, none on the copy */
+  gst_buffer_unref (in);
+  in = background (&in_info, mw, FALSE);
+  copy = gst_buffer_copy (in);
+  m = (GstThPlacementMeta *) gst_buffer_get_meta (copy, g_type_from_name ("GstThPlacementMetaAPI"));
+  fail_unless (m != NULL && !m->has_outline);
+  gst_buffer_unref (copy);
+  gst_buffer_unref (in);
+}
+GST_END_TEST;
+
+static Suite *
+mouthcompositor_outline_suite (void)
+{
+  Suite *s = suite_create ("mouthcompositor-outline");
+  TCase *tc = tcase_create ("general");
+
+  suite_add_tcase (s, tc);
+  tcase_add_checked_fixture (tc, db_setup, db_teardown);
+  tcase_add_test (tc, test_clip_all_formats);
+  tcase_add_test (tc, test_clip_alpha);
+  tcase_add_test (tc, test_clip_meta_scale);
+  tcase_add_test (tc, test_meta_transforms);
+  return s;
+}
+
+GST_CHECK_MAIN (mouthcompositor_outline);
