@@ -42,7 +42,13 @@ db_setup (void)
   GError *error = NULL;
   int fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &db_path, NULL);
   ThDb *db;
+  GstElement *el;
 
+  /* loads the plugin, which registers the meta */
+  el = gst_element_factory_make ("mouthcompositor", NULL);
+  fail_unless (el != NULL);
+  gst_object_unref (el);
+  fail_unless (gst_meta_get_info ("GstThPlacementMeta") != NULL);
   fail_unless (fd >= 0);
   g_close (fd, NULL);
   fail_unless (th_db_write_random (db_path, 300, 3, &error), "%s", error ? error->message : "");
