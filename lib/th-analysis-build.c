@@ -67,6 +67,7 @@ clip_clear (ThAnalysisClip *c)
   g_free (c->texture);
   g_free (c->geometry);
   g_free (c->placements);
+  g_free (c->outlines);
   g_free (c->openings);
   g_free (c->frames);
   if (c->timing)
@@ -86,6 +87,7 @@ th_analysis_build_free (ThAnalysisBuild *b)
     th_mouth_reference_unref (b->ref);
   g_free (b->rest.frames);
   g_free (b->rest.placements);
+  g_free (b->rest.outlines);
   th_pca_free (b->pca);
   g_free (b->features);
   g_free (b->unit_offset);

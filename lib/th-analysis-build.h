@@ -112,6 +112,7 @@ typedef struct {
   float *texture;            /* n_frames x texture dim */
   float *geometry;           /* n_frames x TH_ANALYSIS_N_GEOMETRY */
   float *placements;         /* n_frames x 6 */
+  float *outlines;           /* n_frames x TH_OUTLINE_N_VALUES (th-outline.h) */
   float *openings;           /* n_frames x TH_ANALYSIS_N_OPENINGS */
   guint8 *frames;            /* background clips: the frames (RGB) */
   guint lost, landmark_failures;
@@ -127,6 +128,7 @@ typedef struct {
   guint first, n;            /* frames of that clip */
   guint8 *frames;            /* n frames, RGB */
   float *placements;         /* n x 6 */
+  float *outlines;           /* n x TH_OUTLINE_N_VALUES */
 } ThAnalysisRestRun;
 
 typedef struct _ThAnalysisBuildPrivate ThAnalysisBuildPrivate;

@@ -138,11 +138,15 @@ offer_rest_run (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ClipRun
   if (n > rest->n || (n == rest->n && clip_index < rest->clip)) {
     g_free (rest->frames);
     g_free (rest->placements);
+    g_free (rest->outlines);
     rest->clip = clip_index;
     rest->first = first;
     rest->n = n;
     rest->frames = g_memdup2 (r->silent->data + k0 * fb, n * fb);
     rest->placements = g_memdup2 (c->placements + 6 * first, sizeof (float) * 6 * n);
+    rest->outlines = c->outlines ? g_memdup2 (c->outlines + TH_OUTLINE_N_VALUES * first,
+                                              sizeof (float) * TH_OUTLINE_N_VALUES * n)
+                                 : NULL;
   }
   g_mutex_unlock (&b->priv->lock);
 }
@@ -211,6 +215,7 @@ analyse_clip (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ThLandmar
     c->texture = g_steal_pointer (&res.texture);
     c->geometry = g_steal_pointer (&res.geometry);
     c->placements = g_steal_pointer (&res.placements);
+    c->outlines = g_steal_pointer (&res.outlines);
     c->openings = g_steal_pointer (&res.openings);
     c->scale = res.scale;
     c->frames = r.frames ? g_byte_array_free (g_steal_pointer (&r.frames), FALSE) : NULL;

@@ -9,6 +9,7 @@
 #include "th-mouth-features.h"
 #ifdef TH_HAVE_LANDMARKS
 #include "th-landmarks.h"
+#include "th-outline.h"
 #endif
 
 /* The opening stored as TH_DB_GEOMETRY_OPENING. Measured on 30 GRID s1 clips (62
@@ -41,6 +42,9 @@ struct _ThClipAnalysis {
   /* per frame until finish: the frame itself, the registration's placement, the
    * landmark values (NAN: none) */
   GArray *frames, *raw_placements, *landmark_values;
+  GArray *jaw;                /* per frame: landmarks 0 .. 16, x then y, frame pixels
+                               * (NAN: none) */
+  GArray *outlines;
   GArray *mouths, *texture, *geometry, *placements, *openings;
   guint n_frames, lost, landmark_failures;
   double scale_sum;
@@ -85,6 +89,8 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   a->frames = g_array_new (FALSE, FALSE, 1);
   a->raw_placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->landmark_values = g_array_new (FALSE, FALSE, sizeof (float));
+  a->jaw = g_array_new (FALSE, FALSE, sizeof (float));
+  a->outlines = g_array_new (FALSE, FALSE, sizeof (float));
   return a;
 }
 
@@ -105,6 +111,8 @@ th_clip_analysis_free (ThClipAnalysis *a)
   g_array_free (a->frames, TRUE);
   g_array_free (a->raw_placements, TRUE);
   g_array_free (a->landmark_values, TRUE);
+  g_array_free (a->jaw, TRUE);
+  g_array_free (a->outlines, TRUE);
   g_free (a);
 }
 
@@ -132,13 +140,14 @@ moved_box (const ThRect *r, const float motion[6], ThRect *out)
 #endif
 
 /* Landmark values per frame, in this order (NAN where the landmarks failed). */
+#define TH_JAW_N 17 /* dlib's outline points 0 .. 16 */
 enum { LM_INNER, LM_OUTER, LM_MEAN, LM_WIDTH, N_LM };
 
 gboolean
 th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint height,
                        GError **error)
 {
-  float motion[6], placement[6], lmv[N_LM] = { NAN, NAN, NAN, NAN };
+  float motion[6], placement[6], lmv[N_LM] = { NAN, NAN, NAN, NAN }, jaw[2 * TH_JAW_N];
   GError *err = NULL;
 
   g_return_val_if_fail (a != NULL && rgb != NULL, FALSE);
@@ -148,6 +157,8 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
                  a->width, a->height);
     return FALSE;
   }
+  for (guint j = 0; j < 2 * TH_JAW_N; j++)
+    jaw[j] = NAN;
   if (!th_mouth_tracker_process (a->tracker, rgb, width, height, motion, placement, NULL,
                                  NULL, &err)) {
     if (err->domain != TH_MOUTH_TRACK_ERROR || err->code != TH_MOUTH_TRACK_ERROR_LOST) {
@@ -173,6 +184,10 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
       lmv[LM_OUTER] = outer / scale;
       lmv[LM_MEAN] = 0.5f * (lip.inner_gap + outer) / scale;
       lmv[LM_WIDTH] = lip.width / scale;
+      for (guint j = 0; j < TH_JAW_N; j++) {
+        jaw[j] = pts.x[j];
+        jaw[TH_JAW_N + j] = pts.y[j];
+      }
     } else {
       a->landmark_failures++;
     }
@@ -183,6 +198,7 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
   g_array_append_vals (a->frames, rgb, (gsize) width * height * 3);
   g_array_append_vals (a->raw_placements, placement, 6);
   g_array_append_vals (a->landmark_values, lmv, N_LM);
+  g_array_append_vals (a->jaw, jaw, 2 * TH_JAW_N);
   a->n_frames++;
   return TRUE;
 }
@@ -248,6 +264,21 @@ measure_frame (ThClipAnalysis *a, guint i, const float placement[6])
   g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
   g_array_append_vals (a->placements, placement, 6);
   g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
+  {
+    const float *jaw = &g_array_index (a->jaw, float, (gsize) i * 2 * TH_JAW_N);
+    float full_x[TH_LANDMARKS_N], full_y[TH_LANDMARKS_N], values[TH_OUTLINE_N_VALUES];
+    ThOutline outline;
+    /* th_outline_from_landmarks reads the jaw only */
+    for (guint j = 0; j < TH_LANDMARKS_N; j++)
+      full_x[j] = full_y[j] = NAN;
+    for (guint j = 0; j < TH_JAW_N; j++) {
+      full_x[j] = jaw[j];
+      full_y[j] = jaw[TH_JAW_N + j];
+    }
+    th_outline_from_landmarks (full_x, full_y, placement, a->mouth_h, &outline);
+    th_outline_to_values (&outline, values);
+    g_array_append_vals (a->outlines, values, TH_OUTLINE_N_VALUES);
+  }
   a->scale_sum += sqrtf (fabsf (placement[0] * placement[4] - placement[1] * placement[3]));
 }
 
@@ -265,6 +296,7 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   g_array_set_size (a->frames, 0);
   g_array_set_size (a->raw_placements, 0);
   g_array_set_size (a->landmark_values, 0);
+  g_array_set_size (a->jaw, 0);
   out->n_frames = a->n_frames;
   out->lost = a->lost;
   out->landmark_failures = a->landmark_failures;
@@ -274,7 +306,9 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   out->geometry = (float *) g_array_free (a->geometry, FALSE);
   out->placements = (float *) g_array_free (a->placements, FALSE);
   out->openings = (float *) g_array_free (a->openings, FALSE);
+  out->outlines = (float *) g_array_free (a->outlines, FALSE);
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
+  a->outlines = g_array_new (FALSE, FALSE, sizeof (float));
   a->mouths = g_array_new (FALSE, FALSE, 1);
   a->texture = g_array_new (FALSE, FALSE, sizeof (float));
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
@@ -293,5 +327,6 @@ th_clip_result_clear (ThClipResult *r)
   g_free (r->geometry);
   g_free (r->placements);
   g_free (r->openings);
+  g_free (r->outlines);
   memset (r, 0, sizeof *r);
 }

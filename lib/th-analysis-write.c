@@ -69,7 +69,8 @@ add_units (ThAnalysisBuild *b, ThDbWriter *writer, guint jobs, GError **error)
 
 static gboolean
 add_background (ThDbWriter *writer, const ThAnalysisClip *c, const guint8 *frames,
-                const float *placements, guint n, guint *n_added, GError **error)
+                const float *placements, const float *outlines, guint n, guint *n_added,
+                GError **error)
 {
   gsize frame_bytes = (gsize) c->width * c->height * 3;
 
@@ -79,6 +80,11 @@ add_background (ThDbWriter *writer, const ThAnalysisClip *c, const guint8 *frame
                                             error)) {
       g_prefix_error (error, "background %s: ", c->id);
       return FALSE;
+    }
+    if (outlines != NULL) {
+      ThOutline outline;
+      th_outline_from_values (outlines + (gsize) TH_OUTLINE_N_VALUES * f, &outline);
+      th_db_writer_set_background_outline (writer, *n_added, &outline);
     }
     (*n_added)++;
   }
@@ -116,12 +122,14 @@ th_analysis_build_fill_writer (ThAnalysisBuild *b, ThDbWriter *writer, guint job
     return FALSE;
   if (b->use_rest)
     return add_background (writer, &b->clips[rest->clip], rest->frames, rest->placements,
+                           rest->outlines,
                            rest->n, &b->n_background, error);
   for (guint i = 0; i < b->n_clips; i++) {
     const ThAnalysisClip *c = &b->clips[i];
     if (!c->ok || !c->background || c->frames == NULL)
       continue;
-    if (!add_background (writer, c, c->frames, c->placements, c->n_frames, &b->n_background,
+    if (!add_background (writer, c, c->frames, c->placements, c->outlines, c->n_frames,
+                         &b->n_background,
                          error))
       return FALSE;
   }

@@ -72,6 +72,9 @@ typedef struct {
   float *texture;            /* n_frames x texture dim */
   float *geometry;           /* n_frames x TH_ANALYSIS_N_GEOMETRY */
   float *placements;         /* n_frames x 6: mouth image -> frame */
+  float *outlines;           /* n_frames x TH_OUTLINE_N_VALUES: the face's outline in
+                              * the mouth image's coordinates (th-outline.h), NaN
+                              * where the landmarks failed */
   /* n_frames x TH_ANALYSIS_N_OPENINGS: the openings the stored one is chosen from
    * (th-build-db compares their closures), mouth-image pixels */
   float *openings;

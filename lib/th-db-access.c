@@ -340,6 +340,28 @@ th_db_background_placement (const ThDb *db, guint i, float placement[6])
 }
 
 gboolean
+th_db_background_outline (const ThDb *db, guint i, ThOutline *outline)
+{
+  float v[TH_OUTLINE_N_VALUES];
+  const guint8 *e;
+
+  g_return_val_if_fail (db != NULL && outline != NULL, FALSE);
+  th_outline_unknown (outline);
+  g_return_val_if_fail (i < db->n_background, FALSE);
+  if (!db->sec[TH_DB_SEC_BG_OUTLINE].present)
+    return FALSE;
+  e = db->sec[TH_DB_SEC_BG_OUTLINE].data + (gsize) i * 4 * TH_OUTLINE_N_VALUES;
+  for (guint j = 0; j < TH_OUTLINE_N_VALUES; j++)
+    v[j] = th_db_get_f32 (e + 4 * j);
+  th_outline_from_values (v, outline);
+  /* what a file says is data: a row must be two finite edges or unknown */
+  for (guint k = 0; k < TH_OUTLINE_ROWS; k++)
+    if (!(isfinite (outline->left[k]) && isfinite (outline->right[k])))
+      outline->left[k] = outline->right[k] = NAN;
+  return th_outline_known (outline);
+}
+
+gboolean
 th_db_background_frame (const ThDb *db, guint i, guint8 *rgb_out, float placement[6], GError **error)
 {
   const guint8 *blob;

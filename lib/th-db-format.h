@@ -81,11 +81,14 @@ typedef enum {
   TH_DB_SEC_BG_INDEX = 13,    /* n_background x 40 bytes: index entry + f32 placement[6] */
   TH_DB_SEC_BG_DATA = 14,     /* compressed background frames (checksum checked lazily) */
   TH_DB_SEC_TRAJECTORY = 15,  /* 8 bytes, see below; optional (files written before it lack it) */
-  TH_DB_N_SECTION_TYPES = 16
+  TH_DB_SEC_BG_OUTLINE = 16,  /* n_background x TH_OUTLINE_N_VALUES x f32: the face outline
+                               * of each background frame (th-outline.h, NaN: unknown);
+                               * optional (files written before it lack it) */
+  TH_DB_N_SECTION_TYPES = 17
 } ThDbSectionType;
 
 /* Sections a file may lack: their contents then default (see the section). */
-#define TH_DB_SECTION_OPTIONAL(type) ((type) == TH_DB_SEC_TRAJECTORY)
+#define TH_DB_SECTION_OPTIONAL(type) ((type) == TH_DB_SEC_TRAJECTORY || (type) == TH_DB_SEC_BG_OUTLINE)
 
 /* sequence record */
 #define TH_DB_SEQ_SIZE 24u

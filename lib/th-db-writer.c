@@ -28,6 +28,7 @@ typedef struct {
   GBytes *blob;
   guint32 crc;
   float placement[6];
+  float outline[TH_OUTLINE_N_VALUES]; /* NaN: unknown */
 } WBackground;
 
 struct _ThDbWriter {
@@ -215,6 +216,17 @@ out:
   return ok;
 }
 
+void
+th_db_writer_set_background_outline (ThDbWriter *writer, guint i, const ThOutline *outline)
+{
+  g_return_if_fail (writer != NULL && outline != NULL);
+  g_mutex_lock (&writer->lock);
+  if (i < writer->background->len)
+    th_outline_to_values (outline, g_array_index (writer->background, WBackground, i).outline);
+  g_mutex_unlock (&writer->lock);
+  g_return_if_fail (i < writer->background->len);
+}
+
 gboolean
 th_db_writer_add_background_frame (ThDbWriter *writer, guint width, guint height, const guint8 *rgb,
                                    const float placement[6], GError **error)
@@ -237,6 +249,8 @@ th_db_writer_add_background_frame (ThDbWriter *writer, guint width, guint height
   data = g_bytes_get_data (bg.blob, &size);
   bg.crc = th_db_crc32 (0, data, size);
   memcpy (bg.placement, placement, sizeof bg.placement);
+  for (guint j = 0; j < TH_OUTLINE_N_VALUES; j++)
+    bg.outline[j] = NAN;
 
   g_mutex_lock (&writer->lock);
   if (writer->background->len > 0 && (width != writer->bg_w || height != writer->bg_h)) {
@@ -472,6 +486,7 @@ write_database (ThDbWriter *w, const char *path, GBytes **bytes, GError **error)
     append_u32 (sec[TH_DB_SEC_BG_INDEX], (guint32) size);
     append_u32 (sec[TH_DB_SEC_BG_INDEX], bg->crc);
     append_f32s (sec[TH_DB_SEC_BG_INDEX], bg->placement, 6);
+    append_f32s (sec[TH_DB_SEC_BG_OUTLINE], bg->outline, TH_OUTLINE_N_VALUES);
     sec_crc[TH_DB_SEC_BG_DATA] = th_db_crc32 (sec_crc[TH_DB_SEC_BG_DATA], data, size);
     image_offset += size;
   }

@@ -29,6 +29,7 @@ const char *const th_db_section_names[TH_DB_N_SECTION_TYPES] = {
   [TH_DB_SEC_BG_INDEX] = "background index",
   [TH_DB_SEC_BG_DATA] = "background data",
   [TH_DB_SEC_TRAJECTORY] = "trajectory weight",
+  [TH_DB_SEC_BG_OUTLINE] = "background outline",
 };
 
 const char *
@@ -246,7 +247,10 @@ parse_sections (ThDb *db, GError **error)
              || check_count (db, TH_DB_SEC_TRAJECTORY, 1, TH_DB_TRAJ_SIZE, "trajectory weights", error))
          && check_count (db, TH_DB_SEC_IMAGE_INDEX, db->n_units, TH_DB_INDEX_SIZE, "images", error)
          && check_count (db, TH_DB_SEC_BG_INDEX, db->n_background, TH_DB_BG_INDEX_SIZE,
-                         "background frames", error);
+                         "background frames", error)
+         && (!db->sec[TH_DB_SEC_BG_OUTLINE].present
+             || check_count (db, TH_DB_SEC_BG_OUTLINE, db->n_background,
+                             4 * TH_OUTLINE_N_VALUES, "background outlines", error));
 }
 
 static gboolean

@@ -23,6 +23,7 @@ lib_tests = {
   'viterbi' : ['lib/test-viterbi.c'],
   'metrics' : ['lib/test-metrics.c'],
   'db' : ['lib/test-db.c'],
+  'outline' : ['lib/test-outline.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
   'trajectory' : ['lib/test-trajectory.c'],

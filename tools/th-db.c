@@ -102,8 +102,20 @@ cmd_info (const char *path)
   printf ("  sequences        %u, %u held out\n", th_db_n_sequences (db), held_seqs);
   printf ("  mouth images     %ux%u RGB24, %.0f bytes per unit compressed (%u raw, %.1fx)\n",
           mw, mh, (double) image_bytes / n, mw * mh * 3, (double) mw * mh * 3 * n / image_bytes);
-  if (th_db_n_background_frames (db) > 0)
-    printf ("  background       %u frames of %ux%u\n", th_db_n_background_frames (db), bw, bh);
+  if (th_db_n_background_frames (db) > 0) {
+    guint n_outlined = 0, n_bg = th_db_n_background_frames (db);
+    ThOutline outline;
+    for (guint i = 0; i < n_bg; i++)
+      n_outlined += th_db_background_outline (db, i, &outline);
+    printf ("  background       %u frames of %ux%u, the face outline known on %u\n", n_bg, bw, bh,
+            n_outlined);
+    if (n_outlined > 0 && th_db_background_outline (db, 0, &outline)) {
+      printf ("  outline, frame 0 (mouth image columns, left .. right, per row):");
+      for (guint row = 0; row < TH_OUTLINE_ROWS; row++)
+        printf (" %.0f..%.0f", outline.left[row], outline.right[row]);
+      printf ("\n");
+    }
+  }
   else
     printf ("  background       none\n");
   printf ("  features         %u dimensions in %u groups (", th_db_dim (db), th_db_n_groups (db));

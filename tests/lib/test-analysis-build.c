@@ -267,6 +267,24 @@ START_TEST (test_run)
   ck_assert_uint_eq (th_db_n_units (db), b->n_units);
   ck_assert_uint_eq (th_db_n_sequences (db), 2);
   ck_assert_uint_eq (th_db_n_background_frames (db), b->n_background);
+  /* the background frames' face outlines, from the landmarks: known, and on the
+   * mouth's row (the middle of the mouth image) the face is wider than the lips
+   * and holds the mouth's centre */
+  {
+    guint mw, mh, known = 0;
+    th_db_mouth_size (db, &mw, &mh);
+    for (guint i = 0; i < th_db_n_background_frames (db); i++) {
+      ThOutline o;
+      float l, r;
+      if (!th_db_background_outline (db, i, &o))
+        continue;
+      known++;
+      ck_assert (th_outline_at (&o, mh, 0.5f * mh, &l, &r));
+      ck_assert_msg (l < 0.5f * mw && r > 0.5f * mw && r - l > mw / 1.6f,
+                     "frame %u: face %.1f .. %.1f across a mouth image %u wide", i, l, r, mw);
+    }
+    ck_assert_uint_ge (known, th_db_n_background_frames (db) / 2);
+  }
   ck_assert_uint_eq (th_db_dim (db), b->dim);
   th_db_unref (db);
 

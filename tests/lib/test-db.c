@@ -785,6 +785,53 @@ START_TEST (test_forged)
 }
 END_TEST
 
+/* The background frames' face outlines: what the writer was given reads back, a
+ * frame without one is unknown, and a section of the wrong size is corrupt. (A
+ * file written before the section opens with every outline unknown: the section
+ * is optional, TH_DB_SECTION_OPTIONAL.) */
+START_TEST (test_background_outline)
+{
+  g_autofree Input *in = make_input (4);
+  g_autoptr (ThDbWriter) w = make_writer (in, TRUE);
+  g_autoptr (GError) error = NULL;
+  g_autofree char *path = tmp_path ("outline.thdb");
+  ThOutline set, got;
+
+  for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
+    set.left[k] = -3.f + k;
+    set.right[k] = 60.f - 2 * k;
+  }
+  set.left[7] = set.right[7] = 20.f; /* below the chin: no face */
+  th_db_writer_set_background_outline (w, 1, &set);
+  ck_assert_msg (th_db_writer_write (w, path, &error), "%s", error ? error->message : "");
+  {
+    g_autoptr (ThDb) db = th_db_open (path, &error);
+    ck_assert_msg (db != NULL, "%s", error ? error->message : "");
+    ck_assert (th_db_background_outline (db, 1, &got));
+    ck_assert_mem_eq (&got, &set, sizeof got);
+    ck_assert (!th_db_background_outline (db, 0, &got));
+    ck_assert (!th_outline_known (&got));
+    ck_assert (!th_db_background_outline (db, 2, &got));
+  }
+  {
+    g_autoptr (GBytes) bytes = read_file (path);
+    gsize len = g_bytes_get_size (bytes);
+    g_autofree guint8 *buf = g_memdup2 (g_bytes_get_data (bytes, NULL), len);
+    guint8 *e = section_entry (buf, TH_DB_SEC_BG_OUTLINE);
+    GError *err;
+    /* one value short (the section is the last: its last 4 bytes become padding) */
+    ck_assert_uint_eq (th_db_get_u64 (e + TH_DB_S_OFFSET) + th_db_get_u64 (e + TH_DB_S_SIZE), len);
+    th_db_put_u64 (e + TH_DB_S_SIZE, th_db_get_u64 (e + TH_DB_S_SIZE) - 4);
+    memset (buf + len - 4, 0, 4);
+    refresh_checksums (buf);
+    err = open_error (buf, len);
+    ck_assert_error_matches (err, TH_DB_ERROR, TH_DB_ERROR_CORRUPT);
+    ck_assert_msg (strstr (err->message, "outline") != NULL, "%s", err->message);
+    g_clear_error (&err);
+  }
+}
+END_TEST
+
 START_TEST (test_image_codec)
 {
   static const guint sizes[][2] = { { 1, 1 }, { 2, 1 }, { 1, 3 }, { 7, 5 }, { 64, 48 } };
@@ -964,6 +1011,7 @@ db_suite (void)
   TCase *tc = tcase_create ("db");
   tcase_add_checked_fixture (tc, NULL, cleanup_tmp);
   tcase_add_test (tc, test_round_trip);
+  tcase_add_test (tc, test_background_outline);
   tcase_add_test (tc, test_unit_table);
   tcase_add_test (tc, test_weights);
   tcase_add_test (tc, test_held_out);
