@@ -35,6 +35,11 @@ add_worker (gpointer user_data)
         g_error_free (err);
         return NULL;
       }
+      if (c->outlines != NULL) {
+        ThOutline outline;
+        th_outline_from_values (c->outlines + (gsize) TH_OUTLINE_N_VALUES * f, &outline);
+        th_db_writer_set_unit_outline (w->writer, w->seq_index[i], f, &outline);
+      }
     }
   }
   return NULL;

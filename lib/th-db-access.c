@@ -339,18 +339,13 @@ th_db_background_placement (const ThDb *db, guint i, float placement[6])
     placement[j] = th_db_get_f32 (e + TH_DB_IX_PLACEMENT + 4 * j);
 }
 
-gboolean
-th_db_background_outline (const ThDb *db, guint i, ThOutline *outline)
+/* Record I of an outline section (present) into OUTLINE: TRUE when any row is known. */
+static gboolean
+read_outline (const ThDb *db, ThDbSectionType type, guint i, ThOutline *outline)
 {
   float v[TH_OUTLINE_N_VALUES];
-  const guint8 *e;
+  const guint8 *e = db->sec[type].data + (gsize) i * 4 * TH_OUTLINE_N_VALUES;
 
-  g_return_val_if_fail (db != NULL && outline != NULL, FALSE);
-  th_outline_unknown (outline);
-  g_return_val_if_fail (i < db->n_background, FALSE);
-  if (!db->sec[TH_DB_SEC_BG_OUTLINE].present)
-    return FALSE;
-  e = db->sec[TH_DB_SEC_BG_OUTLINE].data + (gsize) i * 4 * TH_OUTLINE_N_VALUES;
   for (guint j = 0; j < TH_OUTLINE_N_VALUES; j++)
     v[j] = th_db_get_f32 (e + 4 * j);
   th_outline_from_values (v, outline);
@@ -359,6 +354,26 @@ th_db_background_outline (const ThDb *db, guint i, ThOutline *outline)
     if (!(isfinite (outline->left[k]) && isfinite (outline->right[k])))
       outline->left[k] = outline->right[k] = NAN;
   return th_outline_known (outline);
+}
+
+gboolean
+th_db_background_outline (const ThDb *db, guint i, ThOutline *outline)
+{
+  g_return_val_if_fail (db != NULL && outline != NULL, FALSE);
+  th_outline_unknown (outline);
+  g_return_val_if_fail (i < db->n_background, FALSE);
+  return db->sec[TH_DB_SEC_BG_OUTLINE].present
+         && read_outline (db, TH_DB_SEC_BG_OUTLINE, i, outline);
+}
+
+gboolean
+th_db_unit_outline (const ThDb *db, guint u, ThOutline *outline)
+{
+  g_return_val_if_fail (db != NULL && outline != NULL, FALSE);
+  th_outline_unknown (outline);
+  g_return_val_if_fail (u < db->n_units, FALSE);
+  return db->sec[TH_DB_SEC_UNIT_OUTLINE].present
+         && read_outline (db, TH_DB_SEC_UNIT_OUTLINE, u, outline);
 }
 
 gboolean

@@ -84,11 +84,14 @@ typedef enum {
   TH_DB_SEC_BG_OUTLINE = 16,  /* n_background x TH_OUTLINE_N_VALUES x f32: the face outline
                                * of each background frame (th-outline.h, NaN: unknown);
                                * optional (files written before it lack it) */
-  TH_DB_N_SECTION_TYPES = 17
+  TH_DB_SEC_UNIT_OUTLINE = 17, /* n_units x TH_OUTLINE_N_VALUES x f32: the face outline of
+                                * each unit's frame, the same way; optional */
+  TH_DB_N_SECTION_TYPES = 18
 } ThDbSectionType;
 
 /* Sections a file may lack: their contents then default (see the section). */
-#define TH_DB_SECTION_OPTIONAL(type) ((type) == TH_DB_SEC_TRAJECTORY || (type) == TH_DB_SEC_BG_OUTLINE)
+#define TH_DB_SECTION_OPTIONAL(type) ((type) == TH_DB_SEC_TRAJECTORY || (type) == TH_DB_SEC_BG_OUTLINE \
+                                      || (type) == TH_DB_SEC_UNIT_OUTLINE)
 
 /* sequence record */
 #define TH_DB_SEQ_SIZE 24u

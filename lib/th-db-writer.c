@@ -3,6 +3,7 @@
 #include "th-db.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "th-db-image.h"
@@ -12,6 +13,7 @@ typedef struct {
   guint32 frame;
   guint8 phoneme;
   guint32 blob_offset, blob_size, crc;
+  float outline[TH_OUTLINE_N_VALUES]; /* NaN: unknown */
 } WUnit;
 
 typedef struct {
@@ -205,6 +207,8 @@ th_db_writer_add_unit (ThDbWriter *writer, guint seq, guint32 frame, ThPhoneme p
     ok = FALSE;
     goto out;
   }
+  for (guint j = 0; j < TH_OUTLINE_N_VALUES; j++)
+    unit.outline[j] = NAN;
   unit.blob_offset = s->blobs->len;
   g_byte_array_append (s->blobs, data, size);
   g_array_append_val (s->units, unit);
@@ -214,6 +218,32 @@ th_db_writer_add_unit (ThDbWriter *writer, guint seq, guint32 frame, ThPhoneme p
 out:
   g_mutex_unlock (&writer->lock);
   return ok;
+}
+
+static gint
+cmp_unit_frame (gconstpointer key, gconstpointer elem)
+{
+  guint32 f = *(const guint32 *) key, g = ((const WUnit *) elem)->frame;
+  return (f > g) - (f < g);
+}
+
+void
+th_db_writer_set_unit_outline (ThDbWriter *writer, guint seq, guint32 frame,
+                               const ThOutline *outline)
+{
+  WUnit *unit = NULL;
+
+  g_return_if_fail (writer != NULL && outline != NULL);
+  g_mutex_lock (&writer->lock);
+  if (seq < writer->seqs->len) {
+    WSeq *s = g_ptr_array_index (writer->seqs, seq);
+    /* frames grow within a sequence */
+    unit = bsearch (&frame, s->units->data, s->units->len, sizeof (WUnit), cmp_unit_frame);
+    if (unit != NULL)
+      th_outline_to_values (outline, unit->outline);
+  }
+  g_mutex_unlock (&writer->lock);
+  g_return_if_fail (unit != NULL);
 }
 
 void
@@ -468,6 +498,7 @@ write_database (ThDbWriter *w, const char *path, GBytes **bytes, GError **error)
       append_u64 (sec[TH_DB_SEC_IMAGE_INDEX], image_offset + unit->blob_offset);
       append_u32 (sec[TH_DB_SEC_IMAGE_INDEX], unit->blob_size);
       append_u32 (sec[TH_DB_SEC_IMAGE_INDEX], unit->crc);
+      append_f32s (sec[TH_DB_SEC_UNIT_OUTLINE], unit->outline, TH_OUTLINE_N_VALUES);
     }
     append_f32s (sec[TH_DB_SEC_FEATURES], (const float *) s->features->data, s->features->len);
     append_f32s (sec[TH_DB_SEC_TRACKS], (const float *) s->geometry->data, s->geometry->len);

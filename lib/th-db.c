@@ -30,6 +30,7 @@ const char *const th_db_section_names[TH_DB_N_SECTION_TYPES] = {
   [TH_DB_SEC_BG_DATA] = "background data",
   [TH_DB_SEC_TRAJECTORY] = "trajectory weight",
   [TH_DB_SEC_BG_OUTLINE] = "background outline",
+  [TH_DB_SEC_UNIT_OUTLINE] = "unit outline",
 };
 
 const char *
@@ -250,7 +251,10 @@ parse_sections (ThDb *db, GError **error)
                          "background frames", error)
          && (!db->sec[TH_DB_SEC_BG_OUTLINE].present
              || check_count (db, TH_DB_SEC_BG_OUTLINE, db->n_background,
-                             4 * TH_OUTLINE_N_VALUES, "background outlines", error));
+                             4 * TH_OUTLINE_N_VALUES, "background outlines", error))
+         && (!db->sec[TH_DB_SEC_UNIT_OUTLINE].present
+             || check_count (db, TH_DB_SEC_UNIT_OUTLINE, db->n_units, 4 * TH_OUTLINE_N_VALUES,
+                             "unit outlines", error));
 }
 
 static gboolean

@@ -142,6 +142,9 @@ void th_db_background_placement (const ThDb *db, guint i, float placement[6]);
  * over the jaw line. FALSE, and an unknown outline, when the file has none
  * (databases written before it) or the landmarks failed on that frame. */
 gboolean th_db_background_outline (const ThDb *db, guint i, ThOutline *outline);
+/* The same for the frame of unit U, in its normalized mouth image: where the
+ * recording's own face ends in the mouth image the compositor pastes. */
+gboolean th_db_unit_outline (const ThDb *db, guint u, ThOutline *outline);
 
 /* The feature-group weights k_d: writes th_db_n_groups() values into K. */
 void th_db_feature_weights (const ThDb *db, float *k);
@@ -208,6 +211,10 @@ gboolean th_db_writer_add_background_frame (ThDbWriter *writer, guint width, gui
  * A file gets the outline section when any frame has one; the others' are
  * unknown. */
 void th_db_writer_set_background_outline (ThDbWriter *writer, guint i, const ThOutline *outline);
+/* The outline of the unit of sequence SEQ at FRAME (added before; see
+ * th_db_unit_outline). */
+void th_db_writer_set_unit_outline (ThDbWriter *writer, guint seq, guint32 frame,
+                                    const ThOutline *outline);
 
 /* k_d, n_groups values (finite, >= 0). Without it th_db_writer_write stores the
  * discrimination weights of the selectable units (th_unit_table_discrimination_weights). */

@@ -108,6 +108,20 @@ th_outline_at (const ThOutline *outline, guint mh, float v, float *left, float *
 }
 
 void
+th_outline_intersect (const ThOutline *a, const ThOutline *b, ThOutline *out)
+{
+  g_return_if_fail (a != NULL && b != NULL && out != NULL);
+  for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
+    gboolean ka = isfinite (a->left[k]) && isfinite (a->right[k]);
+    gboolean kb = isfinite (b->left[k]) && isfinite (b->right[k]);
+    float l = ka && kb ? MAX (a->left[k], b->left[k]) : ka ? a->left[k] : b->left[k];
+    float r = ka && kb ? MIN (a->right[k], b->right[k]) : ka ? a->right[k] : b->right[k];
+    out->left[k] = l;
+    out->right[k] = r;
+  }
+}
+
+void
 th_outline_to_values (const ThOutline *outline, float values[TH_OUTLINE_N_VALUES])
 {
   g_return_if_fail (outline != NULL && values != NULL);

@@ -48,6 +48,10 @@ void th_outline_from_landmarks (const float *x, const float *y, const float plac
  * Returns FALSE where the outline is not known there. */
 gboolean th_outline_at (const ThOutline *outline, guint mh, float v, float *left, float *right);
 
+/* Where both faces are: per row the larger left and the smaller right edge; a
+ * row known in one only keeps that one's edges. OUT may be A or B. */
+void th_outline_intersect (const ThOutline *a, const ThOutline *b, ThOutline *out);
+
 /* The outline as TH_OUTLINE_N_VALUES floats (left rows, then right rows), the
  * layout of the database's background outline section, and back. */
 void th_outline_to_values (const ThOutline *outline, float values[TH_OUTLINE_N_VALUES]);

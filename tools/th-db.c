@@ -109,6 +109,13 @@ cmd_info (const char *path)
       n_outlined += th_db_background_outline (db, i, &outline);
     printf ("  background       %u frames of %ux%u, the face outline known on %u\n", n_bg, bw, bh,
             n_outlined);
+    {
+      guint n_units_outlined = 0;
+      for (guint u = 0; u < th_db_n_units (db); u++)
+        n_units_outlined += th_db_unit_outline (db, u, &outline);
+      printf ("  unit outlines    the face outline known on %u of %u units\n", n_units_outlined,
+              th_db_n_units (db));
+    }
     if (n_outlined > 0 && th_db_background_outline (db, 0, &outline)) {
       printf ("  outline, frame 0 (mouth image columns, left .. right, per row):");
       for (guint row = 0; row < TH_OUTLINE_ROWS; row++)

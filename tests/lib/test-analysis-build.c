@@ -284,6 +284,17 @@ START_TEST (test_run)
                      "frame %u: face %.1f .. %.1f across a mouth image %u wide", i, l, r, mw);
     }
     ck_assert_uint_ge (known, th_db_n_background_frames (db) / 2);
+    known = 0;
+    for (guint u = 0; u < th_db_n_units (db); u++) {
+      ThOutline o;
+      float l, r;
+      if (!th_db_unit_outline (db, u, &o))
+        continue;
+      known++;
+      ck_assert (th_outline_at (&o, mh, 0.5f * mh, &l, &r));
+      ck_assert_msg (l < 0.5f * mw && r > 0.5f * mw, "unit %u: face %.1f .. %.1f", u, l, r);
+    }
+    ck_assert_uint_ge (known, th_db_n_units (db) / 2);
   }
   ck_assert_uint_eq (th_db_dim (db), b->dim);
   th_db_unref (db);

@@ -803,6 +803,8 @@ START_TEST (test_background_outline)
   }
   set.left[7] = set.right[7] = 20.f; /* below the chin: no face */
   th_db_writer_set_background_outline (w, 1, &set);
+  /* the unit of the first sequence at its second frame */
+  th_db_writer_set_unit_outline (w, 0, in->seq[0].frame[1], &set);
   ck_assert_msg (th_db_writer_write (w, path, &error), "%s", error ? error->message : "");
   {
     g_autoptr (ThDb) db = th_db_open (path, &error);
@@ -812,12 +814,30 @@ START_TEST (test_background_outline)
     ck_assert (!th_db_background_outline (db, 0, &got));
     ck_assert (!th_outline_known (&got));
     ck_assert (!th_db_background_outline (db, 2, &got));
+    /* the units: that one (the first sequence is stored first unless held out) */
+    {
+      guint first, count, hits = 0;
+      for (guint s = 0; s < N_SEQ; s++) {
+        th_db_sequence_units (db, s, &first, &count);
+        for (guint u = first; u < first + count; u++)
+          if (th_db_unit_outline (db, u, &got)) {
+            ThDbUnit du;
+            th_db_get_unit (db, u, &du);
+            ck_assert_str_eq (th_db_sequence_name (db, du.sequence), in->seq[0].name);
+            ck_assert_uint_eq (du.frame, in->seq[0].frame[1]);
+            ck_assert_mem_eq (&got, &set, sizeof got);
+            hits++;
+          }
+      }
+      ck_assert_uint_eq (hits, 1);
+    }
   }
   {
     g_autoptr (GBytes) bytes = read_file (path);
     gsize len = g_bytes_get_size (bytes);
     g_autofree guint8 *buf = g_memdup2 (g_bytes_get_data (bytes, NULL), len);
-    guint8 *e = section_entry (buf, TH_DB_SEC_BG_OUTLINE);
+    /* the unit outlines are the file's last section */
+    guint8 *e = section_entry (buf, TH_DB_SEC_UNIT_OUTLINE);
     GError *err;
     /* one value short (the section is the last: its last 4 bytes become padding) */
     ck_assert_uint_eq (th_db_get_u64 (e + TH_DB_S_OFFSET) + th_db_get_u64 (e + TH_DB_S_SIZE), len);

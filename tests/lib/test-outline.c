@@ -110,6 +110,29 @@ START_TEST (test_at)
 }
 END_TEST
 
+START_TEST (test_intersect)
+{
+  ThOutline a, b, c;
+
+  th_outline_unknown (&a);
+  th_outline_unknown (&b);
+  a.left[0] = 1.f, a.right[0] = 50.f;
+  b.left[0] = 5.f, b.right[0] = 60.f;
+  a.left[1] = 2.f, a.right[1] = 40.f;  /* known in A only */
+  b.left[2] = 3.f, b.right[2] = 30.f;  /* in B only */
+  th_outline_intersect (&a, &b, &c);
+  ck_assert_float_eq (c.left[0], 5.f);
+  ck_assert_float_eq (c.right[0], 50.f);
+  ck_assert_float_eq (c.left[1], 2.f);
+  ck_assert_float_eq (c.right[1], 40.f);
+  ck_assert_float_eq (c.left[2], 3.f);
+  ck_assert_float_eq (c.right[2], 30.f);
+  ck_assert (isnan (c.left[3]) && isnan (c.right[3]));
+  th_outline_intersect (&a, &b, &a); /* in place */
+  ck_assert_mem_eq (&a, &c, sizeof c);
+}
+END_TEST
+
 static Suite *
 outline_suite (void)
 {
@@ -117,6 +140,7 @@ outline_suite (void)
   TCase *tc = tcase_create ("outline");
   tcase_add_test (tc, test_from_landmarks);
   tcase_add_test (tc, test_at);
+  tcase_add_test (tc, test_intersect);
   suite_add_tcase (s, tc);
   return s;
 }
