@@ -9,7 +9,9 @@
  * head without its mouth motion, see lib/th-db.h) as raw video at the
  * database's frame rate and size, each frame with a #GstThPlacementMeta that
  * says where the mouth lies in it, so that mouthcompositor puts the chosen
- * mouth images in place however the head moves. The track loops forever (until
+ * mouth images in place however the head moves; where the database has the
+ * frame's face outline (th_db_background_outline) the meta carries it too, and
+ * mouthcompositor's mask stays inside the face (its outline-clip). The track loops forever (until
  * num-buffers or a seek's stop): by default it plays forwards, then backwards,
  * then forwards again (#GstThSpeakerSrc:loop-mode=ping-pong: 0 1 .. N-1 N-2 .. 1
  * 0 1 ..), so the head never jumps at the loop point; loop-mode=restart plays
@@ -226,6 +228,8 @@ gst_th_speaker_src_fill (GstPushSrc *psrc, GstBuffer *buf)
   GstBuffer *inbuf;
   GError *error = NULL;
   float placement[6];
+  GstThPlacementMeta *meta;
+  ThOutline outline;
   guint i;
 
   if (GST_VIDEO_INFO_FORMAT (&self->info) == GST_VIDEO_FORMAT_UNKNOWN) {
@@ -284,7 +288,10 @@ done:
   gst_video_frame_unmap (&out);
 
   th_db_background_placement (self->db, i, placement);
-  gst_buffer_add_th_placement_meta (buf, placement, self->mouth_width, self->mouth_height);
+  meta = gst_buffer_add_th_placement_meta (buf, placement, self->mouth_width, self->mouth_height);
+  /* where the face ends across the mouth window (databases with outlines) */
+  if (meta && th_db_background_outline (self->db, i, &outline))
+    gst_th_placement_meta_set_outline (meta, &outline);
 
   GST_BUFFER_PTS (buf) = pts;
   GST_BUFFER_DTS (buf) = GST_CLOCK_TIME_NONE;

@@ -2,7 +2,8 @@
 /* Element tests of mouthcompositor's outline clip: with the face's outline on
  * the placement meta the mask ends inside it, in every format and in the alpha
  * output; outline-clip=false and frames without an outline keep the ellipse;
- * the meta keeps its outline through copies and scales. */
+ * the meta keeps its outline through copies and scales; end to end, speakersrc
+ * attaches a database's background outlines and the mouth stays inside them. */
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
@@ -336,6 +337,116 @@ GST_START_TEST (test_meta_transforms)
 }
 GST_END_TEST;
 
+/* A database of two units (a gradient mouth) and three 320 x 240 background
+ * frames, one colour each, placed like the others here: frame 0 with the test
+ * outline, frame 1 without one, frame 2 cut at u = 30 (frame x 80) instead. */
+static char *
+write_outline_db (void)
+{
+  const guint groups[1] = { 2 };
+  g_autoptr (ThDbWriter) writer = th_db_writer_new (25, 1, 64, 48, 1, groups);
+  g_autofree guint8 *mouth = g_malloc (64 * 48 * 3);
+  g_autofree guint8 *bg = g_malloc ((gsize) 320 * 240 * 3);
+  const float features[2] = { 0.5f, 0.25f }, geometry[TH_DB_N_GEOMETRY] = { 1, 2, 3, 4 };
+  GError *error = NULL;
+  ThOutline o;
+  char *path;
+  guint seq;
+  int fd;
+
+  for (guint v = 0; v < 48; v++)
+    for (guint u = 0; u < 64; u++) {
+      guint8 *px = mouth + ((gsize) v * 64 + u) * 3;
+      px[0] = 220;
+      px[1] = (guint8) (40 + 2 * u);
+      px[2] = (guint8) (30 + 3 * v);
+    }
+  seq = th_db_writer_add_sequence (writer, "s0", FALSE);
+  fail_unless (th_db_writer_add_unit (writer, seq, 0, TH_PH_AA, features, geometry, mouth, &error));
+  fail_unless (th_db_writer_add_unit (writer, seq, 1, TH_PH_M, features, geometry, mouth, &error));
+  for (guint i = 0; i < 3; i++) {
+    for (gsize k = 0; k < (gsize) 320 * 240; k++) {
+      bg[k * 3 + 0] = (guint8) (40 + 10 * i);
+      bg[k * 3 + 1] = 90;
+      bg[k * 3 + 2] = 200;
+    }
+    fail_unless (th_db_writer_add_background_frame (writer, 320, 240, bg, affine, &error));
+  }
+  test_outline (&o, 1.f);
+  th_db_writer_set_background_outline (writer, 0, &o);
+  for (guint k = 0; k < TH_OUTLINE_ROWS; k++)
+    o.left[k] = 30.f;
+  th_db_writer_set_background_outline (writer, 2, &o);
+  fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &path, NULL);
+  fail_unless (fd >= 0);
+  g_close (fd, NULL);
+  fail_unless (th_db_writer_write (writer, path, &error), "%s", error ? error->message : "");
+  return path;
+}
+
+/* speakersrc ! mouthcompositor on that database: each frame's mouth ends
+ * inside that frame's outline (the background beyond it is the database's
+ * frame, exactly), the frame without one keeps the ellipse. */
+GST_START_TEST (test_speakersrc_outline)
+{
+  g_autofree char *path = write_outline_db ();
+  g_autofree char *desc = g_strdup_printf (
+      "speakersrc database=\"%s\" loop-mode=restart num-buffers=3 ! video/x-raw, format=RGB ! "
+      "mouthcompositor database=\"%s\"", path, path);
+  const gint cut_x[3] = { CUT_X, -1, 20 + 2 * 30 + 5 }; /* frame 1: none */
+  GstHarness *h = gst_harness_new_parse (desc);
+  g_autofree guint8 *bg = g_malloc ((gsize) 320 * 240 * 3);
+  GError *error = NULL;
+  ThDb *db = th_db_open (path, &error);
+
+  fail_unless (db != NULL, "%s", error ? error->message : "");
+  gst_harness_set_src_caps_str (h, UNITS_CAPS);
+  gst_harness_play (h);
+  for (guint f = 0; f < 3; f++) {
+    GstBuffer *units = unit_buffer (0);
+    GST_BUFFER_PTS (units) = f * FRAME;
+    fail_unless_equals_int (gst_harness_push (h, units), GST_FLOW_OK);
+  }
+  gst_harness_push_event (h, gst_event_new_eos ());
+  for (guint f = 0; f < 3; f++) {
+    GstBuffer *out = gst_harness_pull (h);
+    GstThPlacementMeta *m = (GstThPlacementMeta *) gst_buffer_get_meta (
+        out, g_type_from_name ("GstThPlacementMetaAPI"));
+    guint changed_beyond = 0, changed_left = 0, changed_inside = 0;
+    GstMapInfo map;
+
+    fail_unless (out != NULL);
+    fail_unless (m != NULL);
+    fail_unless_equals_int (m->has_outline, f != 1);
+    fail_unless (th_db_background_frame (db, f, bg, NULL, &error));
+    gst_buffer_map (out, &map, GST_MAP_READ);
+    for (gint y = 0; y < 240; y++)
+      for (gint x = 0; x < 320; x++)
+        for (guint c = 0; c < 3; c++) {
+          gboolean differs = map.data[(gsize) y * 960 + x * 3 + c] != bg[((gsize) y * 320 + x) * 3 + c];
+          if (x <= (cut_x[f] >= 0 ? cut_x[f] : CUT_X))
+            changed_left += differs;
+          if (x <= cut_x[f] || (f == 0 && y >= CUT_Y))
+            changed_beyond += differs;
+          else if (x > 90 && y < CUT_Y)
+            changed_inside += differs;
+        }
+    /* the mouth shows inside */
+    fail_unless (changed_inside > 500, "frame %u: %u samples of the mouth", f, changed_inside);
+    gst_buffer_unmap (out, &map);
+    if (f == 1)
+      fail_unless (changed_left > 100, "frame 1 has no outline: the ellipse reaches x <= %d",
+                   CUT_X);
+    else
+      fail_unless_equals_int (changed_beyond, 0);
+    gst_buffer_unref (out);
+  }
+  gst_harness_teardown (h);
+  th_db_unref (db);
+  g_unlink (path);
+}
+GST_END_TEST;
+
 static Suite *
 mouthcompositor_outline_suite (void)
 {
@@ -348,6 +459,7 @@ mouthcompositor_outline_suite (void)
   tcase_add_test (tc, test_clip_alpha);
   tcase_add_test (tc, test_clip_meta_scale);
   tcase_add_test (tc, test_meta_transforms);
+  tcase_add_test (tc, test_speakersrc_outline);
   return s;
 }
 
