@@ -203,14 +203,13 @@ START_TEST (test_unknown_outline)
   th_outline_unknown (&o);
   ck_assert (th_patch_place_clipped (&p, b, MW, MH, 320, 240, FEATHER, 2, &o));
   assert_same_mask (&p, &plain);
-  th_patch_init (&p);
+  th_patch_clear (&p); /* (a fresh one: the same mask from nothing) */
   ck_assert (th_patch_place_clipped (&p, b, MW, MH, 320, 240, FEATHER, 2, NULL));
   assert_same_mask (&p, &plain);
 
   /* rows 0 .. 3 unknown (v < 24: th_outline_at interpolates NaN into 3 .. 4),
    * rows 4 .. 7 cut at u = 12 and 50 */
   th_patch_clear (&p);
-  th_patch_init (&p);
   outline_fill (&o, 12.f, 50.f);
   for (guint k = 0; k < 4; k++)
     o.left[k] = o.right[k] = NAN;
