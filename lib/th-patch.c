@@ -95,51 +95,62 @@ lists (ThPatch *p, gint frame_w, gint frame_h)
   }
 }
 
-/* The face's outline as place() reads it: per segment between the outline's
- * rows (and the flat ends), 1 / |grad| of u - left (v) and right (v) - u, so
- * that their values are distances across the edge, not along the row. */
+/* The face's outline as place() reads it, per segment of th_outline_at's
+ * interpolation (0: above row 0's centre, held; k + 1: between rows k and
+ * k + 1; TH_OUTLINE_ROWS: below the last row's centre, held): the edges as
+ * lines in v, l = l0 + l1 v and r = r0 + r1 v, and 1 / |grad| of u - l and
+ * r - u, so that their values are distances across the edge, not along the
+ * row. The same interpolation as th_outline_at, without a call per pixel. */
 typedef struct {
-  const ThOutline *outline;
-  guint mh;
+  float scale;            /* segment position per mouth pixel of v */
   float s, margin;        /* frame pixels per mouth pixel; the inset, frame pixels */
-  float norm_l[TH_OUTLINE_ROWS + 1], norm_r[TH_OUTLINE_ROWS + 1];
+  float l0[TH_OUTLINE_ROWS + 1], l1[TH_OUTLINE_ROWS + 1], norm_l[TH_OUTLINE_ROWS + 1];
+  float r0[TH_OUTLINE_ROWS + 1], r1[TH_OUTLINE_ROWS + 1], norm_r[TH_OUTLINE_ROWS + 1];
+  gboolean known[TH_OUTLINE_ROWS + 1];
 } Clip;
+
+static void
+clip_segment (Clip *c, guint seg, const float *edge, guint k0, guint k1, float *e0, float *e1,
+              float *norm)
+{
+  float step = edge[k1] - edge[k0];
+
+  /* edge (v) = edge[k0] + (v scale - 0.5 - k0) step */
+  e0[seg] = edge[k0] - (k0 + 0.5f) * step;
+  e1[seg] = step * c->scale;
+  norm[seg] = 1.f / sqrtf (1.f + e1[seg] * e1[seg]);
+  c->known[seg] = c->known[seg] && isfinite (edge[k0]) && isfinite (edge[k1]);
+}
 
 static void
 clip_init (Clip *c, const ThOutline *outline, guint mh, float s, float feather)
 {
-  c->outline = outline;
-  c->mh = mh;
+  c->scale = (float) TH_OUTLINE_ROWS / mh;
   c->s = s;
   c->margin = TH_PATCH_OUTLINE_MARGIN + feather;
-  /* segment 0 above row 0's centre and TH_OUTLINE_ROWS below the last: held flat */
-  c->norm_l[0] = c->norm_r[0] = c->norm_l[TH_OUTLINE_ROWS] = c->norm_r[TH_OUTLINE_ROWS] = 1.f;
-  for (guint k = 0; k + 1 < TH_OUTLINE_ROWS; k++) {
-    float row = (float) mh / TH_OUTLINE_ROWS;
-    float gl = (outline->left[k + 1] - outline->left[k]) / row;
-    float gr = (outline->right[k + 1] - outline->right[k]) / row;
-    /* (NaN where a row is unknown: th_outline_at says so first) */
-    c->norm_l[k + 1] = 1.f / sqrtf (1.f + gl * gl);
-    c->norm_r[k + 1] = 1.f / sqrtf (1.f + gr * gr);
+  for (guint seg = 0; seg <= TH_OUTLINE_ROWS; seg++) {
+    guint k0 = seg == 0 ? 0 : MIN (seg - 1, TH_OUTLINE_ROWS - 1);
+    guint k1 = MIN (seg, TH_OUTLINE_ROWS - 1);
+    c->known[seg] = TRUE;
+    clip_segment (c, seg, outline->left, k0, k1, c->l0, c->l1, c->norm_l);
+    clip_segment (c, seg, outline->right, k0, k1, c->r0, c->r1, c->norm_r);
   }
 }
 
 /* The distance of mouth image point (U, V) to the outline inset by the margin,
  * frame pixels (first order, as the ellipse's), <= 0 outside; G_MAXFLOAT where
- * the outline is not known. Exact per pixel (v changes along a rotated row):
- * one interpolation, only for the pixels inside the ellipse. */
+ * the outline is not known. Exact per pixel (v changes along a turned row),
+ * only for the pixels inside the ellipse. */
 static inline float
 clip_distance (const Clip *c, float u, float v)
 {
-  float l, r, pos;
-  guint seg;
+  float pos = v * c->scale - 0.5f;
+  guint seg = pos > 0.f ? MIN ((guint) pos + 1, (guint) TH_OUTLINE_ROWS) : 0;
 
-  if (!th_outline_at (c->outline, c->mh, v, &l, &r))
+  if (!c->known[seg])
     return G_MAXFLOAT;
-  /* the segment th_outline_at interpolated on */
-  pos = v * TH_OUTLINE_ROWS / c->mh - 0.5f;
-  seg = !(pos > 0.f) ? 0 : pos >= TH_OUTLINE_ROWS - 1 ? TH_OUTLINE_ROWS : (guint) pos + 1;
-  return MIN ((u - l) * c->norm_l[seg], (r - u) * c->norm_r[seg]) * c->s - c->margin;
+  return MIN ((u - c->l0[seg] - c->l1[seg] * v) * c->norm_l[seg],
+              (c->r0[seg] + c->r1[seg] * v - u) * c->norm_r[seg]) * c->s - c->margin;
 }
 
 static gboolean place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
@@ -186,7 +197,7 @@ static gboolean
 place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint frame_h,
        float feather, gint align, const ThOutline *outline)
 {
-  Clip clip = { NULL };
+  Clip clip = { 0 };
   double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
   float i0, i1, i3, i4, s, rx, ry, r2_inner, ring_width = th_patch_ring_width (feather);
   float min_x = G_MAXFLOAT, max_x = -G_MAXFLOAT, min_y = G_MAXFLOAT, max_y = -G_MAXFLOAT;
