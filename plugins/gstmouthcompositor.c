@@ -31,9 +31,9 @@
  * default; a 1:1 placement at a whole-pixel offset copies the image exactly) and
  * blends it in under an elliptical mask inscribed in the mouth image, with a soft
  * edge #GstThMouthCompositor:feather pixels wide. Where the placement meta also
- * carries the face's outline, the mask ends inside it
- * (#GstThMouthCompositor:outline-clip): a wide mouth window never pastes over
- * the jaw line.
+ * carries the face's outline, and where the database knows the pasted unit's
+ * own, the mask ends inside them (#GstThMouthCompositor:outline-clip): a wide
+ * mouth window never pastes over a jaw line.
  * With #GstThMouthCompositor:sharpness-match (the default) the patch's fine
  * detail is first matched to the background's over the border ring of the mask
  * (its outer max (feather, 2) + 1 pixels, the skin around the mouth): an unsharp
@@ -658,8 +658,9 @@ static GstClockTime units_frame_duration (GstThMouthCompositor *self);
 /* At a join of speaking units (SHOWN is not the recorded frame after the last
  * one drawn), mixes the last unit's recorded continuation (itself where it has
  * none) into self->mouth_rgb with weight W. Remembers SHOWN when SPEAKING (rest
- * frames are neither joined nor joined to: the rest run is a recording of its own). */
-static void
+ * frames are neither joined nor joined to: the rest run is a recording of its own).
+ * Returns the unit mixed in, G_MAXUINT: none. */
+static guint
 join_mix (GstThMouthCompositor *self, guint shown, gboolean speaking, float w)
 {
   guint last = self->last_drawn, other;
@@ -668,15 +669,33 @@ join_mix (GstThMouthCompositor *self, guint shown, gboolean speaking, float w)
   self->last_drawn = speaking && shown < self->n_units ? shown : G_MAXUINT;
   if (w <= 0.f || last == G_MAXUINT || self->last_drawn == G_MAXUINT || shown == last
       || th_db_units_consecutive (self->db, last, shown))
-    return;
+    return G_MAXUINT;
   other = last + 1 < self->n_units && th_db_units_consecutive (self->db, last, last + 1)
               ? last + 1 : last;
   if (!get_mouth (self, other, self->join_rgb, &error)) {
     g_clear_error (&error); /* (its own frame reports a damaged image) */
-    return;
+    return G_MAXUINT;
   }
   th_blend_mix_images (self->mouth_rgb, self->join_rgb,
                        (gsize) self->mouth_w * self->mouth_h * 3, w);
+  return other;
+}
+
+/* Narrows *OUTLINE (known when *CLIP) to where unit U's own recording shows
+ * the face: pasted beyond it, the unit's jaw line or the scene behind it
+ * would show inside the background's face. */
+static void
+clip_to_unit (GstThMouthCompositor *self, guint u, ThOutline *outline, gboolean *clip)
+{
+  ThOutline own;
+
+  if (u >= self->n_units || !th_db_unit_outline (self->db, u, &own))
+    return;
+  if (*clip)
+    th_outline_intersect (outline, &own, outline);
+  else
+    *outline = own;
+  *clip = TRUE;
 }
 
 /* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
@@ -691,7 +710,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   ThOutline outline;
   GstVideoFrame frame;
   ThPlane planes[4];
-  guint shown;
+  guint shown, mixed;
 
   GST_OBJECT_LOCK (self);
   overlay = self->debug_overlay;
@@ -712,8 +731,8 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     gst_buffer_unref (buf);
     return NULL;
   }
-  join_mix (self, shown, r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST),
-            join_blend);
+  mixed = join_mix (self, shown,
+                    r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST), join_blend);
   if (shown == G_MAXUINT && !overlay && !self->alpha_out)
     return buf; /* the background unchanged */
 
@@ -730,6 +749,11 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     for (guint c = 0; c < 3; c++)
       align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
     clip = frame_placement (self, buf, affine, &outline) && outline_clip;
+    if (outline_clip) {
+      /* and where the pasted recordings have a face */
+      clip_to_unit (self, shown, &outline, &clip);
+      clip_to_unit (self, mixed, &outline, &clip);
+    }
     have_patch = th_patch_place_clipped (&self->patch, affine, self->mouth_w, self->mouth_h,
                                          GST_VIDEO_FRAME_WIDTH (&frame),
                                          GST_VIDEO_FRAME_HEIGHT (&frame), feather, align,
@@ -1483,13 +1507,15 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
    * background's, a notch in the jaw, with the colour matching smearing skin
    * into the scene. The mask then stops TH_PATCH_OUTLINE_MARGIN (1.5) pixels
    * plus #GstThMouthCompositor:feather inside the outline, and nothing below
-   * the chin. FALSE: the ellipse alone. Frames without an outline are not
-   * clipped.
+   * the chin. Where the database also knows the pasted unit's own outline
+   * (th_db_unit_outline: where its recording's face ends in the mouth image)
+   * the mask stays inside both. FALSE: the ellipse alone. Without either
+   * outline nothing is clipped.
    */
   install_boolean (gobject_class, PROP_OUTLINE_CLIP, "outline-clip", "Outline clip",
-      "End the blend mask inside the face's outline of the placement meta (1.5 pixels plus the "
-      "feather in), so the pasted mouth window never crosses the jaw line; FALSE: the "
-      "ellipse alone", DEFAULT_OUTLINE_CLIP, GST_PARAM_MUTABLE_PLAYING);
+      "End the blend mask inside the face's outline of the placement meta and of the pasted "
+      "unit's recording (1.5 pixels plus the feather in), so the pasted mouth window never "
+      "crosses a jaw line; FALSE: the ellipse alone", DEFAULT_OUTLINE_CLIP, GST_PARAM_MUTABLE_PLAYING);
   /**
    * GstThMouthCompositor:kernel:
    *

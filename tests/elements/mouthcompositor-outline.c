@@ -3,7 +3,8 @@
  * the placement meta the mask ends inside it, in every format and in the alpha
  * output; outline-clip=false and frames without an outline keep the ellipse;
  * the meta keeps its outline through copies and scales; end to end, speakersrc
- * attaches a database's background outlines and the mouth stays inside them. */
+ * attaches a database's background outlines and the mouth stays inside them;
+ * the pasted unit's own outline clips too. */
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
@@ -130,11 +131,12 @@ unit_buffer (guint unit)
   return buf;
 }
 
-/* IN through a mouthcompositor with PROPS, showing UNIT. */
+/* IN through a mouthcompositor on database DB with PROPS, showing unit U. */
 static GstBuffer *
-composite (const char *props, const char *caps_str, GstBuffer *in)
+composite_unit (const char *db, guint unit, const char *props, const char *caps_str,
+                GstBuffer *in)
 {
-  g_autofree char *desc = g_strdup_printf ("mouthcompositor database=\"%s\" %s", db_path, props);
+  g_autofree char *desc = g_strdup_printf ("mouthcompositor database=\"%s\" %s", db, props);
   GError *error = NULL;
   GstElement *el = gst_parse_launch (desc, &error);
   GstHarness *v, *u;
@@ -145,7 +147,7 @@ composite (const char *props, const char *caps_str, GstBuffer *in)
   u = gst_harness_new_with_element (el, "units", NULL);
   gst_harness_set_src_caps_str (v, caps_str);
   gst_harness_set_src_caps_str (u, UNITS_CAPS);
-  gst_harness_push (u, unit_buffer (UNIT));
+  gst_harness_push (u, unit_buffer (unit));
   gst_harness_push (v, in);
   out = gst_harness_pull (v);
   fail_unless (out != NULL);
@@ -153,6 +155,12 @@ composite (const char *props, const char *caps_str, GstBuffer *in)
   gst_harness_teardown (v);
   gst_object_unref (el);
   return out;
+}
+
+static GstBuffer *
+composite (const char *props, const char *caps_str, GstBuffer *in)
+{
+  return composite_unit (db_path, UNIT, props, caps_str, in);
 }
 
 typedef struct {
@@ -341,7 +349,7 @@ GST_END_TEST;
  * frames, one colour each, placed like the others here: frame 0 with the test
  * outline, frame 1 without one, frame 2 cut at u = 30 (frame x 80) instead. */
 static char *
-write_outline_db (void)
+write_outline_db (gboolean unit_outline)
 {
   const guint groups[1] = { 2 };
   g_autoptr (ThDbWriter) writer = th_db_writer_new (25, 1, 64, 48, 1, groups);
@@ -377,6 +385,15 @@ write_outline_db (void)
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++)
     o.left[k] = 30.f;
   th_db_writer_set_background_outline (writer, 2, &o);
+  if (unit_outline) {
+    /* unit 1's recording: its face ends at u = 30 on the left (frame x 80) */
+    th_outline_unknown (&o);
+    for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
+      o.left[k] = 30.f;
+      o.right[k] = 80.f;
+    }
+    th_db_writer_set_unit_outline (writer, seq, 1, &o);
+  }
   fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &path, NULL);
   fail_unless (fd >= 0);
   g_close (fd, NULL);
@@ -389,7 +406,7 @@ write_outline_db (void)
  * frame, exactly), the frame without one keeps the ellipse. */
 GST_START_TEST (test_speakersrc_outline)
 {
-  g_autofree char *path = write_outline_db ();
+  g_autofree char *path = write_outline_db (FALSE);
   g_autofree char *desc = g_strdup_printf (
       "speakersrc database=\"%s\" loop-mode=restart num-buffers=3 ! video/x-raw, format=RGB ! "
       "mouthcompositor database=\"%s\"", path, path);
@@ -447,6 +464,79 @@ GST_START_TEST (test_speakersrc_outline)
 }
 GST_END_TEST;
 
+/* Samples of RGB frame OUT that differ from IN at x <= CUT (and y >= CUT_Y
+ * when CHIN) and inside (x > 90, y < CUT_Y). */
+static void
+changed_rgb (GstBuffer *in, GstBuffer *out, gint cut, gboolean chin, guint *beyond,
+             guint *inside)
+{
+  GstMapInfo a, b;
+
+  *beyond = *inside = 0;
+  gst_buffer_map (in, &a, GST_MAP_READ);
+  gst_buffer_map (out, &b, GST_MAP_READ);
+  for (gint y = 0; y < 240; y++)
+    for (gint x = 0; x < 320; x++)
+      for (guint c = 0; c < 3; c++) {
+        gsize q = (gsize) y * 960 + x * 3 + c;
+        if (x <= cut || (chin && y >= CUT_Y))
+          *beyond += a.data[q] != b.data[q];
+        else if (x > 90 && y < CUT_Y)
+          *inside += a.data[q] != b.data[q];
+      }
+  gst_buffer_unmap (in, &a);
+  gst_buffer_unmap (out, &b);
+}
+
+/* The unit's own outline (th_db_unit_outline) clips too: with the
+ * background's, the mask stays inside both; without it, inside the unit's;
+ * a unit without one, only the background's; outline-clip=false, neither. */
+GST_START_TEST (test_unit_outline)
+{
+  const char *caps_str = "video/x-raw, format=RGB, width=320, height=240, framerate=25/1";
+  g_autofree char *path = write_outline_db (TRUE);
+  const gint unit_cut = 20 + 2 * 30 + 5; /* frame x 80, 5.5 in */
+  GstVideoInfo info;
+  GstCaps *caps = gst_caps_from_string (caps_str);
+  GstBuffer *in, *out;
+  guint beyond, inside;
+
+  fail_unless (gst_video_info_from_caps (&info, caps));
+  gst_caps_unref (caps);
+
+  /* both: the unit's left edge (further in), the background's chin */
+  in = background (&info, mw, TRUE);
+  out = composite_unit (path, 1, "", caps_str, gst_buffer_ref (in));
+  changed_rgb (in, out, unit_cut, TRUE, &beyond, &inside);
+  fail_unless_equals_int (beyond, 0);
+  fail_unless (inside > 500);
+  gst_buffer_unref (out);
+  /* unit 0 has none: the background's edge alone, so more shows left of the unit's */
+  out = composite_unit (path, 0, "", caps_str, gst_buffer_ref (in));
+  changed_rgb (in, out, CUT_X, TRUE, &beyond, &inside);
+  fail_unless_equals_int (beyond, 0);
+  changed_rgb (in, out, unit_cut, TRUE, &beyond, &inside);
+  fail_unless (beyond > 50, "unit 0 is clipped by the background's outline only (%u)", beyond);
+  gst_buffer_unref (out);
+  gst_buffer_unref (in);
+
+  /* a background without an outline: the unit's own */
+  in = background (&info, mw, FALSE);
+  out = composite_unit (path, 1, "", caps_str, gst_buffer_ref (in));
+  changed_rgb (in, out, unit_cut, FALSE, &beyond, &inside);
+  fail_unless_equals_int (beyond, 0);
+  fail_unless (inside > 500);
+  gst_buffer_unref (out);
+  /* outline-clip=false: the ellipse */
+  out = composite_unit (path, 1, "outline-clip=false", caps_str, gst_buffer_ref (in));
+  changed_rgb (in, out, unit_cut, FALSE, &beyond, &inside);
+  fail_unless (beyond > 100);
+  gst_buffer_unref (out);
+  gst_buffer_unref (in);
+  g_unlink (path);
+}
+GST_END_TEST;
+
 static Suite *
 mouthcompositor_outline_suite (void)
 {
@@ -460,6 +550,7 @@ mouthcompositor_outline_suite (void)
   tcase_add_test (tc, test_clip_meta_scale);
   tcase_add_test (tc, test_meta_transforms);
   tcase_add_test (tc, test_speakersrc_outline);
+  tcase_add_test (tc, test_unit_outline);
   return s;
 }
 
