@@ -152,14 +152,40 @@ th_patch_place (ThPatch *p, const float affine[6], guint mw, guint mh, gint fram
   return th_patch_place_clipped (p, affine, mw, mh, frame_w, frame_h, feather, align, NULL);
 }
 
+/* Whether OUTLINE comes near enough to the MW x MH ellipse to change any pixel
+ * place() marks: inset by the margin, the feather, the matching's ring and a
+ * pixel (REACH frame pixels; S frame pixels per mouth pixel), does it cut into
+ * the ellipse on any of 4 samples per outline row? Most frames of a default
+ * window never come near the jaw: they keep the unclipped mask, cached. */
+static gboolean
+outline_reaches (const ThOutline *outline, guint mw, guint mh, float s, float reach)
+{
+  float rx = mw / 2.f, ry = mh / 2.f, inset = reach / s;
+  const guint n = 4 * TH_OUTLINE_ROWS;
+
+  for (guint i = 0; i <= n; i++) {
+    float v = (float) mh * i / n, dy = (v - ry) / ry, hw, l, r;
+    if (!th_outline_at (outline, mh, v, &l, &r))
+      continue;
+    hw = dy * dy < 1.f ? rx * sqrtf (1.f - dy * dy) : 0.f;
+    if (rx - hw < l + inset || rx + hw > r - inset)
+      return TRUE;
+  }
+  return FALSE;
+}
+
 gboolean
 th_patch_place_clipped (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w,
                         gint frame_h, float feather, gint align, const ThOutline *outline)
 {
   gboolean clipped;
+  double det = (double) affine[0] * affine[4] - (double) affine[1] * affine[3];
 
   g_return_val_if_fail (mw > 0 && mh > 0 && align >= 1, FALSE);
-  clipped = outline != NULL && th_outline_known (outline);
+  clipped = outline != NULL && th_outline_known (outline) && fabs (det) >= 1e-6
+            && outline_reaches (outline, mw, mh, (float) sqrt (fabs (det)),
+                                TH_PATCH_OUTLINE_MARGIN + feather + th_patch_ring_width (feather)
+                                    + 1.f);
   if (p->placed.valid && memcmp (p->placed.affine, affine, sizeof (p->placed.affine)) == 0
       && p->placed.feather == feather && p->placed.mw == mw && p->placed.mh == mh
       && p->placed.frame_w == frame_w && p->placed.frame_h == frame_h

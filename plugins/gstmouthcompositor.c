@@ -730,6 +730,17 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     for (guint c = 0; c < 3; c++)
       align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
     clip = frame_placement (self, buf, affine, &outline) && outline_clip;
+    /* and inside the unit's own face: where the recording's jaw line (or the scene
+     * behind it) lies in its mouth image, the background's face must show */
+    if (outline_clip && shown < self->n_units) {
+      ThOutline own;
+      if (th_db_unit_outline (self->db, shown, &own)) {
+        if (!clip)
+          th_outline_unknown (&outline);
+        th_outline_intersect (&outline, &own, &outline);
+        clip = TRUE;
+      }
+    }
     have_patch = th_patch_place_clipped (&self->patch, affine, self->mouth_w, self->mouth_h,
                                          GST_VIDEO_FRAME_WIDTH (&frame),
                                          GST_VIDEO_FRAME_HEIGHT (&frame), feather, align,
