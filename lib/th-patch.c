@@ -208,6 +208,34 @@ th_patch_place_clipped (ThPatch *p, const float affine[6], guint mw, guint mh, g
   return p->placed.result;
 }
 
+/* The outline's distances in dist (0 outside) made true bounds: none farther
+ * than a neighbour's plus the step to it (1, or sqrt 2 diagonally), by a
+ * chamfer pass forth and back. The first-order distance is optimistic where the
+ * outline bends (the chin's rows), and the steps rely on dist: a pixel deeper
+ * than 2 has all 8 neighbours in the mask (th-sharpness reads them unchecked).
+ * Beyond the box nothing is clipped. */
+static void
+bound_distances (ThPatch *p)
+{
+  const float diag = 1.41421356f;
+  gint w = p->w, h = p->h;
+#define D(i, j) ((i) < 0 || (j) < 0 || (i) >= w || (j) >= h ? G_MAXFLOAT \
+                 : p->dist[(gsize) (j) * w + (i)])
+  for (gint j = 0; j < h; j++)
+    for (gint i = 0; i < w; i++) {
+      float *d = &p->dist[(gsize) j * w + i];
+      *d = MIN (*d, MIN (MIN (D (i - 1, j) + 1.f, D (i, j - 1) + 1.f),
+                         MIN (D (i - 1, j - 1) + diag, D (i + 1, j - 1) + diag)));
+    }
+  for (gint j = h - 1; j >= 0; j--)
+    for (gint i = w - 1; i >= 0; i--) {
+      float *d = &p->dist[(gsize) j * w + i];
+      *d = MIN (*d, MIN (MIN (D (i + 1, j) + 1.f, D (i, j + 1) + 1.f),
+                         MIN (D (i + 1, j + 1) + diag, D (i - 1, j + 1) + diag)));
+    }
+#undef D
+}
+
 static gboolean
 place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint frame_h,
        float feather, gint align, const ThOutline *outline)
@@ -259,8 +287,18 @@ place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint
     float inner = 1.f - (th_patch_ring_width (feather) + 1.f) / (MIN (rx, ry) * s);
     r2_inner = inner > 0.f ? inner * inner : 0.f;
   }
-  if (outline)
+  if (outline) {
+    /* the outline's distance at every pixel of the box, made a true bound */
     clip_init (&clip, outline, mh, s, feather);
+    for (gint j = 0; j < p->h; j++) {
+      float X = x0 + 0.5f - affine[2], Y = y0 + j + 0.5f - affine[5];
+      float u = i0 * X + i1 * Y, v = i3 * X + i4 * Y;
+      float *dist = p->dist + (gsize) j * p->w;
+      for (gint i = 0; i < p->w; i++, u += i0, v += i3)
+        dist[i] = MAX (clip_distance (&clip, u, v), 0.f);
+    }
+    bound_distances (p);
+  }
 
   p->n_ring = 0;
   for (gint j = 0; j < p->h; j++) {
@@ -285,8 +323,9 @@ place (ThPatch *p, const float affine[6], guint mw, guint mh, gint frame_w, gint
         d = (1.f - r) / g * s;
       }
       if (outline) {
-        /* the mask ends inside the face too */
-        d = MIN (d, clip_distance (&clip, u, v));
+        /* the mask ends inside the face too (dist holds the outline's
+         * bounded distance, above) */
+        d = MIN (d, p->dist[k]);
         if (!(d > 0.f)) {
           p->alpha[k] = 0.f;
           p->dist[k] = -1.f;

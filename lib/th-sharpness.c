@@ -45,6 +45,7 @@ detail_at (ThPatch *p, gint i, gint j)
   if (p->dist[q] > 2.f && i > 0 && j > 0 && i + 1 < p->w && j + 1 < p->h) {
     /* deep inside: every neighbour is in the mask */
     gsize row = (gsize) p->w * 3;
+
     for (guint c = 0; c < 3; c++) {
       const float *m = v + c;
       float t = m[-(gssize) row - 3] + 2.f * m[-(gssize) row] + m[-(gssize) row + 3]

@@ -253,12 +253,24 @@ START_TEST (test_row_without_face)
       if (y >= 110.5f) {
         ck_assert_float_eq (p.alpha[q], 0.f);
         below += plain.alpha[q] > 0.f;
-      } else if (y < 96.f) {
-        /* above row 5's centre (v 33) the outline lies beyond the ellipse */
+      } else if (y < 96.f - 2.f * (TH_PATCH_OUTLINE_MARGIN + FEATHER)) {
+        /* above row 5's centre (v 33, y 96) the outline lies beyond the
+         * ellipse, and more than the inset above where it starts to narrow
+         * (nearer, the distance to its slant is smaller than the rows say) */
         ck_assert_float_eq (p.alpha[q], plain.alpha[q]);
       }
     }
   ck_assert_uint_gt (below, 1000);
+  /* the steps read the 8 neighbours of a pixel deeper than 2 unchecked (the
+   * outline's first-order distance was optimistic along the chin's slant) */
+  for (gint j = 1; j + 1 < p.h; j++)
+    for (gint i = 1; i + 1 < p.w; i++)
+      if (p.dist[(gsize) j * p.w + i] > 2.f)
+        for (gint dj = -1; dj <= 1; dj++)
+          for (gint di = -1; di <= 1; di++)
+            ck_assert_msg (p.alpha[(gsize) (j + dj) * p.w + i + di] > 0.f,
+                           "pixel %d %d at %.2f from the edge, its neighbour %+d %+d outside", i,
+                           j, p.dist[(gsize) j * p.w + i], di, dj);
   /* a row's span is empty there */
   for (gint j = 0; j < p.h; j++) {
     gint lo, hi;
