@@ -24,10 +24,18 @@ done
 # a failed run leaves the existing output as it was, and no temporary
 echo "keep me" >"$dir/keep.mp4"
 python3 - "$db" "$dir/badbg.thdb" <<'EOF'
-import sys
-# corrupt bytes near the end of the file: the background frames (section 14)
+import struct, sys
+# corrupt bytes at the end of the background frames (section 14, found in the
+# section table: u32 count at 152, entries of 32 bytes from 192)
 b = bytearray(open(sys.argv[1], "rb").read())
-for i in range(len(b) - 3000, len(b) - 2000):
+n = struct.unpack_from("<I", b, 152)[0]
+for e in range(192, 192 + 32 * n, 32):
+    kind, _, offset, size = struct.unpack_from("<IIQQ", b, e)
+    if kind == 14:
+        break
+else:
+    sys.exit("no background data section")
+for i in range(offset + size - 3000, offset + size - 2000):
     b[i] ^= 0x5A
 open(sys.argv[2], "wb").write(b)
 EOF
