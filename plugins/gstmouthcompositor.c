@@ -750,7 +750,9 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
       align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
     clip = frame_placement (self, buf, affine, &outline) && outline_clip;
     if (outline_clip) {
-      /* and where the pasted recordings have a face */
+      /* and inside the pasted recordings' own faces: where a unit's jaw line (or
+       * the scene behind it) lies in its mouth image, the background's face must
+       * show */
       clip_to_unit (self, shown, &outline, &clip);
       clip_to_unit (self, mixed, &outline, &clip);
     }
