@@ -537,6 +537,59 @@ GST_START_TEST (test_unit_outline)
 }
 GST_END_TEST;
 
+/* At a join the continuation of the last unit is mixed in: its outline clips
+ * too. Unit 1 then unit 0 (not its successor): the second frame mixes in
+ * unit 1 (which has no successor itself) and so ends inside unit 1's outline,
+ * though unit 0 has none; with join-blend=0 nothing is mixed and nothing clips. */
+GST_START_TEST (test_join_outline)
+{
+  const char *caps_str = "video/x-raw, format=RGB, width=320, height=240, framerate=25/1";
+  g_autofree char *path = write_outline_db (TRUE);
+  const gint unit_cut = 20 + 2 * 30 + 5;
+  GstVideoInfo info;
+  GstCaps *caps = gst_caps_from_string (caps_str);
+
+  fail_unless (gst_video_info_from_caps (&info, caps));
+  gst_caps_unref (caps);
+  for (guint pass = 0; pass < 2; pass++) {
+    g_autofree char *desc = g_strdup_printf ("mouthcompositor database=\"%s\" join-blend=%s",
+                                             path, pass ? "0" : "0.5");
+    GstElement *el = gst_parse_launch (desc, NULL);
+    GstHarness *v = gst_harness_new_with_element (el, "video", "src");
+    GstHarness *u = gst_harness_new_with_element (el, "units", NULL);
+    GstBuffer *in = background (&info, mw, FALSE), *out, *units;
+    guint beyond, inside;
+
+    gst_harness_set_src_caps_str (v, caps_str);
+    gst_harness_set_src_caps_str (u, UNITS_CAPS);
+    for (guint f = 0; f < 2; f++) {
+      GstBuffer *frame = gst_buffer_copy_deep (in);
+      units = unit_buffer (f == 0 ? 1 : 0);
+      GST_BUFFER_PTS (units) = GST_BUFFER_PTS (frame) = f * FRAME;
+      gst_harness_push (u, units);
+      gst_harness_push (v, frame);
+      out = gst_harness_pull (v);
+      fail_unless (out != NULL);
+      if (f == 1) {
+        changed_rgb (in, out, unit_cut, FALSE, &beyond, &inside);
+        if (pass == 0) {
+          fail_unless_equals_int (beyond, 0);
+        } else {
+          fail_unless (beyond > 100, "no join, no clip (%u)", beyond);
+        }
+        fail_unless (inside > 500);
+      }
+      gst_buffer_unref (out);
+    }
+    gst_buffer_unref (in);
+    gst_harness_teardown (u);
+    gst_harness_teardown (v);
+    gst_object_unref (el);
+  }
+  g_unlink (path);
+}
+GST_END_TEST;
+
 static Suite *
 mouthcompositor_outline_suite (void)
 {
@@ -551,6 +604,7 @@ mouthcompositor_outline_suite (void)
   tcase_add_test (tc, test_meta_transforms);
   tcase_add_test (tc, test_speakersrc_outline);
   tcase_add_test (tc, test_unit_outline);
+  tcase_add_test (tc, test_join_outline);
   return s;
 }
 
