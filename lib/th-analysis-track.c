@@ -139,8 +139,10 @@ moved_box (const ThRect *r, const float motion[6], ThRect *out)
 }
 #endif
 
+/* dlib's jaw points 0 .. 16 (th_outline_from_landmarks) */
+#define TH_JAW_N 17
+
 /* Landmark values per frame, in this order (NAN where the landmarks failed). */
-#define TH_JAW_N 17 /* dlib's outline points 0 .. 16 */
 enum { LM_INNER, LM_OUTER, LM_MEAN, LM_WIDTH, N_LM };
 
 gboolean
@@ -266,16 +268,9 @@ measure_frame (ThClipAnalysis *a, guint i, const float placement[6])
   g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
   {
     const float *jaw = &g_array_index (a->jaw, float, (gsize) i * 2 * TH_JAW_N);
-    float full_x[TH_LANDMARKS_N], full_y[TH_LANDMARKS_N], values[TH_OUTLINE_N_VALUES];
+    float values[TH_OUTLINE_N_VALUES];
     ThOutline outline;
-    /* th_outline_from_landmarks reads the jaw only */
-    for (guint j = 0; j < TH_LANDMARKS_N; j++)
-      full_x[j] = full_y[j] = NAN;
-    for (guint j = 0; j < TH_JAW_N; j++) {
-      full_x[j] = jaw[j];
-      full_y[j] = jaw[TH_JAW_N + j];
-    }
-    th_outline_from_landmarks (full_x, full_y, placement, a->mouth_h, &outline);
+    th_outline_from_landmarks (jaw, jaw + TH_JAW_N, placement, a->mouth_h, &outline);
     th_outline_to_values (&outline, values);
     g_array_append_vals (a->outlines, values, TH_OUTLINE_N_VALUES);
   }

@@ -34,9 +34,9 @@ void th_outline_unknown (ThOutline *outline);
 /* Whether any row is known. */
 gboolean th_outline_known (const ThOutline *outline);
 
-/* The outline from 68-point landmarks X, Y (frame pixels, dlib's order: 0 .. 8
- * the jaw from the right ear of the speaker, the image's left, down to the chin,
- * 8 .. 16 up to the other ear) of a frame whose mouth image (MH high) is placed
+/* The outline from the jaw's landmarks X, Y: points 0 .. 16 of dlib's 68 (frame
+ * pixels; 0 .. 8 from the speaker's right ear, the image's left, down to the
+ * chin, 8 .. 16 up to the other ear; only these 17 are read) of a frame whose mouth image (MH high) is placed
  * by PLACEMENT (mouth image -> frame). Rows above the outline's ends take the
  * end points' u; rows below the chin are empty. A singular placement or
  * non-finite landmarks give an unknown outline. */

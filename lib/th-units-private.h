@@ -31,14 +31,22 @@ th_unit_table_features_fast (const ThUnitTable *table, guint u)
   return &((const float *) table->features->data)[(gsize) u * table->dim];
 }
 
+/* th_unit_table_successor: the unit recorded right after U, or -1. */
+static inline gint64
+th_unit_table_successor_fast (const ThUnitTable *table, guint u)
+{
+  const ThUnit *units = (const ThUnit *) table->units->data;
+  if (u + 1 < table->units->len && units[u + 1].sequence == units[u].sequence
+      && units[u + 1].frame == units[u].frame + 1)
+    return u + 1;
+  return -1;
+}
+
 /* The features a join from U is measured against (th_unit_table_join_features):
  * those of the frame recorded after U, or U's own at the end of its recording. */
 static inline const float *
 th_unit_table_join_features_fast (const ThUnitTable *table, guint u)
 {
-  const ThUnit *units = (const ThUnit *) table->units->data;
-  if (u + 1 < table->units->len && units[u + 1].sequence == units[u].sequence
-      && units[u + 1].frame == units[u].frame + 1)
-    u++;
-  return th_unit_table_features_fast (table, u);
+  gint64 next = th_unit_table_successor_fast (table, u);
+  return th_unit_table_features_fast (table, next >= 0 ? (guint) next : u);
 }

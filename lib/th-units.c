@@ -180,11 +180,7 @@ th_unit_table_viseme_units (const ThUnitTable *table, ThViseme vis, guint *n_uni
 gint64
 th_unit_table_successor (const ThUnitTable *table, guint u)
 {
-  const ThUnit *units = (const ThUnit *) table->units->data;
-  if (u + 1 < table->units->len && units[u + 1].sequence == units[u].sequence
-      && units[u + 1].frame == units[u].frame + 1)
-    return u + 1;
-  return -1;
+  return th_unit_table_successor_fast (table, u);
 }
 
 const float *

@@ -109,13 +109,6 @@ cmd_info (const char *path)
       n_outlined += th_db_background_outline (db, i, &outline);
     printf ("  background       %u frames of %ux%u, the face outline known on %u\n", n_bg, bw, bh,
             n_outlined);
-    {
-      guint n_units_outlined = 0;
-      for (guint u = 0; u < th_db_n_units (db); u++)
-        n_units_outlined += th_db_unit_outline (db, u, &outline);
-      printf ("  unit outlines    the face outline known on %u of %u units\n", n_units_outlined,
-              th_db_n_units (db));
-    }
     if (n_outlined > 0 && th_db_background_outline (db, 0, &outline)) {
       printf ("  outline, frame 0 (mouth image columns, left .. right, per row):");
       for (guint row = 0; row < TH_OUTLINE_ROWS; row++)
@@ -125,6 +118,14 @@ cmd_info (const char *path)
   }
   else
     printf ("  background       none\n");
+  {
+    guint n_outlined = 0;
+    ThOutline outline;
+    for (guint u = 0; u < th_db_n_units (db); u++)
+      n_outlined += th_db_unit_outline (db, u, &outline);
+    printf ("  unit outlines    the face outline known on %u of %u units\n", n_outlined,
+            th_db_n_units (db));
+  }
   printf ("  features         %u dimensions in %u groups (", th_db_dim (db), th_db_n_groups (db));
   for (guint g = 0; g < th_db_n_groups (db); g++)
     printf ("%s%u", g ? ", " : "", th_db_group_size (db, g));
