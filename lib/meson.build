@@ -73,7 +73,7 @@ lib_sources += files('th-mouth-features.c')
 
 # the compositor's pixel path over planes (mouthcompositor maps its frames into
 # them): mask, warp, colour space, colour and detail matching, blend; the rest mouth
-lib_sources += files('th-patch.c', 'th-outline.c', 'th-warp.c', 'th-color.c', 'th-color-match.c',
+lib_sources += files('th-patch.c', 'th-outline.c', 'th-jaw-warp.c', 'th-warp.c', 'th-color.c', 'th-color-match.c',
   'th-sharpness.c', 'th-blend.c', 'th-rest-unit.c')
 
 # training and evaluation: FIDM on held-out sentences, Pareto optimization of the weights

@@ -37,7 +37,8 @@ add_worker (gpointer user_data)
       }
       if (c->outlines != NULL) {
         ThOutline outline;
-        th_outline_from_values (c->outlines + (gsize) TH_OUTLINE_N_VALUES * f, &outline);
+        th_outline_from_values (c->outlines + (gsize) TH_OUTLINE_N_VALUES * f, TH_OUTLINE_N_VALUES,
+                                &outline);
         th_db_writer_set_unit_outline (w->writer, w->seq_index[i], f, &outline);
       }
     }
@@ -88,7 +89,7 @@ add_background (ThDbWriter *writer, const ThAnalysisClip *c, const guint8 *frame
     }
     if (outlines != NULL) {
       ThOutline outline;
-      th_outline_from_values (outlines + (gsize) TH_OUTLINE_N_VALUES * f, &outline);
+      th_outline_from_values (outlines + (gsize) TH_OUTLINE_N_VALUES * f, TH_OUTLINE_N_VALUES, &outline);
       th_db_writer_set_background_outline (writer, *n_added, &outline);
     }
     (*n_added)++;

@@ -339,20 +339,26 @@ th_db_background_placement (const ThDb *db, guint i, float placement[6])
     placement[j] = th_db_get_f32 (e + TH_DB_IX_PLACEMENT + 4 * j);
 }
 
-/* Record I of an outline section (present) into OUTLINE: TRUE when any row is known. */
+/* Record I of an outline section (present, of COUNT records) into OUTLINE: TRUE
+ * when any row is known. Records are TH_OUTLINE_N_VALUES floats, or the rows
+ * alone in files written before the chin (th-db.c checks that it is one of the
+ * two). */
 static gboolean
-read_outline (const ThDb *db, ThDbSectionType type, guint i, ThOutline *outline)
+read_outline (const ThDb *db, ThDbSectionType type, guint count, guint i, ThOutline *outline)
 {
   float v[TH_OUTLINE_N_VALUES];
-  const guint8 *e = db->sec[type].data + (gsize) i * 4 * TH_OUTLINE_N_VALUES;
+  guint n_values = (guint) (db->sec[type].size / (4 * (guint64) count));
+  const guint8 *e = db->sec[type].data + (gsize) i * 4 * n_values;
 
-  for (guint j = 0; j < TH_OUTLINE_N_VALUES; j++)
+  for (guint j = 0; j < n_values; j++)
     v[j] = th_db_get_f32 (e + 4 * j);
-  th_outline_from_values (v, outline);
+  th_outline_from_values (v, n_values, outline);
   /* what a file says is data: a row must be two finite edges or unknown */
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++)
     if (!(isfinite (outline->left[k]) && isfinite (outline->right[k])))
       outline->left[k] = outline->right[k] = NAN;
+  if (!th_outline_has_chin (outline))
+    outline->chin_u = outline->chin_v = NAN;
   return th_outline_known (outline);
 }
 
@@ -363,7 +369,7 @@ th_db_background_outline (const ThDb *db, guint i, ThOutline *outline)
   th_outline_unknown (outline);
   g_return_val_if_fail (i < db->n_background, FALSE);
   return db->sec[TH_DB_SEC_BG_OUTLINE].present
-         && read_outline (db, TH_DB_SEC_BG_OUTLINE, i, outline);
+         && read_outline (db, TH_DB_SEC_BG_OUTLINE, db->n_background, i, outline);
 }
 
 gboolean
@@ -373,7 +379,7 @@ th_db_unit_outline (const ThDb *db, guint u, ThOutline *outline)
   th_outline_unknown (outline);
   g_return_val_if_fail (u < db->n_units, FALSE);
   return db->sec[TH_DB_SEC_UNIT_OUTLINE].present
-         && read_outline (db, TH_DB_SEC_UNIT_OUTLINE, u, outline);
+         && read_outline (db, TH_DB_SEC_UNIT_OUTLINE, db->n_units, u, outline);
 }
 
 gboolean

@@ -55,6 +55,17 @@ check_count (ThDb *db, ThDbSectionType type, guint64 count, guint64 size, const 
   return TRUE;
 }
 
+/* An optional outline section: absent, or COUNT records of the rows and the chin
+ * (th-outline.h), or of the rows alone (files written before the chin). */
+static gboolean
+check_outlines (ThDb *db, ThDbSectionType type, guint64 count, const char *what, GError **error)
+{
+  if (!db->sec[type].present
+      || (count > 0 && db->sec[type].size == count * 4 * TH_OUTLINE_N_ROW_VALUES))
+    return TRUE;
+  return check_count (db, type, count, 4 * TH_OUTLINE_N_VALUES, what, error);
+}
+
 /* A string of the strings section: within it, NUL-terminated, UTF-8, not empty. */
 static gboolean
 get_string (ThDb *db, guint32 offset, const char **out, const char *what, guint index,
@@ -249,12 +260,8 @@ parse_sections (ThDb *db, GError **error)
          && check_count (db, TH_DB_SEC_IMAGE_INDEX, db->n_units, TH_DB_INDEX_SIZE, "images", error)
          && check_count (db, TH_DB_SEC_BG_INDEX, db->n_background, TH_DB_BG_INDEX_SIZE,
                          "background frames", error)
-         && (!db->sec[TH_DB_SEC_BG_OUTLINE].present
-             || check_count (db, TH_DB_SEC_BG_OUTLINE, db->n_background,
-                             4 * TH_OUTLINE_N_VALUES, "background outlines", error))
-         && (!db->sec[TH_DB_SEC_UNIT_OUTLINE].present
-             || check_count (db, TH_DB_SEC_UNIT_OUTLINE, db->n_units, 4 * TH_OUTLINE_N_VALUES,
-                             "unit outlines", error));
+         && check_outlines (db, TH_DB_SEC_BG_OUTLINE, db->n_background, "background outlines", error)
+         && check_outlines (db, TH_DB_SEC_UNIT_OUTLINE, db->n_units, "unit outlines", error);
 }
 
 static gboolean

@@ -10,6 +10,7 @@ th_outline_unknown (ThOutline *outline)
   g_return_if_fail (outline != NULL);
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++)
     outline->left[k] = outline->right[k] = NAN;
+  outline->chin_u = outline->chin_v = NAN;
 }
 
 gboolean
@@ -20,6 +21,13 @@ th_outline_known (const ThOutline *outline)
     if (isfinite (outline->left[k]) && isfinite (outline->right[k]))
       return TRUE;
   return FALSE;
+}
+
+gboolean
+th_outline_has_chin (const ThOutline *outline)
+{
+  g_return_val_if_fail (outline != NULL, FALSE);
+  return isfinite (outline->chin_u) && isfinite (outline->chin_v);
 }
 
 /* The u of the polyline U, V (N points, V growing from the top end to the chin
@@ -68,6 +76,8 @@ th_outline_from_landmarks (const float *x, const float *y, const float placement
   /* a detection folded onto itself (an ear below the chin) is no outline */
   if (!(lv[8] > lv[0]) || !(rv[8] > rv[0]))
     return;
+  outline->chin_u = lu[8];
+  outline->chin_v = lv[8];
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
     float v = (k + 0.5f) * mh / TH_OUTLINE_ROWS;
     float l = edge_at (lu, lv, 9, v), r = edge_at (ru, rv, 9, v);
@@ -119,6 +129,13 @@ th_outline_intersect (const ThOutline *a, const ThOutline *b, ThOutline *out)
     out->left[k] = l;
     out->right[k] = r;
   }
+  if (!th_outline_has_chin (a)) {
+    out->chin_u = b->chin_u;
+    out->chin_v = b->chin_v;
+  } else {
+    out->chin_u = a->chin_u;
+    out->chin_v = a->chin_v;
+  }
 }
 
 void
@@ -129,14 +146,19 @@ th_outline_to_values (const ThOutline *outline, float values[TH_OUTLINE_N_VALUES
     values[k] = outline->left[k];
     values[TH_OUTLINE_ROWS + k] = outline->right[k];
   }
+  values[2 * TH_OUTLINE_ROWS] = outline->chin_u;
+  values[2 * TH_OUTLINE_ROWS + 1] = outline->chin_v;
 }
 
 void
-th_outline_from_values (const float values[TH_OUTLINE_N_VALUES], ThOutline *outline)
+th_outline_from_values (const float *values, guint n_values, ThOutline *outline)
 {
   g_return_if_fail (outline != NULL && values != NULL);
+  g_return_if_fail (n_values == TH_OUTLINE_N_VALUES || n_values == TH_OUTLINE_N_ROW_VALUES);
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
     outline->left[k] = values[k];
     outline->right[k] = values[TH_OUTLINE_ROWS + k];
   }
+  outline->chin_u = n_values == TH_OUTLINE_N_VALUES ? values[2 * TH_OUTLINE_ROWS] : NAN;
+  outline->chin_v = n_values == TH_OUTLINE_N_VALUES ? values[2 * TH_OUTLINE_ROWS + 1] : NAN;
 }

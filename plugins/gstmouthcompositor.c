@@ -128,6 +128,7 @@
 #include "gstthdatabase.h"
 #include "gstthplacementmeta.h"
 #include "th-blend.h"
+#include "th-jaw-warp.h"
 #include "th-color-match.h"
 #include "th-patch.h"
 #include "th-phoneme.h"
@@ -156,6 +157,7 @@ GST_DEBUG_CATEGORY_STATIC (gst_th_mouth_compositor_debug);
 #define DEFAULT_REST_MOUTH TRUE
 #define DEFAULT_JOIN_BLEND 0.5
 #define DEFAULT_OUTLINE_CLIP TRUE
+#define DEFAULT_JAW_FOLLOW TRUE
 
 /* frames a unit is held when the next one is late (live) */
 #define MAX_HOLD_FRAMES 2
@@ -180,6 +182,7 @@ enum {
   PROP_REST_MOUTH,
   PROP_JOIN_BLEND,
   PROP_OUTLINE_CLIP,
+  PROP_JAW_FOLLOW,
 };
 
 #define VIDEO_FORMATS \
@@ -226,6 +229,8 @@ struct _GstThMouthCompositor {
   gboolean sharpness_match, rest_mouth;
   double join_blend;                                  /* 0 .. 1 */
   gboolean outline_clip;                              /* mask inside the meta's outline */
+  gboolean jaw_follow;                                /* the background's chin to the unit's */
+  GByteArray *jaw_scratch;                            /* th_jaw_warp_apply's copy */
 
   /* from start () to stop (): the database (immutable, any thread) */
   ThDb *db;
@@ -413,6 +418,8 @@ frame_placement (GstThMouthCompositor *self, GstBuffer *buf, float affine[6],
       outline->left[k] = meta->outline.left[k] / kx;
       outline->right[k] = meta->outline.right[k] / kx;
     }
+    outline->chin_u = meta->outline.chin_u / kx;
+    outline->chin_v = meta->outline.chin_v / ky;
     return TRUE;
   }
   placement_from_properties (self, affine);
@@ -698,13 +705,37 @@ clip_to_unit (GstThMouthCompositor *self, guint u, ThOutline *outline, gboolean 
   *clip = TRUE;
 }
 
+/* Moves the background's jaw in PLANES (placed by AFFINE, its outline BG) to
+ * where unit SHOWN's recording had its chin; where MIXED (G_MAXUINT: none) is
+ * mixed in with weight W, to the chins' mix. */
+static void
+follow_jaw (GstThMouthCompositor *self, const ThPlane *planes, const float affine[6],
+            const ThOutline *bg, guint shown, guint mixed, float w, gint frame_w, gint frame_h)
+{
+  ThOutline own, other;
+  ThJawWarp warp;
+
+  if (shown >= self->n_units || !th_db_unit_outline (self->db, shown, &own))
+    return;
+  if (mixed < self->n_units && th_db_unit_outline (self->db, mixed, &other)
+      && th_outline_has_chin (&other) && th_outline_has_chin (&own)) {
+    own.chin_u += w * (other.chin_u - own.chin_u);
+    own.chin_v += w * (other.chin_v - own.chin_v);
+  }
+  if (th_jaw_warp_init (&warp, affine, self->mouth_w, self->mouth_h, bg, &own, frame_w, frame_h)) {
+    GST_LOG_OBJECT (self, "unit %u: the chin moves by %.2f, %.2f mouth pixels", shown, warp.du,
+                    warp.dv);
+    th_jaw_warp_apply (&warp, planes, 3, self->jaw_scratch);
+  }
+}
+
 /* Draws unit R (NULL: the rest mouth) into BUF. Returns the buffer to push
  * (BUF itself, made writable when something is drawn), or NULL on an error
  * already posted. */
 static GstBuffer *
 composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *r)
 {
-  gboolean overlay, match, sharpen, rest_mouth, outline_clip, have_patch = FALSE;
+  gboolean overlay, match, sharpen, rest_mouth, outline_clip, jaw_follow, have_patch = FALSE;
   ThWarpKernel kernel;
   float feather, join_blend, affine[6];
   ThOutline outline;
@@ -721,6 +752,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
   kernel = (ThWarpKernel) self->kernel;
   join_blend = (float) self->join_blend;
   outline_clip = self->outline_clip;
+  jaw_follow = self->jaw_follow;
   GST_OBJECT_UNLOCK (self);
 
   /* the frame number on the units' grid: where a rest frame is in the rest run */
@@ -748,7 +780,12 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     gboolean clip;
     for (guint c = 0; c < 3; c++)
       align = MAX (align, 1 << MAX (planes[c].ws, planes[c].hs));
-    clip = frame_placement (self, buf, affine, &outline) && outline_clip;
+    clip = frame_placement (self, buf, affine, &outline);
+    /* first, so that the detail and colour matching read the moved background */
+    if (clip && jaw_follow)
+      follow_jaw (self, planes, affine, &outline, shown, mixed, join_blend,
+                  GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame));
+    clip = clip && outline_clip;
     if (outline_clip) {
       /* and inside the pasted recordings' own faces: where a unit's jaw line (or
        * the scene behind it) lies in its mouth image, the background's face must
@@ -1285,6 +1322,7 @@ gst_th_mouth_compositor_set_property (GObject *object, guint prop_id, const GVal
     case PROP_REST_MOUTH: self->rest_mouth = g_value_get_boolean (value); break;
     case PROP_JOIN_BLEND: self->join_blend = g_value_get_double (value); break;
     case PROP_OUTLINE_CLIP: self->outline_clip = g_value_get_boolean (value); break;
+    case PROP_JAW_FOLLOW: self->jaw_follow = g_value_get_boolean (value); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1317,6 +1355,7 @@ gst_th_mouth_compositor_get_property (GObject *object, guint prop_id, GValue *va
     case PROP_REST_MOUTH: g_value_set_boolean (value, self->rest_mouth); break;
     case PROP_JOIN_BLEND: g_value_set_double (value, self->join_blend); break;
     case PROP_OUTLINE_CLIP: g_value_set_boolean (value, self->outline_clip); break;
+    case PROP_JAW_FOLLOW: g_value_set_boolean (value, self->jaw_follow); break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -1334,6 +1373,7 @@ gst_th_mouth_compositor_finalize (GObject *object)
   g_mutex_clear (&self->cache_lock);
   g_free (self->mouth_rgb);
   th_patch_clear (&self->patch);
+  g_byte_array_unref (self->jaw_scratch);
   g_clear_pointer (&self->db, th_db_unref);
   g_free (self->database);
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -1519,6 +1559,22 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
       "unit's recording (1.5 pixels plus the feather in), so the pasted mouth window never "
       "crosses a jaw line; FALSE: the ellipse alone", DEFAULT_OUTLINE_CLIP, GST_PARAM_MUTABLE_PLAYING);
   /**
+   * GstThMouthCompositor:jaw-follow:
+   *
+   * Move the background's jaw to the pasted mouth's before pasting it, where
+   * the frame's #GstThPlacementMeta knows the background's chin and the
+   * database the unit's (th-build-db writes both into the outlines): a smooth
+   * displacement field carries the background's chin to where the unit's
+   * recording had it, full across the lower jaw and fading out towards the nose,
+   * past the jaw's sides and down the neck (lib/th-jaw-warp.h). Without it an
+   * open mouth speaks above a chin that holds still, the background take's own.
+   * The chin moves at most 0.3 of its distance to the mouth's centre.
+   */
+  install_boolean (gobject_class, PROP_JAW_FOLLOW, "jaw-follow", "Jaw follow",
+      "Move the background's chin and lower jaw to where the pasted unit's recording had them "
+      "(where both chins are known), so the jaw opens with the mouth", DEFAULT_JAW_FOLLOW,
+      GST_PARAM_MUTABLE_PLAYING);
+  /**
    * GstThMouthCompositor:kernel:
    *
    * The interpolation kernel of the warp from the mouth image into the frame
@@ -1611,6 +1667,8 @@ gst_th_mouth_compositor_init (GstThMouthCompositor *self)
   self->rest_mouth = DEFAULT_REST_MOUTH;
   self->join_blend = DEFAULT_JOIN_BLEND;
   self->outline_clip = DEFAULT_OUTLINE_CLIP;
+  self->jaw_follow = DEFAULT_JAW_FOLLOW;
+  self->jaw_scratch = g_byte_array_new ();
   th_patch_init (&self->patch);
   g_mutex_init (&self->cache_lock);
   self->cache = g_hash_table_new_full (g_direct_hash, g_direct_equal, NULL, cached_mouth_free);

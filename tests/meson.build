@@ -25,6 +25,7 @@ lib_tests = {
   'metrics' : ['lib/test-metrics.c'],
   'db' : ['lib/test-db.c'],
   'outline' : ['lib/test-outline.c'],
+  'jaw-warp' : ['lib/test-jaw-warp.c'],
   'eval' : ['lib/test-eval.c'],
   'pareto' : ['lib/test-pareto.c'],
   'trajectory' : ['lib/test-trajectory.c'],

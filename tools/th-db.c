@@ -103,28 +103,34 @@ cmd_info (const char *path)
   printf ("  mouth images     %ux%u RGB24, %.0f bytes per unit compressed (%u raw, %.1fx)\n",
           mw, mh, (double) image_bytes / n, mw * mh * 3, (double) mw * mh * 3 * n / image_bytes);
   if (th_db_n_background_frames (db) > 0) {
-    guint n_outlined = 0, n_bg = th_db_n_background_frames (db);
+    guint n_outlined = 0, n_chin = 0, n_bg = th_db_n_background_frames (db);
     ThOutline outline;
-    for (guint i = 0; i < n_bg; i++)
+    for (guint i = 0; i < n_bg; i++) {
       n_outlined += th_db_background_outline (db, i, &outline);
-    printf ("  background       %u frames of %ux%u, the face outline known on %u\n", n_bg, bw, bh,
-            n_outlined);
+      n_chin += th_outline_has_chin (&outline);
+    }
+    printf ("  background       %u frames of %ux%u, the face outline known on %u, the chin on %u\n",
+            n_bg, bw, bh, n_outlined, n_chin);
     if (n_outlined > 0 && th_db_background_outline (db, 0, &outline)) {
       printf ("  outline, frame 0 (mouth image columns, left .. right, per row):");
       for (guint row = 0; row < TH_OUTLINE_ROWS; row++)
         printf (" %.0f..%.0f", outline.left[row], outline.right[row]);
+      if (th_outline_has_chin (&outline))
+        printf (", chin at %.1f, %.1f", outline.chin_u, outline.chin_v);
       printf ("\n");
     }
   }
   else
     printf ("  background       none\n");
   {
-    guint n_outlined = 0;
+    guint n_outlined = 0, n_chin = 0;
     ThOutline outline;
-    for (guint u = 0; u < th_db_n_units (db); u++)
+    for (guint u = 0; u < th_db_n_units (db); u++) {
       n_outlined += th_db_unit_outline (db, u, &outline);
-    printf ("  unit outlines    the face outline known on %u of %u units\n", n_outlined,
-            th_db_n_units (db));
+      n_chin += th_outline_has_chin (&outline);
+    }
+    printf ("  unit outlines    the face outline known on %u of %u units, the chin on %u\n",
+            n_outlined, th_db_n_units (db), n_chin);
   }
   printf ("  features         %u dimensions in %u groups (", th_db_dim (db), th_db_n_groups (db));
   for (guint g = 0; g < th_db_n_groups (db); g++)

@@ -9,6 +9,7 @@
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
 #include <glib/gstdio.h>
+#include <math.h>
 #include <string.h>
 
 #include "th-db.h"
@@ -71,11 +72,15 @@ db_teardown (void)
 static void
 test_outline (ThOutline *o, float scale)
 {
+  th_outline_unknown (o);
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
     o->left[k] = 20.f * scale;
     o->right[k] = 70.f * scale;
   }
   o->left[6] = o->right[6] = o->left[7] = o->right[7] = 32.f * scale;
+  /* the chin, at frame row 110 (rows from 108 keep the background) */
+  o->chin_u = 32.f * scale;
+  o->chin_v = 40.f * scale;
 }
 
 /* A frame of CAPS_STR, one colour (component values, alpha 255), with the
@@ -392,6 +397,9 @@ write_outline_db (gboolean unit_outline)
       o.left[k] = 30.f;
       o.right[k] = 80.f;
     }
+    /* its chin 3 mouth pixels lower than the background's (6 frame pixels) */
+    o.chin_u = 32.f;
+    o.chin_v = 43.f;
     th_db_writer_set_unit_outline (writer, seq, 1, &o);
   }
   fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &path, NULL);
@@ -537,6 +545,75 @@ GST_START_TEST (test_unit_outline)
 }
 GST_END_TEST;
 
+/* Where component 0 of column X crosses the middle of 40 .. 240 going down
+ * (frame rows), in OUT. */
+static float
+edge_row (const GstVideoInfo *info, GstBuffer *out, gint x)
+{
+  GstVideoFrame f;
+  float row = NAN;
+
+  fail_unless (gst_video_frame_map (&f, info, out, GST_MAP_READ));
+  for (gint y = CUT_Y; y < GST_VIDEO_FRAME_COMP_HEIGHT (&f, 0); y++) {
+    const guint8 *d = GST_VIDEO_FRAME_COMP_DATA (&f, 0);
+    gint st = GST_VIDEO_FRAME_COMP_STRIDE (&f, 0), ps = GST_VIDEO_FRAME_COMP_PSTRIDE (&f, 0);
+    float a = d[(y - 1) * st + x * ps], b = d[y * st + x * ps];
+    if (a < 140.f && b >= 140.f) {
+      row = y - 1 + 0.5f + (140.f - a) / (b - a);
+      break;
+    }
+  }
+  gst_video_frame_unmap (&f);
+  return row;
+}
+
+/* jaw-follow: the background's chin (row 110, its edge below the mask) moves to
+ * the unit's, 6 frame pixels lower, in RGB and in I420's luma; a unit without a
+ * chin, or jaw-follow=false, leaves it. */
+GST_START_TEST (test_jaw_follow)
+{
+  static const char *formats[] = { "RGB", "I420" };
+  g_autofree char *path = write_outline_db (TRUE);
+
+  for (guint i = 0; i < G_N_ELEMENTS (formats); i++) {
+    g_autofree char *caps_str = g_strdup_printf (
+        "video/x-raw, format=%s, width=320, height=240, framerate=25/1", formats[i]);
+    GstCaps *caps = gst_caps_from_string (caps_str);
+    GstVideoInfo info;
+    GstVideoFrame f;
+    GstBuffer *in, *out;
+
+    fail_unless (gst_video_info_from_caps (&info, caps));
+    gst_caps_unref (caps);
+    in = background (&info, mw, TRUE);
+    /* the chin's edge: component 0 bright from frame row 110 down */
+    fail_unless (gst_video_frame_map (&f, &info, in, GST_MAP_WRITE));
+    for (gint y = 110; y < 240; y++)
+      for (gint x = 0; x < 320; x++)
+        ((guint8 *) GST_VIDEO_FRAME_COMP_DATA (&f, 0))[y * GST_VIDEO_FRAME_COMP_STRIDE (&f, 0)
+                                                       + x * GST_VIDEO_FRAME_COMP_PSTRIDE (&f, 0)]
+            = 240;
+    gst_video_frame_unmap (&f);
+    fail_unless (fabsf (edge_row (&info, in, 84) - 110.f) < 0.01f);
+
+    out = composite_unit (path, 1, "", caps_str, gst_buffer_ref (in));
+    fail_unless (fabsf (edge_row (&info, out, 84) - 116.f) < 0.3f, "%s: the chin at %.2f",
+                 formats[i], edge_row (&info, out, 84));
+    /* far to the side (past the jaw) it stays */
+    fail_unless (fabsf (edge_row (&info, out, 2) - 110.f) < 0.01f);
+    gst_buffer_unref (out);
+    out = composite_unit (path, 1, "jaw-follow=false", caps_str, gst_buffer_ref (in));
+    fail_unless (fabsf (edge_row (&info, out, 84) - 110.f) < 0.01f);
+    gst_buffer_unref (out);
+    out = composite_unit (path, 0, "", caps_str, gst_buffer_ref (in));
+    fail_unless (fabsf (edge_row (&info, out, 84) - 110.f) < 0.01f, "unit 0 has no chin");
+    gst_buffer_unref (out);
+    gst_buffer_unref (in);
+  }
+  g_unlink (path);
+}
+GST_END_TEST;
+
 /* At a join the continuation of the last unit is mixed in: its outline clips
  * too. Unit 1 then unit 0 (not its successor): the second frame mixes in
  * unit 1 (which has no successor itself) and so ends inside unit 1's outline,
@@ -605,6 +682,7 @@ mouthcompositor_outline_suite (void)
   tcase_add_test (tc, test_speakersrc_outline);
   tcase_add_test (tc, test_unit_outline);
   tcase_add_test (tc, test_join_outline);
+  tcase_add_test (tc, test_jaw_follow);
   return s;
 }
 

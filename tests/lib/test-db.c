@@ -797,6 +797,9 @@ START_TEST (test_background_outline)
   g_autofree char *path = tmp_path ("outline.thdb");
   ThOutline set, got;
 
+  th_outline_unknown (&set);
+  set.chin_u = 31.5f;
+  set.chin_v = 70.25f; /* below the window, as at the default window */
   for (guint k = 0; k < TH_OUTLINE_ROWS; k++) {
     set.left[k] = -3.f + k;
     set.right[k] = 60.f - 2 * k;
@@ -848,6 +851,41 @@ START_TEST (test_background_outline)
     ck_assert_error_matches (err, TH_DB_ERROR, TH_DB_ERROR_CORRUPT);
     ck_assert_msg (strstr (err->message, "outline") != NULL, "%s", err->message);
     g_clear_error (&err);
+  }
+  {
+    /* a file written before the chin: records of the rows alone (64 bytes)
+     * open, with the same rows and no chin */
+    g_autoptr (GBytes) bytes = read_file (path);
+    gsize len = g_bytes_get_size (bytes);
+    g_autofree guint8 *buf = g_memdup2 (g_bytes_get_data (bytes, NULL), len);
+    guint8 *e = section_entry (buf, TH_DB_SEC_UNIT_OUTLINE);
+    guint64 off = th_db_get_u64 (e + TH_DB_S_OFFSET), size = th_db_get_u64 (e + TH_DB_S_SIZE);
+    guint64 n = size / (4 * TH_OUTLINE_N_VALUES);
+    g_autoptr (GBytes) old = NULL;
+    g_autoptr (ThDb) db = NULL;
+    guint hits = 0;
+    for (guint64 i = 0; i < n; i++)
+      memmove (buf + off + i * 4 * TH_OUTLINE_N_ROW_VALUES, buf + off + i * 4 * TH_OUTLINE_N_VALUES,
+               4 * TH_OUTLINE_N_ROW_VALUES);
+    ck_assert_uint_eq (off + size, len); /* the last section: the file ends sooner */
+    th_db_put_u64 (e + TH_DB_S_SIZE, n * 4 * TH_OUTLINE_N_ROW_VALUES);
+    len = off + n * 4 * TH_OUTLINE_N_ROW_VALUES;
+    th_db_put_u64 (buf + TH_DB_H_FILE_SIZE, len);
+    refresh_checksums (buf);
+    old = g_bytes_new (buf, len);
+    db = th_db_open_bytes (old, &error);
+    ck_assert_msg (db != NULL, "%s", error ? error->message : "");
+    for (guint u = 0; u < th_db_n_units (db); u++)
+      if (th_db_unit_outline (db, u, &got)) {
+        ck_assert_mem_eq (got.left, set.left, sizeof set.left);
+        ck_assert_mem_eq (got.right, set.right, sizeof set.right);
+        ck_assert (!th_outline_has_chin (&got));
+        hits++;
+      }
+    ck_assert_uint_eq (hits, 1);
+    /* the background's (72-byte records) keep theirs */
+    ck_assert (th_db_background_outline (db, 1, &got));
+    ck_assert_float_eq (got.chin_v, 70.25f);
   }
 }
 END_TEST

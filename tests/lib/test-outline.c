@@ -102,7 +102,7 @@ START_TEST (test_at)
   ck_assert_float_eq (values[TH_OUTLINE_ROWS + 2], 98.f);
   {
     ThOutline back;
-    th_outline_from_values (values, &back);
+    th_outline_from_values (values, TH_OUTLINE_N_VALUES, &back);
     ck_assert_mem_eq (&back, &o, sizeof o);
   }
   th_outline_unknown (&o);
@@ -133,6 +133,39 @@ START_TEST (test_intersect)
 }
 END_TEST
 
+/* The chin rides along: point 8 in mouth image pixels, through the values and
+ * back; a record of the rows alone (a file written before the chin) has none. */
+START_TEST (test_chin)
+{
+  static const float shift[6] = { 1, 0, 20, 0, 1, 30 };
+  static const float scale2[6] = { 2, 0, 20, 0, 2, 30 };
+  float x[TH_LANDMARKS_N], y[TH_LANDMARKS_N], values[TH_OUTLINE_N_VALUES];
+  ThOutline o, back;
+
+  v_jaw (x, y);
+  th_outline_from_landmarks (x, y, shift, 40, &o);
+  ck_assert (th_outline_has_chin (&o));
+  ck_assert_float_eq_tol (o.chin_u, 30.f, 1e-4f);
+  ck_assert_float_eq_tol (o.chin_v, 50.f, 1e-4f);
+  th_outline_from_landmarks (x, y, scale2, 40, &o);
+  ck_assert_float_eq_tol (o.chin_u, 15.f, 1e-4f);
+  ck_assert_float_eq_tol (o.chin_v, 25.f, 1e-4f);
+
+  th_outline_to_values (&o, values);
+  th_outline_from_values (values, TH_OUTLINE_N_VALUES, &back);
+  ck_assert_float_eq (back.chin_u, 15.f);
+  ck_assert_float_eq (back.chin_v, 25.f);
+  th_outline_from_values (values, TH_OUTLINE_N_ROW_VALUES, &back);
+  ck_assert (th_outline_known (&back));
+  ck_assert (!th_outline_has_chin (&back));
+
+  /* a detection that fails has no chin either */
+  x[8] = NAN;
+  th_outline_from_landmarks (x, y, shift, 40, &o);
+  ck_assert (!th_outline_has_chin (&o));
+}
+END_TEST
+
 static Suite *
 outline_suite (void)
 {
@@ -141,6 +174,7 @@ outline_suite (void)
   tcase_add_test (tc, test_from_landmarks);
   tcase_add_test (tc, test_at);
   tcase_add_test (tc, test_intersect);
+  tcase_add_test (tc, test_chin);
   suite_add_tcase (s, tc);
   return s;
 }
