@@ -122,7 +122,7 @@ if have_mouth_track
     'th-analysis-track.c', 'th-analysis-rest.c', 'th-analysis-truth.c',
     # the run over a recordings folder (th-build-db's steps): it aligns with espeak-ng
     espeak_dep.found() ? files('th-analysis-build.c', 'th-analysis-timing.c',
-      'th-analysis-reference.c', 'th-analysis-clips.c', 'th-analysis-features.c',
+      'th-analysis-reference.c', 'th-analysis-clips.c', 'th-analysis-background.c', 'th-analysis-features.c',
       'th-analysis-write.c') : [],
     c_args : have_landmarks ? ['-DTH_HAVE_LANDMARKS=1'] : [],
     dependencies : [glib_dep, opencv_dep, dlib_dep, lib_deps],

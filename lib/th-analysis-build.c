@@ -34,6 +34,7 @@ th_analysis_build_new (const ThAnalysisOptions *opts, const ThAnalysisMedia *med
   g_cond_init (&b->priv->done_cond);
   b->ref_index = G_MAXUINT;
   b->rest.clip = G_MAXUINT;
+  b->priv->rest_candidates = g_array_new (FALSE, FALSE, sizeof (ThAnalysisRestCandidate));
   /* the size given, until the reference sets it from the recording */
   b->mouth_w = opts->track.mouth_width;
   b->mouth_h = opts->track.mouth_height;
@@ -88,6 +89,7 @@ th_analysis_build_free (ThAnalysisBuild *b)
   g_free (b->rest.frames);
   g_free (b->rest.placements);
   g_free (b->rest.outlines);
+  g_array_unref (b->priv->rest_candidates);
   th_pca_free (b->pca);
   g_free (b->features);
   g_free (b->unit_offset);

@@ -129,7 +129,14 @@ typedef struct {
   guint8 *frames;            /* n frames, RGB */
   float *placements;         /* n x 6 */
   float *outlines;           /* n x TH_OUTLINE_N_VALUES */
+  /* its skin detail (th_analysis_skin_detail, median over the run) and the
+   * speaker's typical one (the median over the clips) */
+  float detail, typical_detail;
 } ThAnalysisRestRun;
+
+/* The Laplacian variance of the luma of an MW x MH RGB mouth image outside the
+ * ellipse inscribed in it: the skin around the lips, how sharp the take is. */
+float th_analysis_skin_detail (const guint8 *rgb, guint mw, guint mh);
 
 typedef struct _ThAnalysisBuildPrivate ThAnalysisBuildPrivate;
 
@@ -149,7 +156,7 @@ typedef struct {
 
   /* th_analysis_build_run */
   gint n_proportional;       /* clips whose words th-align could not refine */
-  ThAnalysisRestRun rest;    /* the longest offered */
+  ThAnalysisRestRun rest;    /* th_analysis_build_choose_background's */
 
   /* th_analysis_build_merge */
   guint n_ok, n_units;
@@ -193,9 +200,19 @@ typedef void (*ThAnalysisProgressFunc) (const ThAnalysisBuild *b, guint n_done,
                                         guint frames_done, gpointer user_data);
 
 /* Analyses every clip on JOBS threads (each with its own landmarker); a clip that
- * fails keeps its ERROR and the others go on. */
-void th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgressFunc progress,
-                            gpointer user_data);
+ * fails keeps its ERROR and the others go on. Then, without --background, the
+ * background track's run (th_analysis_build_choose_background). FALSE only when
+ * that run's frames cannot be decoded again. */
+gboolean th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgressFunc progress,
+                                gpointer user_data, GError **error);
+
+/* REST from the silent, closed runs the clips offered: of those at least 0.6 as
+ * long as the longest, the one whose skin detail is nearest the speaker's
+ * typical take (the median over the clips), so that neither a soft nor an
+ * unusually sharp take frames every mouth (the mouths come from all of them);
+ * then the longer, then the earlier clip. Its frames are decoded again. No
+ * candidate: REST stays empty (TRUE). */
+gboolean th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error);
 
 /* Clips of another frame rate than the reference's fail; N_OK and N_UNITS count
  * the others; HELD_OUT_N > 0 holds out that many of them, evenly spread. */

@@ -13,12 +13,7 @@ typedef struct {
   ThAnalysisClip *c;
   ThClipAnalysis *analysis;
   ThLandmarker *lm;        /* this thread's, or NULL */
-  const ThTiming *timing;
-  guint8 *phonemes;        /* per frame, sampled as far as n_phonemes */
-  guint n_phonemes;
   GByteArray *frames;      /* background clips: every frame */
-  GByteArray *silent;      /* other clips: the silent frames (rest-run candidates) */
-  GArray *silent_index;    /* guint: which frames SILENT holds */
   gboolean started;
 } ClipRun;
 
@@ -63,18 +58,6 @@ clip_face (ClipRun *r, const guint8 *rgb, guint width, guint height, ThRect *fac
   return th_mouth_find_face (rgb, width, height, NULL, face, NULL, error);
 }
 
-/* the frame count is known only at the end: the phonemes are sampled ahead */
-static gboolean
-frame_is_silent (ClipRun *r, const ThAnalysisFrameInfo *info, guint index)
-{
-  if (index >= r->n_phonemes) {
-    g_free (r->phonemes);
-    r->n_phonemes = index + 256;
-    r->phonemes = th_timing_sample_frames (r->timing, info->fps_n, info->fps_d, r->n_phonemes);
-  }
-  return r->phonemes[index] == TH_PH_SIL;
-}
-
 static gboolean
 on_frame (const ThAnalysisFrameInfo *info, guint index, const guint8 *rgb, gpointer user_data,
           GError **error)
@@ -104,51 +87,23 @@ on_frame (const ThAnalysisFrameInfo *info, guint index, const guint8 *rgb, gpoin
     return FALSE;
   if (r->frames != NULL)
     g_byte_array_append (r->frames, rgb, (guint) frame_bytes);
-  else if (r->silent != NULL && info->fps_n > 0 && frame_is_silent (r, info, index)) {
-    g_byte_array_append (r->silent, rgb, (guint) frame_bytes);
-    g_array_append_val (r->silent_index, index);
-  }
   return TRUE;
 }
 
-/* Offers the clip's longest silent, closed run to the background track: the
- * longest over all clips wins, the earlier clip on a tie (so the choice does not
- * depend on which thread finished first). */
+/* Offers the clip's longest silent, closed run to the background track
+ * (th_analysis_build_choose_background picks one of those offered). */
 static void
-offer_rest_run (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ClipRun *r)
+offer_rest_run (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index)
 {
-  ThAnalysisRestRun *rest = &b->rest;
   guint first = 0, n;
-  gsize fb = (gsize) c->width * c->height * 3;
-  guint k0 = 0;
 
-  if (r->silent == NULL || r->silent_index->len == 0)
+  if (c->background || b->opts.background_given)
     return;
   n = th_analysis_rest_run (c->phonemes, c->geometry + TH_DB_GEOMETRY_OPENING,
                             TH_ANALYSIS_N_GEOMETRY, c->n_frames, TH_ANALYSIS_CLOSED_FRACTION,
                             &first);
-  if (n == 0)
-    return;
-  /* the kept frames hold every silent frame, in order: find the run's first */
-  while (k0 < r->silent_index->len && g_array_index (r->silent_index, guint, k0) != first)
-    k0++;
-  if (k0 + n > r->silent_index->len)
-    return;
-  g_mutex_lock (&b->priv->lock);
-  if (n > rest->n || (n == rest->n && clip_index < rest->clip)) {
-    g_free (rest->frames);
-    g_free (rest->placements);
-    g_free (rest->outlines);
-    rest->clip = clip_index;
-    rest->first = first;
-    rest->n = n;
-    rest->frames = g_memdup2 (r->silent->data + k0 * fb, n * fb);
-    rest->placements = g_memdup2 (c->placements + 6 * first, sizeof (float) * 6 * n);
-    rest->outlines = c->outlines ? g_memdup2 (c->outlines + TH_OUTLINE_N_VALUES * first,
-                                              sizeof (float) * TH_OUTLINE_N_VALUES * n)
-                                 : NULL;
-  }
-  g_mutex_unlock (&b->priv->lock);
+  if (n > 0)
+    th_analysis_offer_rest_run (b, clip_index, first, n);
 }
 
 static gboolean
@@ -184,21 +139,14 @@ analyse_clip (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ThLandmar
   r.b = b;
   r.c = c;
   r.lm = lm;
-  r.timing = timing;
   r.analysis = th_clip_analysis_new (b->ref, lm, lm ? &priv->lm_face : NULL,
                                      priv->lip_thickness, b->opts.texture_factor,
                                      b->opts.placement_smoothing);
   r.frames = c->background ? g_byte_array_new () : NULL;
-  /* only silent frames can be the rest run: the others are not kept */
-  if (!c->background && !b->opts.background_given) {
-    r.silent = g_byte_array_new ();
-    r.silent_index = g_array_new (FALSE, FALSE, sizeof (guint));
-  }
   ok = priv->media.foreach_frame (priv->media_data, c->video, on_frame, &r, &info, &n_frames,
                                   error);
   th_clip_analysis_finish (r.analysis, &res);
   th_clip_analysis_free (r.analysis);
-  g_free (r.phonemes);
   c->lost = res.lost;
   c->landmark_failures = res.landmark_failures;
   if (ok && c->lost > TH_ANALYSIS_MAX_LOST_FRACTION * n_frames) {
@@ -220,17 +168,13 @@ analyse_clip (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ThLandmar
     c->scale = res.scale;
     c->frames = r.frames ? g_byte_array_free (g_steal_pointer (&r.frames), FALSE) : NULL;
     c->timing = g_steal_pointer (&timing);
-    offer_rest_run (b, c, clip_index, &r);
+    offer_rest_run (b, c, clip_index);
     c->seconds = (g_get_monotonic_time () - t0) / 1e6;
     c->video_s = c->seconds - c->align_s;
   }
   th_clip_result_clear (&res);
   if (r.frames)
     g_byte_array_free (r.frames, TRUE);
-  if (r.silent)
-    g_byte_array_free (r.silent, TRUE);
-  if (r.silent_index)
-    g_array_free (r.silent_index, TRUE);
   return ok;
 }
 
@@ -265,14 +209,14 @@ worker (gpointer user_data)
   return NULL;
 }
 
-void
+gboolean
 th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgressFunc progress,
-                       gpointer user_data)
+                       gpointer user_data, GError **error)
 {
   ThAnalysisBuildPrivate *priv;
   g_autofree GThread **threads = NULL;
 
-  g_return_if_fail (b != NULL && b->ref != NULL && jobs >= 1);
+  g_return_val_if_fail (b != NULL && b->ref != NULL && jobs >= 1, FALSE);
   priv = b->priv;
   threads = g_new0 (GThread *, jobs);
   for (guint j = 0; j < jobs; j++)
@@ -287,4 +231,5 @@ th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgressFunc pr
   g_mutex_unlock (&priv->lock);
   for (guint j = 0; j < jobs; j++)
     g_thread_join (threads[j]);
+  return th_analysis_build_choose_background (b, error);
 }

@@ -129,6 +129,12 @@ if have_landmarks
       dependencies : [th_mouth_track_dep, th_render_dep, check_dep])
     test('analysis-build', exe, env : lm_env, suite : 'lib', timeout : 600)
   endif
+  if espeak_dep.found()
+    # the background track's choice over fake clips and a fake decoder
+    exe = executable('test-analysis-background', 'lib/test-analysis-background.c',
+      dependencies : [th_mouth_track_dep, check_dep])
+    test('analysis-background', exe, env : test_env, suite : 'lib')
+  endif
 endif
 if is_variable('th_build_db')
   build_db_env = environment()

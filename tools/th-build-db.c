@@ -268,6 +268,7 @@ main (int argc, char **argv)
   g_autoptr (GPtrArray) failures = g_ptr_array_new_with_free_func (g_free);
   ThAnalysisOptions opts;
   ThBuildDbFigures fig = { 0 };
+  gboolean ok;
   Progress progress = { g_get_monotonic_time (), G_MAXUINT, 0, FALSE };
   gint64 t1;
   int status = 0;
@@ -379,9 +380,13 @@ main (int argc, char **argv)
            b->ref_face.h, b->ref_mouth.x, b->ref_mouth.y, b->ref_mouth.w, b->ref_mouth.h,
            b->ref_how);
   progress.quiet = quiet;
-  th_analysis_build_run (b, (guint) jobs, on_progress, &progress);
+  ok = th_analysis_build_run (b, (guint) jobs, on_progress, &progress, &error);
   if (!quiet)
     fprintf (stderr, "\n");
+  if (!ok) {
+    g_printerr ("th-build-db: %s\n", error->message);
+    return 1;
+  }
   fig.analysis_s = (g_get_monotonic_time () - progress.t_start) / 1e6;
   fig.jobs = (guint) jobs;
 

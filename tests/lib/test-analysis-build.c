@@ -208,7 +208,7 @@ START_TEST (test_run)
   ck_assert_uint_eq (b->mouth_h, 4 * (guint) lround (0.75 * b->mouth_w / 4));
   ck_assert_float_eq_tol (b->mouth_w, 1.6 * b->ref_mouth.w, 8);
 
-  th_analysis_build_run (b, 2, NULL, NULL);
+  ck_assert_msg (th_analysis_build_run (b, 2, NULL, NULL, &error), "%s", error ? error->message : "");
   ck_assert (!b->clips[0].ok);
   for (guint i = 1; i <= 3; i++)
     ck_assert_msg (b->clips[i].ok, "%s: %s", b->clips[i].id, b->clips[i].error);
