@@ -55,17 +55,22 @@ th_analysis_skin_detail (const guint8 *rgb, guint mw, guint mh)
   return n > 0 ? (float) (ss / n - (s / n) * (s / n)) : NAN;
 }
 
-/* The median skin detail of frames FIRST, FIRST + STRIDE, ... below END of C. */
+/* The median detail of frames FIRST, FIRST + STRIDE, ... below END of C: the
+ * cheeks' sharpness where the landmarks found them (the take's face, where a
+ * viewer compares it with the mouth), else the skin around the lips in the
+ * mouth image. */
 static float
 clip_detail (const ThAnalysisBuild *b, const ThAnalysisClip *c, guint first, guint end,
              guint stride)
 {
   gsize image = (gsize) b->mouth_w * b->mouth_h * 3;
   g_autofree float *v = g_new (float, MAX (end - first, 1));
+  gboolean cheeks = b->opts.shape_model != NULL && c->cheek_detail != NULL;
   guint n = 0;
 
   for (guint f = first; f < end; f += stride) {
-    float d = th_analysis_skin_detail (c->mouths + f * image, b->mouth_w, b->mouth_h);
+    float d = cheeks ? c->cheek_detail[f]
+                     : th_analysis_skin_detail (c->mouths + f * image, b->mouth_w, b->mouth_h);
     if (isfinite (d) && d > 0.f)
       v[n++] = d;
   }

@@ -114,6 +114,7 @@ typedef struct {
   float *placements;         /* n_frames x 6 */
   float *outlines;           /* n_frames x TH_OUTLINE_N_VALUES (th-outline.h) */
   float *openings;           /* n_frames x TH_ANALYSIS_N_OPENINGS */
+  float *cheek_detail;       /* n_frames (ThClipResult's), NaN without landmarks */
   guint8 *frames;            /* background clips: the frames (RGB) */
   guint lost, landmark_failures;
   float scale;               /* frame pixels per mouth-image pixel */
@@ -129,8 +130,9 @@ typedef struct {
   guint8 *frames;            /* n frames, RGB */
   float *placements;         /* n x 6 */
   float *outlines;           /* n x TH_OUTLINE_N_VALUES */
-  /* its skin detail (th_analysis_skin_detail, median over the run) and the
-   * speaker's typical one (the median over the clips) */
+  /* its detail (the cheeks' sharpness with landmarks, else
+   * th_analysis_skin_detail; median over the run) and the speaker's typical one
+   * (the median over the clips) */
   float detail, typical_detail;
 } ThAnalysisRestRun;
 
@@ -207,9 +209,11 @@ gboolean th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgre
                                 gpointer user_data, GError **error);
 
 /* REST from the silent, closed runs the clips offered: of those at least 0.6 as
- * long as the longest, the one whose skin detail is nearest the speaker's
- * typical take (the median over the clips), so that neither a soft nor an
- * unusually sharp take frames every mouth (the mouths come from all of them);
+ * long as the longest, the one whose detail (the cheeks' sharpness beside the
+ * mouth where the landmarks found them, else the skin around the lips in the
+ * mouth images) is nearest the speaker's typical take (the median over the
+ * clips), so that neither a soft nor an unusually sharp take frames every mouth
+ * (the mouths come from all of them);
  * then the longer, then the earlier clip. Its frames are decoded again. No
  * candidate: REST stays empty (TRUE). */
 gboolean th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error);

@@ -10,6 +10,7 @@
 #ifdef TH_HAVE_LANDMARKS
 #include "th-landmarks.h"
 #include "th-outline.h"
+#include "th-realism.h"
 #endif
 
 /* The opening stored as TH_DB_GEOMETRY_OPENING. Measured on 30 GRID s1 clips (62
@@ -45,7 +46,7 @@ struct _ThClipAnalysis {
   GArray *jaw;                /* per frame: landmarks 0 .. 16, x then y, frame pixels
                                * (NAN: none) */
   GArray *outlines;
-  GArray *mouths, *texture, *geometry, *placements, *openings;
+  GArray *mouths, *texture, *geometry, *placements, *openings, *cheek_detail;
   guint n_frames, lost, landmark_failures;
   double scale_sum;
   float ref_scale;            /* the reference frame's placement scale */
@@ -86,6 +87,7 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
   a->placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
+  a->cheek_detail = g_array_new (FALSE, FALSE, sizeof (float));
   a->frames = g_array_new (FALSE, FALSE, 1);
   a->raw_placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->landmark_values = g_array_new (FALSE, FALSE, sizeof (float));
@@ -108,6 +110,7 @@ th_clip_analysis_free (ThClipAnalysis *a)
   g_array_free (a->geometry, TRUE);
   g_array_free (a->placements, TRUE);
   g_array_free (a->openings, TRUE);
+  g_array_free (a->cheek_detail, TRUE);
   g_array_free (a->frames, TRUE);
   g_array_free (a->raw_placements, TRUE);
   g_array_free (a->landmark_values, TRUE);
@@ -143,13 +146,13 @@ moved_box (const ThRect *r, const float motion[6], ThRect *out)
 #define TH_JAW_N 17
 
 /* Landmark values per frame, in this order (NAN where the landmarks failed). */
-enum { LM_INNER, LM_OUTER, LM_MEAN, LM_WIDTH, N_LM };
+enum { LM_INNER, LM_OUTER, LM_MEAN, LM_WIDTH, LM_CHEEK, N_LM };
 
 gboolean
 th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint height,
                        GError **error)
 {
-  float motion[6], placement[6], lmv[N_LM] = { NAN, NAN, NAN, NAN }, jaw[2 * TH_JAW_N];
+  float motion[6], placement[6], lmv[N_LM] = { NAN, NAN, NAN, NAN, NAN }, jaw[2 * TH_JAW_N];
   GError *err = NULL;
 
   g_return_val_if_fail (a != NULL && rgb != NULL, FALSE);
@@ -189,6 +192,11 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
       for (guint j = 0; j < TH_JAW_N; j++) {
         jaw[j] = pts.x[j];
         jaw[TH_JAW_N + j] = pts.y[j];
+      }
+      {
+        ThFrameMeasure m;
+        th_realism_measure_frame (rgb, NULL, width, height, pts.x, pts.y, &m);
+        lmv[LM_CHEEK] = m.valid ? m.cheek_sharpness : NAN;
       }
     } else {
       a->landmark_failures++;
@@ -266,6 +274,7 @@ measure_frame (ThClipAnalysis *a, guint i, const float placement[6])
   g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
   g_array_append_vals (a->placements, placement, 6);
   g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
+  g_array_append_vals (a->cheek_detail, &lmv[LM_CHEEK], 1);
   {
     const float *jaw = &g_array_index (a->jaw, float, (gsize) i * 2 * TH_JAW_N);
     float values[TH_OUTLINE_N_VALUES];
@@ -301,8 +310,10 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   out->geometry = (float *) g_array_free (a->geometry, FALSE);
   out->placements = (float *) g_array_free (a->placements, FALSE);
   out->openings = (float *) g_array_free (a->openings, FALSE);
+  out->cheek_detail = (float *) g_array_free (a->cheek_detail, FALSE);
   out->outlines = (float *) g_array_free (a->outlines, FALSE);
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
+  a->cheek_detail = g_array_new (FALSE, FALSE, sizeof (float));
   a->outlines = g_array_new (FALSE, FALSE, sizeof (float));
   a->mouths = g_array_new (FALSE, FALSE, 1);
   a->texture = g_array_new (FALSE, FALSE, sizeof (float));
@@ -322,6 +333,7 @@ th_clip_result_clear (ThClipResult *r)
   g_free (r->geometry);
   g_free (r->placements);
   g_free (r->openings);
+  g_free (r->cheek_detail);
   g_free (r->outlines);
   memset (r, 0, sizeof *r);
 }

@@ -28,6 +28,7 @@
  */
 #define _GNU_SOURCE
 #include <sched.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -37,6 +38,7 @@
 #include <glib/gstdio.h>
 
 #include "th-db.h"
+#include "th-jaw-warp.h"
 #include "th-stream.h"
 
 static int frames = 500, width = 1280, height = 720, mouth_width = 320, cpu = 0, repeat = 3;
@@ -53,6 +55,12 @@ static GOptionEntry entries[] = {
   { "repeat", 0, 0, G_OPTION_ARG_INT, &repeat, "Runs per pipeline, the fastest counts (3)", "N" },
   { NULL }
 };
+
+/* The jaw warp alone (mouthcompositor:jaw-follow; the pipelines' frames carry
+ * no chins): milliseconds of CPU per W x H I420 frame, the chin moved 0.1 D, the
+ * face as the mouth patch places it. */
+static double
+jaw_warp_ms (void);
 
 static double
 cpu_seconds (void)
@@ -276,6 +284,8 @@ main (int argc, char **argv)
            "blend %.3f; ratio %.2f against the copy, %.2f against the blend\n",
            1e3 * ec_ours / frames, 1e3 * ec_copy / frames, 1e3 * ec_blend / frames,
            ec_copy / ec_ours, ec_blend / ec_ours);
+  g_print ("jaw warp (jaw-follow, lib alone, the chin moved 0.1 D): %.3f ms/frame CPU\n",
+           jaw_warp_ms ());
   g_free (bg);
   g_free (patch);
   g_free (ours);
@@ -283,4 +293,38 @@ main (int argc, char **argv)
   g_free (blend);
   g_free (database);
   return 0;
+}
+
+static double
+jaw_warp_ms (void)
+{
+  /* the mouth image 64 x 48 scaled to the patch's width, centred as mouth-x/-y
+   * place it; the chin 1.1 mouth widths below its centre (64 / 1.6 = 40 px) */
+  const float scale = (float) mouth_width / 64.f, cx = width / 2.f, cy = height * 2.f / 3.f;
+  const float placement[6] = { scale, 0, cx - 32.f * scale, 0, scale, cy - 24.f * scale };
+  g_autofree guint8 *y = g_malloc0 ((gsize) width * height);
+  g_autofree guint8 *uv = g_malloc0 ((gsize) width * height / 2);
+  g_autoptr (GByteArray) scratch = g_byte_array_new ();
+  ThPlane planes[3] = {
+    { y, (gsize) width, 1, width, height, 0, 0 },
+    { uv, (gsize) width / 2, 1, width / 2, height / 2, 1, 1 },
+    { uv + (gsize) width * height / 4, (gsize) width / 2, 1, width / 2, height / 2, 1, 1 },
+  };
+  ThOutline bg, unit;
+  ThJawWarp w;
+  double c0;
+
+  th_outline_unknown (&bg);
+  th_outline_unknown (&unit);
+  bg.chin_u = unit.chin_u = 32.f;
+  bg.chin_v = 24.f + 44.f;
+  unit.chin_v = bg.chin_v + 4.4f;
+  for (gsize i = 0; i < (gsize) width * height; i++)
+    y[i] = (guint8) (i * 7);
+  if (!th_jaw_warp_init (&w, placement, 64, 48, &bg, &unit, width, height))
+    return NAN;
+  c0 = cpu_seconds ();
+  for (int f = 0; f < frames; f++)
+    th_jaw_warp_apply (&w, planes, 3, scratch);
+  return 1e3 * (cpu_seconds () - c0) / frames;
 }

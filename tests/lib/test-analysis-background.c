@@ -79,9 +79,10 @@ fake_audio (gpointer media, const char *path, guint rate, float **samples, gsize
   return FALSE;
 }
 
-/* Five analysed clips; each clip's detail is the checkerboard AMPLITUDE[i]. */
+/* Five analysed clips; each clip's detail is the checkerboard AMPLITUDE[i]
+ * around its lips and, with CHEEK, CHEEK[i] on its cheeks (as with landmarks). */
 static ThAnalysisBuild *
-fake_build (const int amplitude[5], const char *video_suffix)
+fake_build (const int amplitude[5], const float *cheek, const char *video_suffix)
 {
   static const ThAnalysisMedia media = { fake_audio, fake_frames };
   ThRecordings recs = { .items = g_ptr_array_new () };
@@ -108,12 +109,19 @@ fake_build (const int amplitude[5], const char *video_suffix)
     c->height = FH;
     c->mouths = g_malloc ((gsize) N_FRAMES * MW * MH * 3);
     c->placements = g_new (float, 6 * N_FRAMES);
+    if (cheek) {
+      c->cheek_detail = g_new (float, N_FRAMES);
+      for (guint f = 0; f < N_FRAMES; f++)
+        c->cheek_detail[f] = f % 7 == 3 ? NAN : cheek[i]; /* landmarks fail now and then */
+    }
     for (guint f = 0; f < N_FRAMES; f++) {
       mouth_image (c->mouths + (gsize) f * MW * MH * 3, amplitude[i], FALSE);
       for (guint k = 0; k < 6; k++)
         c->placements[6 * f + k] = 100.f * i + f + 0.1f * k;
     }
   }
+  if (cheek)
+    b->opts.shape_model = g_strdup ("the landmark model");
   return b;
 }
 
@@ -124,7 +132,7 @@ START_TEST (test_typical_run)
 {
   static const int amplitude[5] = { 2, 10, 10, 10, 12 };
   g_autoptr (GError) error = NULL;
-  ThAnalysisBuild *b = fake_build (amplitude, "");
+  ThAnalysisBuild *b = fake_build (amplitude, NULL, "");
 
   th_analysis_offer_rest_run (b, 0, 5, 30);
   th_analysis_offer_rest_run (b, 2, 0, 17);
@@ -142,8 +150,22 @@ START_TEST (test_typical_run)
   ck_assert (b->rest.outlines == NULL);
   th_analysis_build_free (b);
 
+  /* with landmarks the cheeks decide: clip 0's are typical there, clip 1's
+   * soft, whatever the skin around the lips says */
+  {
+    static const float cheek[5] = { 50.f, 20.f, 50.f, 50.f, 60.f };
+    b = fake_build (amplitude, cheek, "");
+    th_analysis_offer_rest_run (b, 0, 5, 30);
+    th_analysis_offer_rest_run (b, 1, 12, 20);
+    ck_assert (th_analysis_build_choose_background (b, NULL));
+    ck_assert_uint_eq (b->rest.clip, 0);
+    ck_assert_float_eq (b->rest.detail, 50.f);
+    ck_assert_float_eq (b->rest.typical_detail, 50.f);
+    th_analysis_build_free (b);
+  }
+
   /* nothing offered: no run, and no error */
-  b = fake_build (amplitude, "");
+  b = fake_build (amplitude, NULL, "");
   ck_assert (th_analysis_build_choose_background (b, NULL));
   ck_assert_uint_eq (b->rest.n, 0);
   ck_assert_uint_eq (b->rest.clip, G_MAXUINT);
@@ -157,7 +179,7 @@ START_TEST (test_recording_changed)
 {
   static const int amplitude[5] = { 2, 10, 10, 10, 12 };
   g_autoptr (GError) error = NULL;
-  ThAnalysisBuild *b = fake_build (amplitude, "short");
+  ThAnalysisBuild *b = fake_build (amplitude, NULL, "short");
 
   th_analysis_offer_rest_run (b, 1, 12, 20);
   ck_assert (!th_analysis_build_choose_background (b, &error));
