@@ -233,9 +233,9 @@ gboolean th_analysis_build_features (ThAnalysisBuild *b, guint jobs, GError **er
 ThDbWriter *th_analysis_build_new_writer (const ThAnalysisBuild *b);
 
 /* Every merged clip as a sequence of units (on JOBS threads), then the background
- * track: --background's clips; else the longest silent run with the mouth closed
- * (the take's own speech never shows behind the composited mouth); else, when no
- * run is long enough, the reference clip. */
+ * track: --background's clips; else the chosen silent run with the mouth closed
+ * (th_analysis_build_choose_background: the take's own speech never shows behind
+ * the composited mouth); else, when no run is long enough, the reference clip. */
 gboolean th_analysis_build_fill_writer (ThAnalysisBuild *b, ThDbWriter *writer, guint jobs,
                                         GError **error);
 

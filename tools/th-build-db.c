@@ -21,8 +21,8 @@
  * against the reference frame (ECC on the face above the mouth); a normalized
  * mouth image per frame at the recording's scale with its placement; the lip
  * geometry from the landmarks. Over all clips: PCA texture parameters (>= 90% of
- * the variance), feature weights k_d, the background track from the longest
- * silent run with the mouth closed, then the database. Clips run on --jobs
+ * the variance), feature weights k_d, the background track from the most typical
+ * of the long silent runs with the mouth closed, then the database. Clips run on --jobs
  * threads and are merged in order; a clip that fails is reported by name and the
  * others go on. docs/analysis.md has the details.
  *
@@ -241,7 +241,7 @@ main (int argc, char **argv)
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "
-      "longest silent run with the mouth closed over all clips)", "ID[,ID...]" },
+      "most typical (cheek sharpness) of the long silent runs with the mouth closed)", "ID[,ID...]" },
     { "shape-model", 0, 0, G_OPTION_ARG_FILENAME, &shape_model,
       "dlib 68-point shape predictor (default $TH_DLIB_SHAPE_MODEL or Debian "
       "libdlib-data's)", "FILE" },
