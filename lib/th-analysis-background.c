@@ -10,6 +10,9 @@
 
 /* A run shorter than this share of the longest loops too soon to compete. */
 #define LONG_ENOUGH 0.6
+/* Takes whose detail is within this of the typical one (log ratio: 10%) are
+ * as typical: measured over 8-40 frames the detail varies about as much. */
+#define TYPICAL_ENOUGH 0.1f
 /* Every this many frames of a clip are measured for its typical detail. */
 #define DETAIL_STRIDE 4
 
@@ -138,8 +141,10 @@ th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error)
       continue;
     r->detail = clip_detail (b, &b->clips[r->clip], r->first, r->first + r->n, 1);
     dist = isfinite (r->detail) && isfinite (typical) ? fabsf (logf (r->detail / typical)) : 0.f;
-    /* the nearest the typical detail; then the longer, then the earlier clip (the
-     * same choice whichever thread finished first) */
+    /* as typical as any within TYPICAL_ENOUGH: then the longer run wins (it loops
+     * less often), then the earlier clip (the same choice whichever thread
+     * finished first) */
+    dist = MAX (dist, TYPICAL_ENOUGH);
     if (w == NULL || dist < best_dist
         || (dist == best_dist && (r->n > w->n || (r->n == w->n && r->clip < w->clip)))) {
       best = i;

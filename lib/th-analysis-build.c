@@ -10,7 +10,7 @@ th_analysis_options_init (ThAnalysisOptions *opts)
   *opts = (ThAnalysisOptions) { 0 };
   th_mouth_track_params_init (&opts->track);
   opts->window_aspect = 0.75;
-  opts->placement_smoothing = 0.f;
+  opts->placement_smoothing = TH_ANALYSIS_DEFAULT_SMOOTHING;
   opts->texture_factor = 2;
   opts->variance = 0.9;
 }

@@ -83,9 +83,14 @@ typedef struct {
   float placement_smoothing;
 } ThAnalysisOptions;
 
+/* Placements smoothed over this many frames by default: the mouth no longer
+ * jitters against the face (docs/realism.md: on GRID s1 the motion cue fell from
+ * +4.4 to +1.8 SDs, the jerk from +1.6 to +1.1, closures stayed at 100%). */
+#define TH_ANALYSIS_DEFAULT_SMOOTHING 2.f
+
 /* th-build-db's defaults: euclidean motion, the 1.6 x 1.2 window at the recording's
  * scale, landmarks off (set SHAPE_MODEL), texture factor 2, 90% of the variance,
- * placements not smoothed. */
+ * placements smoothed over TH_ANALYSIS_DEFAULT_SMOOTHING frames. */
 void th_analysis_options_init (ThAnalysisOptions *opts);
 
 /* ---- the clips --------------------------------------------------------------- */
@@ -212,8 +217,8 @@ gboolean th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgre
  * long as the longest, the one whose detail (the cheeks' sharpness beside the
  * mouth where the landmarks found them, else the skin around the lips in the
  * mouth images) is nearest the speaker's typical take (the median over the
- * clips), so that neither a soft nor an unusually sharp take frames every mouth
- * (the mouths come from all of them);
+ * clips; within 10% counts as nearest), so that neither a soft nor an unusually
+ * sharp take frames every mouth (the mouths come from all of them);
  * then the longer, then the earlier clip. Its frames are decoded again. No
  * candidate: REST stays empty (TRUE). */
 gboolean th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error);

@@ -219,7 +219,7 @@ main (int argc, char **argv)
   gboolean no_landmarks = FALSE;
   g_autoptr (ThLandmarker) main_lm = NULL;
   int held_n = 0, jobs = 2, max_clips = 0, texture_factor = 2;
-  double variance = 0.9, smoothing = 0;
+  double variance = 0.9, smoothing = TH_ANALYSIS_DEFAULT_SMOOTHING;
   gboolean quiet = FALSE;
   GOptionEntry entries[] = {
     { "output", 'o', 0, G_OPTION_ARG_FILENAME, &out, "database to write", "FILE" },
@@ -237,7 +237,7 @@ main (int argc, char **argv)
       "width x height (default 1.6x1.2)", "W[xH]" },
     { "smooth-placements", 0, 0, G_OPTION_ARG_DOUBLE, &smoothing,
       "smooth each clip's placements over time by a Gaussian of this many frames before "
-      "the mouths are cut out (default 0: not; docs/realism.md has the trade-off)", "SIGMA" },
+      "the mouths are cut out (default 2; 0: not; docs/realism.md has the figures)", "SIGMA" },
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "

@@ -164,6 +164,17 @@ START_TEST (test_typical_run)
     th_analysis_build_free (b);
   }
 
+  /* within 10% of the typical detail counts as typical: the longer run wins */
+  {
+    static const float cheek[5] = { 53.f, 50.f, 50.f, 50.f, 60.f };
+    b = fake_build (amplitude, cheek, "");
+    th_analysis_offer_rest_run (b, 1, 12, 20);
+    th_analysis_offer_rest_run (b, 0, 5, 30);
+    ck_assert (th_analysis_build_choose_background (b, NULL));
+    ck_assert_uint_eq (b->rest.clip, 0);
+    th_analysis_build_free (b);
+  }
+
   /* nothing offered: no run, and no error */
   b = fake_build (amplitude, NULL, "");
   ck_assert (th_analysis_build_choose_background (b, NULL));
