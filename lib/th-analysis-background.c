@@ -59,20 +59,21 @@ th_analysis_skin_detail (const guint8 *rgb, guint mw, guint mh)
 }
 
 /* The median detail of frames FIRST, FIRST + STRIDE, ... below END of C: the
- * cheeks' sharpness where the landmarks found them (the take's face, where a
- * viewer compares it with the mouth), else the skin around the lips in the
- * mouth image. */
+ * lips' sharpness over the cheeks' where the landmarks found them (the pasted
+ * mouths are the speaker's typical lips: a take whose own cheeks are typical
+ * against its lips frames them as a recording would), else the skin around the
+ * lips in the mouth image. */
 static float
 clip_detail (const ThAnalysisBuild *b, const ThAnalysisClip *c, guint first, guint end,
              guint stride)
 {
   gsize image = (gsize) b->mouth_w * b->mouth_h * 3;
   g_autofree float *v = g_new (float, MAX (end - first, 1));
-  gboolean cheeks = b->opts.shape_model != NULL && c->cheek_detail != NULL;
+  gboolean cheeks = b->opts.shape_model != NULL && c->lip_cheek_ratio != NULL;
   guint n = 0;
 
   for (guint f = first; f < end; f += stride) {
-    float d = cheeks ? c->cheek_detail[f]
+    float d = cheeks ? c->lip_cheek_ratio[f]
                      : th_analysis_skin_detail (c->mouths + f * image, b->mouth_w, b->mouth_h);
     if (isfinite (d) && d > 0.f)
       v[n++] = d;

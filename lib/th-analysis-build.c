@@ -70,7 +70,7 @@ clip_clear (ThAnalysisClip *c)
   g_free (c->placements);
   g_free (c->outlines);
   g_free (c->openings);
-  g_free (c->cheek_detail);
+  g_free (c->lip_cheek_ratio);
   g_free (c->frames);
   if (c->timing)
     th_timing_free (c->timing);

@@ -119,7 +119,7 @@ typedef struct {
   float *placements;         /* n_frames x 6 */
   float *outlines;           /* n_frames x TH_OUTLINE_N_VALUES (th-outline.h) */
   float *openings;           /* n_frames x TH_ANALYSIS_N_OPENINGS */
-  float *cheek_detail;       /* n_frames (ThClipResult's), NaN without landmarks */
+  float *lip_cheek_ratio;    /* n_frames (ThClipResult's), NaN without landmarks */
   guint8 *frames;            /* background clips: the frames (RGB) */
   guint lost, landmark_failures;
   float scale;               /* frame pixels per mouth-image pixel */
@@ -135,7 +135,7 @@ typedef struct {
   guint8 *frames;            /* n frames, RGB */
   float *placements;         /* n x 6 */
   float *outlines;           /* n x TH_OUTLINE_N_VALUES */
-  /* its detail (the cheeks' sharpness with landmarks, else
+  /* its detail (the lips' over the cheeks' sharpness with landmarks, else
    * th_analysis_skin_detail; median over the run) and the speaker's typical one
    * (the median over the clips) */
   float detail, typical_detail;
@@ -214,9 +214,10 @@ gboolean th_analysis_build_run (ThAnalysisBuild *b, guint jobs, ThAnalysisProgre
                                 gpointer user_data, GError **error);
 
 /* REST from the silent, closed runs the clips offered: of those at least 0.6 as
- * long as the longest, the one whose detail (the cheeks' sharpness beside the
- * mouth where the landmarks found them, else the skin around the lips in the
- * mouth images) is nearest the speaker's typical take (the median over the
+ * long as the longest, the one whose detail (its lips' sharpness over its
+ * cheeks' beside the mouth where the landmarks found them, as the realism
+ * measure compares them; else the skin around the lips in the mouth images) is
+ * nearest the speaker's typical take (the median over the
  * clips; within 10% counts as nearest), so that neither a soft nor an unusually
  * sharp take frames every mouth (the mouths come from all of them);
  * then the longer, then the earlier clip. Its frames are decoded again. No

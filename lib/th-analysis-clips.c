@@ -165,7 +165,7 @@ analyse_clip (ThAnalysisBuild *b, ThAnalysisClip *c, guint clip_index, ThLandmar
     c->placements = g_steal_pointer (&res.placements);
     c->outlines = g_steal_pointer (&res.outlines);
     c->openings = g_steal_pointer (&res.openings);
-    c->cheek_detail = g_steal_pointer (&res.cheek_detail);
+    c->lip_cheek_ratio = g_steal_pointer (&res.lip_cheek_ratio);
     c->scale = res.scale;
     c->frames = r.frames ? g_byte_array_free (g_steal_pointer (&r.frames), FALSE) : NULL;
     c->timing = g_steal_pointer (&timing);

@@ -46,7 +46,7 @@ struct _ThClipAnalysis {
   GArray *jaw;                /* per frame: landmarks 0 .. 16, x then y, frame pixels
                                * (NAN: none) */
   GArray *outlines;
-  GArray *mouths, *texture, *geometry, *placements, *openings, *cheek_detail;
+  GArray *mouths, *texture, *geometry, *placements, *openings, *lip_cheek_ratio;
   guint n_frames, lost, landmark_failures;
   double scale_sum;
   float ref_scale;            /* the reference frame's placement scale */
@@ -87,7 +87,7 @@ th_clip_analysis_new (ThMouthReference *ref, ThLandmarker *lm, const ThRect *ref
   a->geometry = g_array_new (FALSE, FALSE, sizeof (float));
   a->placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
-  a->cheek_detail = g_array_new (FALSE, FALSE, sizeof (float));
+  a->lip_cheek_ratio = g_array_new (FALSE, FALSE, sizeof (float));
   a->frames = g_array_new (FALSE, FALSE, 1);
   a->raw_placements = g_array_new (FALSE, FALSE, sizeof (float));
   a->landmark_values = g_array_new (FALSE, FALSE, sizeof (float));
@@ -110,7 +110,7 @@ th_clip_analysis_free (ThClipAnalysis *a)
   g_array_free (a->geometry, TRUE);
   g_array_free (a->placements, TRUE);
   g_array_free (a->openings, TRUE);
-  g_array_free (a->cheek_detail, TRUE);
+  g_array_free (a->lip_cheek_ratio, TRUE);
   g_array_free (a->frames, TRUE);
   g_array_free (a->raw_placements, TRUE);
   g_array_free (a->landmark_values, TRUE);
@@ -196,7 +196,7 @@ th_clip_analysis_push (ThClipAnalysis *a, const guint8 *rgb, guint width, guint 
       {
         ThFrameMeasure m;
         th_realism_measure_frame (rgb, NULL, width, height, pts.x, pts.y, &m);
-        lmv[LM_CHEEK] = m.valid ? m.cheek_sharpness : NAN;
+        lmv[LM_CHEEK] = m.valid && m.cheek_sharpness > 0.f ? m.mouth_sharpness / m.cheek_sharpness : NAN;
       }
     } else {
       a->landmark_failures++;
@@ -274,7 +274,7 @@ measure_frame (ThClipAnalysis *a, guint i, const float placement[6])
   g_array_append_vals (a->geometry, gv, TH_ANALYSIS_N_GEOMETRY);
   g_array_append_vals (a->placements, placement, 6);
   g_array_append_vals (a->openings, op, TH_ANALYSIS_N_OPENINGS);
-  g_array_append_vals (a->cheek_detail, &lmv[LM_CHEEK], 1);
+  g_array_append_vals (a->lip_cheek_ratio, &lmv[LM_CHEEK], 1);
   {
     const float *jaw = &g_array_index (a->jaw, float, (gsize) i * 2 * TH_JAW_N);
     float values[TH_OUTLINE_N_VALUES];
@@ -310,10 +310,10 @@ th_clip_analysis_finish (ThClipAnalysis *a, ThClipResult *out)
   out->geometry = (float *) g_array_free (a->geometry, FALSE);
   out->placements = (float *) g_array_free (a->placements, FALSE);
   out->openings = (float *) g_array_free (a->openings, FALSE);
-  out->cheek_detail = (float *) g_array_free (a->cheek_detail, FALSE);
+  out->lip_cheek_ratio = (float *) g_array_free (a->lip_cheek_ratio, FALSE);
   out->outlines = (float *) g_array_free (a->outlines, FALSE);
   a->openings = g_array_new (FALSE, FALSE, sizeof (float));
-  a->cheek_detail = g_array_new (FALSE, FALSE, sizeof (float));
+  a->lip_cheek_ratio = g_array_new (FALSE, FALSE, sizeof (float));
   a->outlines = g_array_new (FALSE, FALSE, sizeof (float));
   a->mouths = g_array_new (FALSE, FALSE, 1);
   a->texture = g_array_new (FALSE, FALSE, sizeof (float));
@@ -333,7 +333,7 @@ th_clip_result_clear (ThClipResult *r)
   g_free (r->geometry);
   g_free (r->placements);
   g_free (r->openings);
-  g_free (r->cheek_detail);
+  g_free (r->lip_cheek_ratio);
   g_free (r->outlines);
   memset (r, 0, sizeof *r);
 }

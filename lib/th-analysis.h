@@ -78,10 +78,11 @@ typedef struct {
   /* n_frames x TH_ANALYSIS_N_OPENINGS: the openings the stored one is chosen from
    * (th-build-db compares their closures), mouth-image pixels */
   float *openings;
-  /* n_frames: the cheeks' Laplacian variance beside the mouth, measured as the
-   * realism measures do (th_realism_measure_frame's cheek_sharpness), NaN where
-   * the landmarks failed: how sharp the take's face is */
-  float *cheek_detail;
+  /* n_frames: the lips' Laplacian variance over the cheeks' beside the mouth,
+   * measured as the realism measures do (th_realism_measure_frame's
+   * mouth_sharpness / cheek_sharpness), NaN where the landmarks failed: how
+   * sharp the take's face is against its mouth */
+  float *lip_cheek_ratio;
   float scale;               /* mean frame pixels per mouth-image pixel */
 } ThClipResult;
 

@@ -110,9 +110,9 @@ fake_build (const int amplitude[5], const float *cheek, const char *video_suffix
     c->mouths = g_malloc ((gsize) N_FRAMES * MW * MH * 3);
     c->placements = g_new (float, 6 * N_FRAMES);
     if (cheek) {
-      c->cheek_detail = g_new (float, N_FRAMES);
+      c->lip_cheek_ratio = g_new (float, N_FRAMES);
       for (guint f = 0; f < N_FRAMES; f++)
-        c->cheek_detail[f] = f % 7 == 3 ? NAN : cheek[i]; /* landmarks fail now and then */
+        c->lip_cheek_ratio[f] = f % 7 == 3 ? NAN : cheek[i]; /* landmarks fail now and then */
     }
     for (guint f = 0; f < N_FRAMES; f++) {
       mouth_image (c->mouths + (gsize) f * MW * MH * 3, amplitude[i], FALSE);
