@@ -51,10 +51,11 @@ report_lips (const ThAnalysisBuild *b)
       lm_fail += b->clips[i].landmark_failures;
     }
   if (b->use_rest)
-    g_print ("background: %s frames %u-%u (%u frames: silent, mouth closed; skin detail %.0f, "
-             "the clips' median %.0f)\n",
-             b->clips[b->rest.clip].id, b->rest.first, b->rest.first + b->rest.n - 1,
-             b->rest.n, b->rest.detail, b->rest.typical_detail);
+    g_print ("background: %s frames %u-%u (%u frames: silent, mouth closed; %s %.3g, the "
+             "clips' median %.3g)\n",
+             b->clips[b->rest.clip].id, b->rest.first, b->rest.first + b->rest.n - 1, b->rest.n,
+             b->opts.shape_model ? "lips over cheeks sharpness" : "skin detail", b->rest.detail,
+             b->rest.typical_detail);
   else if (!b->opts.background_given)
     g_print ("background: %s, all frames (no silent run with the mouth closed of %d "
              "frames or more)\n", b->clips[b->ref_index].id, TH_ANALYSIS_MIN_REST_FRAMES);

@@ -241,7 +241,7 @@ main (int argc, char **argv)
     { "jobs", 'j', 0, G_OPTION_ARG_INT, &jobs, "clips analysed at once (default 2)", "N" },
     { "background", 0, 0, G_OPTION_ARG_STRING, &background,
       "clip(s) whose frames become the background track (comma-separated; default the "
-      "most typical (cheek sharpness) of the long silent runs with the mouth closed)", "ID[,ID...]" },
+      "most typical (lips over cheeks sharpness) of the long silent runs with the mouth closed)", "ID[,ID...]" },
     { "shape-model", 0, 0, G_OPTION_ARG_FILENAME, &shape_model,
       "dlib 68-point shape predictor (default $TH_DLIB_SHAPE_MODEL or Debian "
       "libdlib-data's)", "FILE" },
