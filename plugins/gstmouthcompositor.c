@@ -707,18 +707,27 @@ clip_to_unit (GstThMouthCompositor *self, guint u, ThOutline *outline, gboolean 
 
 /* Moves the background's jaw in PLANES (placed by AFFINE, its outline BG) to
  * where unit SHOWN's recording had its chin; where MIXED (G_MAXUINT: none) is
- * mixed in with weight W, to the chins' mix. */
+ * mixed in with weight W, to the chins' mix. At rest (not SPEAKING) the jaw only
+ * closes: a resting background keeps its chin under the rest mouth (the rest
+ * run's own frames breathe a little lower or higher), a speaking one (a
+ * --background take) is closed to the rest mouth's. */
 static void
 follow_jaw (GstThMouthCompositor *self, const ThPlane *planes, const float affine[6],
-            const ThOutline *bg, guint shown, guint mixed, float w, gint frame_w, gint frame_h)
+            const ThOutline *bg, guint shown, guint mixed, float w, gboolean speaking,
+            gint frame_w, gint frame_h)
 {
   ThOutline own, other;
   ThJawWarp warp;
 
-  if (shown >= self->n_units || !th_db_unit_outline (self->db, shown, &own))
+  if (shown >= self->n_units)
     return;
-  if (mixed < self->n_units && th_db_unit_outline (self->db, mixed, &other)
-      && th_outline_has_chin (&other) && th_outline_has_chin (&own)) {
+  th_db_unit_outline (self->db, shown, &own); /* the chin may be known without the rows */
+  if (!th_outline_has_chin (&own))
+    return;
+  if (!speaking && !(own.chin_v < bg->chin_v))
+    return;
+  if (mixed < self->n_units && (th_db_unit_outline (self->db, mixed, &other), TRUE)
+      && th_outline_has_chin (&other)) {
     own.chin_u += w * (other.chin_u - own.chin_u);
     own.chin_v += w * (other.chin_v - own.chin_v);
   }
@@ -735,7 +744,8 @@ follow_jaw (GstThMouthCompositor *self, const ThPlane *planes, const float affin
 static GstBuffer *
 composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *r)
 {
-  gboolean overlay, match, sharpen, rest_mouth, outline_clip, jaw_follow, have_patch = FALSE;
+  gboolean overlay, match, sharpen, rest_mouth, outline_clip, jaw_follow, speaking;
+  gboolean have_patch = FALSE;
   ThWarpKernel kernel;
   float feather, join_blend, affine[6];
   ThOutline outline;
@@ -763,8 +773,8 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     gst_buffer_unref (buf);
     return NULL;
   }
-  mixed = join_mix (self, shown,
-                    r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST), join_blend);
+  speaking = r && r->unit != TH_UNIT_REST && !(r->flags & TH_MOUTH_UNIT_REST);
+  mixed = join_mix (self, shown, speaking, join_blend);
   if (shown == G_MAXUINT && !overlay && !self->alpha_out)
     return buf; /* the background unchanged */
 
@@ -783,7 +793,7 @@ composite (GstThMouthCompositor *self, GstBuffer *buf, const ThMouthUnitRecord *
     clip = frame_placement (self, buf, affine, &outline);
     /* first, so that the detail and colour matching read the moved background */
     if (clip && jaw_follow)
-      follow_jaw (self, planes, affine, &outline, shown, mixed, join_blend,
+      follow_jaw (self, planes, affine, &outline, shown, mixed, join_blend, speaking,
                   GST_VIDEO_FRAME_WIDTH (&frame), GST_VIDEO_FRAME_HEIGHT (&frame));
     clip = clip && outline_clip;
     if (outline_clip) {

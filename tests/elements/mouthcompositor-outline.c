@@ -14,6 +14,7 @@
 
 #include "th-db.h"
 #include "th-patch.h"
+#include "th-rest-unit.h"
 #include "th-stream.h"
 /* the struct only: the API type is registered by the plugin */
 #include "../../plugins/gstthplacementmeta.h"
@@ -37,6 +38,10 @@ static const char *all_formats[] = {
 };
 
 static char *db_path;
+/* where write_outline_db puts unit 1's chin (the background's: v 40) */
+static float unit1_chin_v = 43.f;
+/* and unit 0's (the rest mouth), alone on its outline; NaN: unit 0 has none */
+static float unit0_chin_v = NAN;
 static guint mw, mh;
 
 static void
@@ -126,9 +131,9 @@ background (const GstVideoInfo *info, guint mw_meta, gboolean with_outline)
 }
 
 static GstBuffer *
-unit_buffer (guint unit)
+unit_buffer_flags (guint unit, guint32 flags)
 {
-  ThMouthUnitRecord r = { .unit = unit, .phoneme = TH_PH_AA };
+  ThMouthUnitRecord r = { .unit = unit, .phoneme = TH_PH_AA, .flags = flags };
   GstBuffer *buf = gst_buffer_new_memdup (&r, sizeof (r));
 
   GST_BUFFER_PTS (buf) = 0;
@@ -136,10 +141,17 @@ unit_buffer (guint unit)
   return buf;
 }
 
-/* IN through a mouthcompositor on database DB with PROPS, showing unit U. */
 static GstBuffer *
-composite_unit (const char *db, guint unit, const char *props, const char *caps_str,
-                GstBuffer *in)
+unit_buffer (guint unit)
+{
+  return unit_buffer_flags (unit, 0);
+}
+
+/* IN through a mouthcompositor on database DB with PROPS, showing the unit
+ * record RECORD. */
+static GstBuffer *
+composite_record (const char *db, GstBuffer *record, const char *props, const char *caps_str,
+                  GstBuffer *in)
 {
   g_autofree char *desc = g_strdup_printf ("mouthcompositor database=\"%s\" %s", db, props);
   GError *error = NULL;
@@ -152,7 +164,7 @@ composite_unit (const char *db, guint unit, const char *props, const char *caps_
   u = gst_harness_new_with_element (el, "units", NULL);
   gst_harness_set_src_caps_str (v, caps_str);
   gst_harness_set_src_caps_str (u, UNITS_CAPS);
-  gst_harness_push (u, unit_buffer (unit));
+  gst_harness_push (u, record);
   gst_harness_push (v, in);
   out = gst_harness_pull (v);
   fail_unless (out != NULL);
@@ -160,6 +172,14 @@ composite_unit (const char *db, guint unit, const char *props, const char *caps_
   gst_harness_teardown (v);
   gst_object_unref (el);
   return out;
+}
+
+/* ... showing unit U. */
+static GstBuffer *
+composite_unit (const char *db, guint unit, const char *props, const char *caps_str,
+                GstBuffer *in)
+{
+  return composite_record (db, unit_buffer (unit), props, caps_str, in);
 }
 
 static GstBuffer *
@@ -399,8 +419,14 @@ write_outline_db (gboolean unit_outline)
     }
     /* its chin 3 mouth pixels lower than the background's (6 frame pixels) */
     o.chin_u = 32.f;
-    o.chin_v = 43.f;
+    o.chin_v = unit1_chin_v;
     th_db_writer_set_unit_outline (writer, seq, 1, &o);
+    if (!isnan (unit0_chin_v)) {
+      th_outline_unknown (&o);
+      o.chin_u = 32.f;
+      o.chin_v = unit0_chin_v;
+      th_db_writer_set_unit_outline (writer, seq, 0, &o);
+    }
   }
   fd = g_file_open_tmp ("mouthcompositor-outline-XXXXXX.thdb", &path, NULL);
   fail_unless (fd >= 0);
@@ -614,6 +640,56 @@ GST_START_TEST (test_jaw_follow)
 }
 GST_END_TEST;
 
+/* At rest the jaw only closes: the rest mouth (unit 0, the database's rest run)
+ * with its chin 3 mouth pixels below the background's leaves the background's
+ * jaw; with it 3 above, the jaw closes up to it. */
+GST_START_TEST (test_jaw_at_rest)
+{
+  const char *caps_str = "video/x-raw, format=RGB, width=320, height=240, framerate=25/1";
+  GstCaps *caps = gst_caps_from_string (caps_str);
+  GstVideoInfo info;
+
+  fail_unless (gst_video_info_from_caps (&info, caps));
+  gst_caps_unref (caps);
+  for (int closing = 0; closing <= 1; closing++) {
+    g_autofree char *path = NULL;
+    GstBuffer *in, *out;
+    GstVideoFrame f;
+    ThDb *db;
+    guint first, n;
+
+    unit0_chin_v = closing ? 37.f : 43.f;
+    path = write_outline_db (TRUE);
+    db = th_db_open (path, NULL);
+    fail_unless (db != NULL);
+    n = th_db_rest_run (db, &first);
+    fail_unless (n >= 1 && th_rest_run_unit (first, n, 0) == 0, "the rest mouth is unit 0");
+    th_db_unref (db);
+
+    in = background (&info, mw, TRUE);
+    fail_unless (gst_video_frame_map (&f, &info, in, GST_MAP_WRITE));
+    for (gint y = 110; y < 240; y++)
+      for (gint x = 0; x < 320; x++)
+        ((guint8 *) GST_VIDEO_FRAME_COMP_DATA (&f, 0))[y * GST_VIDEO_FRAME_COMP_STRIDE (&f, 0)
+                                                       + x * GST_VIDEO_FRAME_COMP_PSTRIDE (&f, 0)]
+            = 240;
+    gst_video_frame_unmap (&f);
+    out = composite_record (path, unit_buffer_flags (0, TH_MOUTH_UNIT_REST), "", caps_str,
+                            gst_buffer_ref (in));
+    if (closing)
+      fail_unless (edge_row (&info, out, 84) < 104.5f || isnan (edge_row (&info, out, 84)),
+                   "the jaw closes at rest (the chin's edge at %.2f)", edge_row (&info, out, 84));
+    else
+      fail_unless (fabsf (edge_row (&info, out, 84) - 110.f) < 0.01f,
+                   "the jaw opens at rest (the chin's edge at %.2f)", edge_row (&info, out, 84));
+    gst_buffer_unref (out);
+    gst_buffer_unref (in);
+    g_unlink (path);
+  }
+  unit0_chin_v = NAN;
+}
+GST_END_TEST;
+
 /* At a join the continuation of the last unit is mixed in: its outline clips
  * too. Unit 1 then unit 0 (not its successor): the second frame mixes in
  * unit 1 (which has no successor itself) and so ends inside unit 1's outline,
@@ -683,6 +759,7 @@ mouthcompositor_outline_suite (void)
   tcase_add_test (tc, test_unit_outline);
   tcase_add_test (tc, test_join_outline);
   tcase_add_test (tc, test_jaw_follow);
+  tcase_add_test (tc, test_jaw_at_rest);
   return s;
 }
 
