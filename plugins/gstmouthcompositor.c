@@ -1578,7 +1578,8 @@ gst_th_mouth_compositor_class_init (GstThMouthCompositorClass *klass)
    * recording had it, full across the lower jaw and fading out towards the nose,
    * past the jaw's sides and down the neck (lib/th-jaw-warp.h). Without it an
    * open mouth speaks above a chin that holds still, the background take's own.
-   * The chin moves at most 0.3 of its distance to the mouth's centre.
+   * The chin moves at most 0.3 of its distance to the mouth's centre; under the
+   * rest mouth it only closes.
    */
   install_boolean (gobject_class, PROP_JAW_FOLLOW, "jaw-follow", "Jaw follow",
       "Move the background's chin and lower jaw to where the pasted unit's recording had them "
