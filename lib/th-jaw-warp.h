@@ -44,6 +44,8 @@ typedef struct {
   float chin_u, chin_v; /* the background's chin */
   float du, dv;         /* how far its chin moves, mouth image px */
   gint x0, y0, x1, y1;  /* the frame pixels the field reaches: [x0, x1) x [y0, y1) */
+  /* the field's bounds and reciprocal lengths, mouth image px (th_jaw_warp_init) */
+  float top, full, hold, bottom, half_in, r_up, r_neck, r_side;
 } ThJawWarp;
 
 /* The field that moves BACKGROUND's chin onto TARGET's, for a background frame
