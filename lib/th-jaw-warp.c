@@ -86,7 +86,7 @@ th_jaw_warp_init (ThJawWarp *w, const float placement[6], guint mw, guint mh,
   /* the move in frame pixels */
   mx = placement[0] * du + placement[1] * dv;
   my = placement[3] * du + placement[4] * dv;
-  if (!(hypotf (mx, my) >= 0.05f))
+  if (!(hypotf (mx, my) >= TH_JAW_WARP_MIN_MOVE))
     return FALSE;
 
   /* the frame box of the field's support, grown by the move and the kernel */
@@ -213,14 +213,14 @@ warp_plane (const ThJawWarp *w, const ThPlane *p, GByteArray *scratch)
   for (gint sy = t0; sy < t1; sy++) {
     float *mrow = mid + (gsize) (sy - t0) * cw;
     float *drow = dxs + (gsize) (sy - t0) * bw;
-    for (gint x = 0; x < cw; x++)
-      mrow[x] = copy[(gsize) (sy - cy0) * cw + x];
     gint sx_first = MAX (s0 - 2, cx0);
     float fy0 = (sy + 0.5f) * sy_scale, fx0 = (sx_first + 0.5f) * sx_scale;
     /* u, v of the sample centres along the row: one step of the inverse each */
     float u = w->inverse[0] * fx0 + w->inverse[1] * fy0 + w->inverse[2];
     float v = w->inverse[3] * fx0 + w->inverse[4] * fy0 + w->inverse[5];
     const float du_step = w->inverse[0] * sx_scale, dv_step = w->inverse[3] * sx_scale;
+    for (gint x = 0; x < cw; x++)
+      mrow[x] = copy[(gsize) (sy - cy0) * cw + x];
     for (gint sx = sx_first; sx < MIN (s1 + 2, cx1); sx++, u += du_step, v += dv_step) {
       float dx, dy, fy, kw = weight_at (w, u, v);
       gint iy;

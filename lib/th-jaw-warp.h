@@ -32,6 +32,10 @@
 
 G_BEGIN_DECLS
 
+/* A move of the chin under this many frame pixels is not made: it would not
+ * show, and the warp costs about 1 ms per frame at 640x480. */
+#define TH_JAW_WARP_MIN_MOVE 0.25f
+
 /* The chin moves at most this fraction of D (a failed landmark must not tear
  * the face). */
 #define TH_JAW_WARP_MAX_MOVE 0.3f
@@ -51,7 +55,8 @@ typedef struct {
 /* The field that moves BACKGROUND's chin onto TARGET's, for a background frame
  * whose MW x MH mouth image PLACEMENT maps into a FRAME_W x FRAME_H frame.
  * FALSE when there is nothing to move: a chin unknown in either, a chin not
- * below the mouth centre, a singular placement, or a move under 0.05 px. */
+ * below the mouth centre, a singular placement, or a move under
+ * TH_JAW_WARP_MIN_MOVE. */
 gboolean th_jaw_warp_init (ThJawWarp *warp, const float placement[6], guint mw, guint mh,
                            const ThOutline *background, const ThOutline *target,
                            gint frame_w, gint frame_h);
