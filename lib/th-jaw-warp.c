@@ -143,7 +143,7 @@ th_jaw_warp_displacement (const ThJawWarp *w, float x, float y, float *dx, float
   *dy = k * (w->affine[3] * w->du + w->affine[4] * w->dv);
 }
 
-/* Catmull-Rom weights at TH_JAW_PHASES phases of a sample: a table lookup instead
+/* Catmull-Rom weights at PHASES phases of a sample: a table lookup instead
  * of two cubics per sample and pass. */
 #define PHASES 256
 static float kernel_table[PHASES + 1][4];
