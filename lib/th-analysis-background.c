@@ -2,10 +2,10 @@
 /* th-analysis-background.c: the background track's silent run, chosen as the
  * most typical take among the long ones (th-analysis-build.h). */
 #include "th-analysis-build-private.h"
+#include "th-realism.h"
 
 #include <gio/gio.h>
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 /* A run shorter than this share of the longest loops too soon to compete. */
@@ -15,22 +15,6 @@
 #define TYPICAL_ENOUGH 0.1f
 /* Every this many frames of a clip are measured for its typical detail. */
 #define DETAIL_STRIDE 4
-
-static int
-cmp_float (const void *a, const void *b)
-{
-  float x = *(const float *) a, y = *(const float *) b;
-  return (x > y) - (x < y);
-}
-
-static float
-median (float *v, guint n)
-{
-  if (n == 0)
-    return NAN;
-  qsort (v, n, sizeof *v, cmp_float);
-  return n % 2 ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
-}
 
 float
 th_analysis_skin_detail (const guint8 *rgb, guint mw, guint mh)
@@ -68,7 +52,7 @@ clip_detail (const ThAnalysisBuild *b, const ThAnalysisClip *c, guint first, gui
              guint stride)
 {
   gsize image = (gsize) b->mouth_w * b->mouth_h * 3;
-  g_autofree float *v = g_new (float, MAX (end - first, 1));
+  g_autofree double *v = g_new (double, MAX (end - first, 1));
   gboolean cheeks = b->opts.shape_model != NULL && c->lip_cheek_ratio != NULL;
   guint n = 0;
 
@@ -78,7 +62,7 @@ clip_detail (const ThAnalysisBuild *b, const ThAnalysisClip *c, guint first, gui
     if (isfinite (d) && d > 0.f)
       v[n++] = d;
   }
-  return median (v, n);
+  return (float) th_quantile (v, n, 0.5);
 }
 
 typedef struct {
@@ -114,7 +98,7 @@ gboolean
 th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error)
 {
   GArray *cands = b->priv->rest_candidates;
-  g_autofree float *details = g_new (float, MAX (b->n_clips, 1));
+  g_autofree double *details = g_new (double, MAX (b->n_clips, 1));
   guint n_details = 0, longest = 0, best = G_MAXUINT;
   float typical, best_dist = G_MAXFLOAT;
   ThAnalysisRestRun *rest = &b->rest;
@@ -131,7 +115,7 @@ th_analysis_build_choose_background (ThAnalysisBuild *b, GError **error)
       if (isfinite (d))
         details[n_details++] = d;
     }
-  typical = median (details, n_details);
+  typical = (float) th_quantile (details, n_details, 0.5);
   for (guint i = 0; i < cands->len; i++)
     longest = MAX (longest, g_array_index (cands, ThAnalysisRestCandidate, i).n);
   for (guint i = 0; i < cands->len; i++) {

@@ -57,7 +57,6 @@ th_jaw_warp_init (ThJawWarp *w, const float placement[6], guint mw, guint mh,
   memcpy (w->affine, placement, sizeof w->affine);
   if (!invert (placement, w->inverse))
     return FALSE;
-  w->cu = 0.5f * mw;
   w->cv = 0.5f * mh;
   w->chin_u = background->chin_u;
   w->chin_v = background->chin_v;

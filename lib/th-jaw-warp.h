@@ -43,7 +43,7 @@ G_BEGIN_DECLS
 typedef struct {
   float affine[6];      /* mouth image -> frame (the placement) */
   float inverse[6];     /* frame -> mouth image */
-  float cu, cv;         /* the mouth image's centre */
+  float cv;             /* the mouth image's centre row */
   float d;              /* the background's mouth-centre-to-chin distance D, mouth image px */
   float chin_u, chin_v; /* the background's chin */
   float du, dv;         /* how far its chin moves, mouth image px */

@@ -726,10 +726,12 @@ follow_jaw (GstThMouthCompositor *self, const ThPlane *planes, const float affin
     return;
   if (!speaking && !(own.chin_v < bg->chin_v))
     return;
-  if (mixed < self->n_units && (th_db_unit_outline (self->db, mixed, &other), TRUE)
-      && th_outline_has_chin (&other)) {
-    own.chin_u += w * (other.chin_u - own.chin_u);
-    own.chin_v += w * (other.chin_v - own.chin_v);
+  if (mixed < self->n_units) {
+    th_db_unit_outline (self->db, mixed, &other);
+    if (th_outline_has_chin (&other)) {
+      own.chin_u += w * (other.chin_u - own.chin_u);
+      own.chin_v += w * (other.chin_v - own.chin_v);
+    }
   }
   if (th_jaw_warp_init (&warp, affine, self->mouth_w, self->mouth_h, bg, &own, frame_w, frame_h)) {
     GST_LOG_OBJECT (self, "unit %u: the chin moves by %.2f, %.2f mouth pixels", shown, warp.du,
